@@ -1,0 +1,180 @@
+"""``build(case) -> Model``: from a validated case to the assembled, reduced model.
+
+Order of work: laws -> distributed components (basis, length and material laws, tension) ->
+point directions and coordinate numbering -> matching conditions -> component contributions ->
+elimination (:func:`sdsm.assembly.constraints.eliminate`) -> stacked reduced matrices.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from sdsm.assembly.constraints import eliminate
+from sdsm.assembly.dofs import DIRECTIONS, check_forces_targets, conditions, number, point_directions
+from sdsm.assembly.model import Model, Stack
+from sdsm.assembly.nominal import nominal_motions
+from sdsm.basis.sine import sine_basis
+from sdsm.case.schema import (
+    Affine as AffineSpec, ConstantTension, Damper, ForceExcitation, GravityTension, PointMass,
+    RodComponent, Spring, StringComponent,
+)
+from sdsm.components import contribution as contrib
+from sdsm.components.distributed import Distributed, Tension
+from sdsm.errors import BuildError
+from sdsm.laws import Affine, make_law
+
+GRAVITY_SIGN = {"down": 1.0, "up": -1.0, "horizontal": 0.0}
+
+
+def signal(spec, laws: dict) -> Affine:
+    """A constant, a law name or an affine spec as a runtime law."""
+    if isinstance(spec, (int, float)):
+        return Affine(float(spec))
+    if isinstance(spec, str):
+        return Affine(0.0, ((1.0, laws[spec]),))
+    return Affine(spec.offset, tuple((t.scale, laws[t.law]) for t in spec.terms))
+
+
+def make_distributed(comp, laws: dict, gravity: float, masses: dict) -> Distributed:
+    material = None
+    if comp.material_speed == "zero":
+        material = Affine(0.0)
+    elif isinstance(comp.material_speed, AffineSpec):
+        material = signal(comp.material_speed, laws)
+    gx = gravity * GRAVITY_SIGN[comp.orientation]
+    common = dict(
+        id=comp.id, basis=sine_basis(comp.trials), length=signal(comp.length, laws),
+        material=material, linear_density=comp.linear_density, damping=comp.damping, gx=gx,
+        orientation_sign=-1.0 if comp.orientation == "up" else 1.0,
+    )
+    if isinstance(comp, RodComponent):
+        return Distributed(kind="rod", axial_stiffness=comp.axial_stiffness, **common)
+    t = comp.tension
+    if isinstance(t, ConstantTension):
+        tension = Tension("constant", t.value)
+    elif isinstance(t, GravityTension):
+        m = masses[t.end_mass] if isinstance(t.end_mass, str) else t.end_mass
+        tension = Tension("end", t.end_force, m)
+    else:
+        tension = Tension("start", t.start_force)
+    return Distributed(kind="string", tension=tension, **common)
+
+
+def _check_domains(laws: dict, t_span) -> None:
+    for name, law in laws.items():
+        lo, hi = law.domain
+        if lo > t_span[0] or hi < t_span[1]:
+            raise BuildError(f"laws.{name}: defined on [{lo:g}, {hi:g}] s but the run spans "
+                             f"[{t_span[0]:g}, {t_span[1]:g}] s")
+
+
+def build(case, base_dir: Path | None = None) -> Model:
+    """Assemble the reduced model of a validated :class:`~sdsm.case.schema.Case`.
+
+    ``case`` may also be a :class:`~sdsm.case.CaseDocument` (its ``base_dir`` is then used for
+    tabulated laws). Raises :class:`~sdsm.errors.BuildError` naming the component or interface.
+    """
+    if hasattr(case, "case"):
+        base_dir, case = case.base_dir, case.case
+    base_dir = Path.cwd() if base_dir is None else Path(base_dir)
+    t_span = (case.solver.start_time, case.solver.end_time)
+    laws = {name: make_law(spec, base_dir) for name, spec in case.laws.items()}
+    _check_domains(laws, t_span)
+    masses = {c.id: c.mass for c in case.components if isinstance(c, PointMass)}
+    distributed = {c.id: make_distributed(c, laws, case.gravity, masses)
+                   for c in case.components if isinstance(c, (StringComponent, RodComponent))}
+    dirs = point_directions(case, distributed)
+    dofs = number(case, distributed, dirs)
+    check_forces_targets(case, dofs)
+    rows, prescribed_idx = conditions(case, dofs, dirs)
+    nominal = nominal_motions(case, distributed, dofs, t_span)
+    parts = _contributions(case, distributed, dofs, laws, nominal)
+
+    n_q = len(dofs.labels)
+    A = np.zeros((len(rows), n_q))
+    B = np.zeros((len(rows), len(prescribed_idx)))
+    for r, (coeffs, k, _) in enumerate(rows):
+        for j, value in coeffs.items():
+            A[r, j] += value
+        if k is not None:
+            B[r, k] = 1.0
+    reduction = eliminate(A, B, [name for _, _, name in rows])
+    prescribed = tuple(signal(case.excitations[i].displacement, laws) for i in prescribed_idx)
+    stacks = _stacks(parts, reduction)
+    components = tuple((distributed[c], dofs.slices[c]) for c in distributed)
+    bodies = tuple(
+        (c.id, {d: dofs.index[(c.id, d)] for d in DIRECTIONS if (c.id, d) in dofs.index},
+         nominal.get(c.id))
+        for c in case.components if isinstance(c, PointMass)
+    )
+    return Model(
+        name=case.name, labels=dofs.labels, reduction=reduction, **stacks,
+        coefficient_fns=tuple(p.coefficients for p in parts if p.coefficients is not None),
+        prescribed=prescribed, components=components, bodies=bodies, t_span=t_span,
+        meta={"solver": case.solver, "output": case.output, "initial": case.initial,
+              "modes": case.modes, "n_full": n_q},
+    )
+
+
+def _contributions(case, distributed, dofs, laws, nominal):
+    parts = []
+    for comp in case.components:
+        where = f"components.{comp.id}"
+        if comp.id in distributed:
+            sl = dofs.slices[comp.id]
+            parts.append(contrib.distributed(distributed[comp.id], tuple(range(sl.start, sl.stop))))
+        elif isinstance(comp, PointMass):
+            own = tuple(range(dofs.slices[comp.id].start, dofs.slices[comp.id].stop))
+            if not own:
+                raise BuildError(f"{where}: nothing is attached to point mass '{comp.id}'")
+            parts.append(contrib.point_mass(comp.id, own, comp.mass))
+            if (comp.id, "axial") in dofs.index:
+                parts.append(contrib.weight(comp.id, dofs.index[(comp.id, "axial")], comp.mass,
+                                            case.gravity, nominal.get(comp.id)))
+        elif isinstance(comp, (Spring, Damper)):
+            ends = [e for e in comp.ends if e != "ground"]
+            idx = tuple(dofs.get(e, comp.direction, where) for e in ends)
+            signs = tuple(dofs.sign[i] for i in idx)
+            rate = comp.stiffness if isinstance(comp, Spring) else comp.damping
+            make = contrib.spring if isinstance(comp, Spring) else contrib.damper
+            parts.append(make(comp.id, idx, rate, signs))
+    for i, exc in enumerate(case.excitations):
+        if isinstance(exc, ForceExcitation):
+            parts.append(contrib.force(f"excitations[{i}]", dofs.index[(exc.point, exc.direction)],
+                                       signal(exc.force, laws)))
+    return parts
+
+
+def _stacks(parts, reduction) -> dict:
+    """Reduce every block once: ``T_c^T X T_c`` and ``T_c^T X R_c`` on the component's rows."""
+    T, R = reduction.T, reduction.R
+    nz, nl = T.shape[1], R.shape[1]
+    out = {}
+    for kind in ("M", "G", "K"):
+        X0, XR0, X, XR = np.zeros((nz, nz)), np.zeros((nz, nl)), [], []
+        for p in parts:
+            Tc, Rc = T[list(p.dofs)], R[list(p.dofs)]
+            for block in getattr(p, kind):
+                red, red_r = Tc.T @ block @ Tc, Tc.T @ block @ Rc
+                if p.coefficients is None:
+                    X0 += red
+                    XR0 += red_r
+                else:
+                    X.append(red)
+                    XR.append(red_r)
+        out[kind] = Stack(X0, _array(X, (nz, nz)), XR0, _array(XR, (nz, nl)))
+    F0, F = np.zeros(nz), []
+    for p in parts:
+        Tc = T[list(p.dofs)]
+        for vec in p.F:
+            if p.coefficients is None:
+                F0 += Tc.T @ vec
+            else:
+                F.append(Tc.T @ vec)
+    out["F0"], out["F"] = F0, _array(F, (nz,))
+    return out
+
+
+def _array(items: list, shape: tuple) -> np.ndarray:
+    return np.array(items) if items else np.zeros((0,) + shape)

@@ -1,0 +1,127 @@
+"""The assembled model and its first-order form."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.linalg.lapack import dposv
+
+from sdsm.assembly.constraints import Reduction
+from sdsm.errors import PhysicsError
+
+
+def solve_spd(M: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
+    """``M^-1 b`` for the symmetric positive definite mass matrix (LAPACK ``dposv``)."""
+    _, x, info = dposv(M, b)
+    if info != 0:
+        raise PhysicsError(f"mass matrix not positive definite at t = {t:.6g} s "
+                           f"(LAPACK dposv info {info})", time=t)
+    return x
+
+
+@dataclass(frozen=True)
+class Stack:
+    """``sum_a c_a X_a`` for a constant part ``X0`` and stacked parts ``X[a]``, each reduced
+    (``T^T X_a T``), with the couplings to the prescribed motions ``XR[a] = T^T X_a R``."""
+
+    X0: np.ndarray
+    X: np.ndarray
+    XR0: np.ndarray
+    XR: np.ndarray
+
+    def __post_init__(self):
+        object.__setattr__(self, "_flat", self.X.reshape(self.X.shape[0], -1))
+        object.__setattr__(self, "_flat_r", self.XR.reshape(self.XR.shape[0], -1))
+
+    def combine(self, c: np.ndarray):
+        if c.size == 0:
+            return self.X0, self.XR0
+        return (self.X0 + (c @ self._flat).reshape(self.X0.shape),
+                self.XR0 + (c @ self._flat_r).reshape(self.XR0.shape))
+
+
+@dataclass(frozen=True)
+class Model:
+    """An assembled SDSM model on the independent coordinates ``z``:
+
+        M(t) z'' + G(t) z' + K(t) z = f(t),
+        f(t) = T^T F(t) - MR(t) lam''(t) - GR(t) lam'(t) - KR(t) lam(t),
+
+    where ``M = T^T M_Q T`` etc. are the system matrices with the matching conditions eliminated
+    (:func:`sdsm.assembly.constraints.eliminate`), ``lam(t)`` the prescribed support motions and
+    ``Q = R lam(t) + T z`` the map back to every component's generalized coordinates.
+    Each matrix is a short linear combination of constant matrices (:class:`Stack`) whose
+    scalar coefficients come from the components at each time (``coefficient_fns``).
+    """
+
+    name: str
+    labels: tuple[str, ...]
+    reduction: Reduction
+    M: Stack
+    G: Stack
+    K: Stack
+    F0: np.ndarray
+    F: np.ndarray
+    coefficient_fns: tuple
+    prescribed: tuple
+    components: tuple
+    bodies: tuple
+    t_span: tuple[float, float]
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        """Number of independent coordinates."""
+        return self.reduction.T.shape[1]
+
+    def coefficients(self, t: float, frozen: bool = False):
+        parts = [fn(t, frozen) for fn in self.coefficient_fns]
+        return tuple(np.concatenate([p[k] for p in parts]) if parts else np.zeros(0)
+                     for k in range(4))
+
+    def prescribed_motion(self, t: float, frozen: bool = False) -> np.ndarray:
+        """``(3, n_lam)``: ``lam``, ``lam'``, ``lam''`` at ``t`` (rates zero when frozen)."""
+        if not self.prescribed:
+            return np.zeros((3, 0))
+        rows = np.array([law.evaluate(t)[:3] for law in self.prescribed]).T
+        if frozen:
+            rows[1:] = 0.0
+        return rows
+
+    def matrices(self, t: float, frozen: bool = False):
+        """``(M, G, K, f)`` of the reduced system at ``t``."""
+        cM, cG, cK, cF = self.coefficients(t, frozen)
+        lam = self.prescribed_motion(t, frozen)
+        M, MR = self.M.combine(cM)
+        G, GR = self.G.combine(cG)
+        K, KR = self.K.combine(cK)
+        f = self.F0 + (cF @ self.F if cF.size else 0.0)
+        f = f - MR @ lam[2] - GR @ lam[1] - KR @ lam[0]
+        return M, G, K, f
+
+    def energy(self, t: float, z: np.ndarray, zdot: np.ndarray) -> float:
+        """``z'^T M z' / 2 + z^T K z / 2`` of the frozen system at ``t`` (for checks)."""
+        M, _, K, _ = self.matrices(t, frozen=True)
+        return 0.5 * zdot @ M @ zdot + 0.5 * z @ K @ z
+
+
+def first_order(model: Model):
+    """The first-order system ``y' = fun(t, y)`` with ``y = [z, z']`` and its Jacobian.
+
+    Returns ``(fun, jac)``; ``jac(t, y) = [[0, I], [-M^-1 K, -M^-1 G]]`` is exact because the
+    model is linear in ``y``.
+    """
+    n = model.n
+
+    def fun(t, y):
+        M, G, K, f = model.matrices(t)
+        acc = solve_spd(M, f - G @ y[n:] - K @ y[:n], t)
+        return np.concatenate([y[n:], acc])
+
+    def jac(t, y):
+        M, G, K, _ = model.matrices(t)
+        lower = -solve_spd(M, np.hstack([K, G]), t)
+        top = np.hstack([np.zeros((n, n)), np.eye(n)])
+        return np.vstack([top, lower])
+
+    return fun, jac

@@ -1,0 +1,116 @@
+"""Boundary-induced terms plus an internal sine series on the mapped domain ``xi in [0, 1]``.
+
+The shape functions, in this order, are
+
+    N_0 = 1 - xi                         (boundary-induced: displacement of the start, x = 0)
+    N_1 = xi                             (boundary-induced: displacement of the end,   x = l)
+    N_2 = ((1 - xi)^3 - (1 - xi)) / 6    (boundary-induced: d2w/dxi2 at the start)
+    N_3 = (xi^3 - xi) / 6                (boundary-induced: d2w/dxi2 at the end)
+    N_{3+j} = sin(j pi xi)               (internal, j = 1..n; zero, with zero second
+                                          derivative, at both ends)
+
+so the first two generalized coordinates *are* the end displacements and every matching
+condition at an end is a relation between generalized coordinates (method.md §3). The two
+curvature terms carry the end values of the second derivative, which the internal sines cannot
+represent; with them the remainder the sines expand is smooth up to its second derivative at the
+ends, its coefficients fall like ``j^-5`` and the series for the slope (and so the end force
+``EA u_x`` or ``P w_x``) converges uniformly and fast. ``curvature=False`` keeps only the linear
+terms (the plain form of method.md §3).
+
+Values and derivatives are evaluated once at Gauss-Legendre nodes; the dimensionless integrals
+``int xi^p N_i^(a) N_k^(b) dxi`` are computed once per basis and memoised, so a time step only
+combines cached arrays with scalar factors of ``l(t)`` and its rates.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+
+class SineBasis:
+    """Linear boundary-induced terms plus ``n`` internal sines.
+
+    Parameters
+    ----------
+    n : int
+        Number of internal trial functions.
+    quadrature : int, optional
+        Number of Gauss-Legendre nodes; default ``2 n + 40``, which integrates every product
+        of two basis functions and a polynomial weight of degree <= 2 to round-off.
+    """
+
+    def __init__(self, n: int, curvature: bool = True, quadrature: int | None = None):
+        self.n = int(n)
+        self.curvature = bool(curvature)
+        self.boundary_labels = ("start", "end") + (
+            ("start_curvature", "end_curvature") if curvature else ())
+        self.n_boundary = len(self.boundary_labels)
+        self.size = self.n_boundary + self.n
+        nq = quadrature or 2 * self.n + 40
+        x, w = np.polynomial.legendre.leggauss(nq)
+        self.nodes = 0.5 * (x + 1.0)
+        self.weights = 0.5 * w
+        # (derivative order, node, function)
+        self._table = np.stack([self.evaluate(self.nodes, d) for d in range(3)])
+        self._integrals: dict[tuple[int, int, int], np.ndarray] = {}
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        return self.boundary_labels + tuple(f"sin{j}" for j in range(1, self.n + 1))
+
+    def evaluate(self, xi, derivative: int = 0) -> np.ndarray:
+        """Shape functions (or their ``derivative``-th xi-derivative) at ``xi``: shape
+        ``(len(xi), size)``."""
+        xi = np.atleast_1d(np.asarray(xi, dtype=float))
+        k = np.pi * np.arange(1, self.n + 1)
+        arg = np.outer(xi, k)
+        if not 0 <= derivative <= 3:
+            raise ValueError("derivatives up to order 3 are available")
+        internal = (k**derivative) * _SINE_DERIVATIVE[derivative](arg)
+        columns = [_linear(xi, derivative)]
+        if self.curvature:
+            columns.append(_cubic(xi, derivative))
+        return np.concatenate(columns + [internal], axis=1)
+
+    def integral(self, power: int, da: int, db: int) -> np.ndarray:
+        """``I[i, k] = int_0^1 xi^power N_i^(da) N_k^(db) dxi`` (memoised)."""
+        key = (power, da, db)
+        if key not in self._integrals:
+            wp = self.weights * self.nodes**power
+            self._integrals[key] = np.einsum("q,qi,qk->ik", wp, self._table[da], self._table[db])
+        return self._integrals[key]
+
+    def load(self, power: int = 0, derivative: int = 0) -> np.ndarray:
+        """``f[i] = int_0^1 xi^power N_i^(derivative) dxi``."""
+        return (self.weights * self.nodes**power) @ self._table[derivative]
+
+
+_SINE_DERIVATIVE = (np.sin, np.cos, lambda a: -np.sin(a), lambda a: -np.cos(a))
+
+
+def _linear(xi: np.ndarray, d: int) -> np.ndarray:
+    """``(1 - xi, xi)`` and derivatives."""
+    if d == 0:
+        return np.stack([1.0 - xi, xi], axis=1)
+    if d == 1:
+        return np.stack([-np.ones_like(xi), np.ones_like(xi)], axis=1)
+    return np.zeros((xi.size, 2))
+
+
+def _cubic(xi: np.ndarray, d: int) -> np.ndarray:
+    """``(((1-xi)^3 - (1-xi))/6, (xi^3 - xi)/6)`` and derivatives."""
+    u = 1.0 - xi
+    rows = (
+        ((u**3 - u) / 6.0, (xi**3 - xi) / 6.0),
+        (-(3.0 * u**2 - 1.0) / 6.0, (3.0 * xi**2 - 1.0) / 6.0),
+        (u, xi),
+        (-np.ones_like(xi), np.ones_like(xi)),
+    )[d]
+    return np.stack(rows, axis=1)
+
+
+@lru_cache(maxsize=64)
+def sine_basis(n: int, curvature: bool = True) -> SineBasis:
+    """A shared, cached basis with ``n`` internal sines."""
+    return SineBasis(n, curvature)

@@ -1,0 +1,426 @@
+"""The case file format: one YAML document describes one system.
+
+All quantities are SI (m, s, kg, N, rad). A case holds named motion laws, components (a union
+discriminated by ``type``), interfaces that join component points, excitations, initial
+conditions, solver and output settings. Models are frozen and forbid unknown keys; references
+between parts are ids, checked by :meth:`Case._check_references`.
+
+Points
+------
+A *point* names where something attaches: ``car`` for a lumped component (point mass, support)
+and ``hoist.start`` / ``hoist.end`` for the two ends of a distributed component (``start`` is the
+space-fixed end at ``x = 0``, ``end`` the far end at ``x = l(t)``).
+"""
+from __future__ import annotations
+
+import re
+from typing import Annotated, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic_core import PydanticCustomError
+
+from sdsm.laws.specs import LawSpec
+
+SCHEMA_VERSION = 1
+MAX_TRIALS = 400
+
+Id = Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$", max_length=64)]
+PointRef = Annotated[
+    str,
+    Field(
+        pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*(\.(start|end))?$",
+        description="A point: a lumped component id (`car`), or a distributed component end "
+        "(`hoist.start` at x = 0, `hoist.end` at x = l).",
+    ),
+]
+Direction = Literal["lateral", "axial"]
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+# --------------------------------------------------------------------------- signals
+class LawTerm(_Model):
+    """One term `scale * law(t)` of an affine combination."""
+
+    law: Id = Field(description="Name of a law in `laws`.")
+    scale: Finite = Field(1.0, description="Factor on the law [-].")
+
+
+class Affine(_Model):
+    """An affine combination `offset + sum(scale * law(t))` of named laws.
+
+    A hoist rope length is `{offset: 5, terms: [{law: travel}]}`; a compensating rope below the
+    car `{offset: 205, terms: [{law: travel, scale: -1}]}`.
+    """
+
+    offset: Finite = Field(0.0, description="Constant part [m] (or [N] for a force).")
+    terms: tuple[LawTerm, ...] = Field((), description="Terms `scale * law(t)`.")
+
+
+Signal = Annotated[
+    Union[Finite, Id, Affine],
+    Field(description="A constant, a law name, or an affine combination of laws."),
+]
+
+
+# --------------------------------------------------------------------------- tension
+class ConstantTension(_Model):
+    """A given tension, the same along the component and in time (a belt span, test problems)."""
+
+    type: Literal["constant"] = Field(description="Tension model.")
+    value: Positive = Field(description="Tension [N].")
+
+
+class GravityTension(_Model):
+    """Quasi-static tension of a rope carrying a mass at its far end (`x = l`).
+
+    `P(x, t) = (m + rho (l - x)) (g_x - a) + F`, with `g_x` gravity along the rope's `x`
+    (from `orientation`) and `a` the acceleration of the rope material (`dv/dt`).
+    """
+
+    type: Literal["gravity"] = Field(description="Tension model.")
+    end_mass: Union[NonNegative, Id] = Field(
+        0.0, description="Mass hanging at x = l [kg], or the id of the point mass there."
+    )
+    end_force: Finite = Field(
+        0.0, description="Extra pull at x = l [N] (a compensating rope, a tension weight)."
+    )
+
+
+class StartTension(_Model):
+    """Quasi-static tension known at the space-fixed end (`x = 0`), e.g. a compensating rope
+    measured up from the pit sheave: `P(x, t) = F0 - rho x (g_x - a)`."""
+
+    type: Literal["gravity_from_start"] = Field(description="Tension model.")
+    start_force: Positive = Field(description="Tension at x = 0 [N].")
+
+
+Tension = Annotated[
+    Union[ConstantTension, GravityTension, StartTension], Field(discriminator="type")
+]
+
+
+# --------------------------------------------------------------------------- components
+class _Distributed(_Model):
+    id: Id = Field(description="Unique component id.")
+    description: str = Field("", description="Free text.")
+    length: Union[Positive, Affine] = Field(
+        description="Length l(t) [m]: a constant or an affine combination of laws."
+    )
+    material_speed: Union[Literal["length_rate", "zero"], Affine] = Field(
+        "length_rate",
+        description="Speed v(t) [m/s] of the material through x = 0: `length_rate` (far end "
+        "attached to the material, v = dl/dt), `zero` (stationary material, a guide rope), or "
+        "the rate of an affine combination of position laws (a belt).",
+    )
+    linear_density: Positive = Field(description="Mass per unit length rho [kg/m].")
+    damping: NonNegative = Field(
+        0.0, description="Distributed viscous damping c [N s/m^2] on the material velocity."
+    )
+    trials: int = Field(
+        10, ge=1, le=MAX_TRIALS, description="Number of internal trial functions [-]."
+    )
+    orientation: Literal["down", "up", "horizontal"] = Field(
+        "down", description="Direction of increasing x: sets gravity along x (g, -g, 0)."
+    )
+
+
+class StringComponent(_Distributed):
+    """A taut string (lateral motion; the tension carries the load)."""
+
+    type: Literal["string"] = Field(description="Component type.")
+    tension: Tension = Field(description="How the tension P(x, t) is obtained.")
+
+
+class RodComponent(_Distributed):
+    """An elastic rod (axial motion; static stretch included, axial force `EA u_x`)."""
+
+    type: Literal["rod"] = Field(description="Component type.")
+    axial_stiffness: Positive = Field(description="Axial stiffness EA [N].")
+
+
+class PointMass(_Model):
+    """A point mass (car, counterweight). Has a coordinate in each direction something
+    attaches to it. Its axial coordinate is measured downward from its nominal position."""
+
+    type: Literal["point_mass"] = Field(description="Component type.")
+    id: Id = Field(description="Unique component id.")
+    description: str = Field("", description="Free text.")
+    mass: Positive = Field(description="Mass [kg].")
+
+
+class Support(_Model):
+    """A point fixed in space, or moving as an excitation of type `motion` prescribes."""
+
+    type: Literal["support"] = Field(description="Component type.")
+    id: Id = Field(description="Unique component id.")
+    description: str = Field("", description="Free text.")
+
+
+class Spring(_Model):
+    """A linear spring between two points (or a point and the ground) in one direction."""
+
+    type: Literal["spring"] = Field(description="Component type.")
+    id: Id = Field(description="Unique component id.")
+    stiffness: Positive = Field(description="Stiffness [N/m].")
+    direction: Direction = Field(description="Direction it acts in.")
+    ends: tuple[PointRef, Union[PointRef, Literal["ground"]]] = Field(
+        description="The two points it connects; the second may be `ground`."
+    )
+
+
+class Damper(_Model):
+    """A linear viscous damper between two points (or a point and the ground)."""
+
+    type: Literal["damper"] = Field(description="Component type.")
+    id: Id = Field(description="Unique component id.")
+    damping: Positive = Field(description="Damping coefficient [N s/m].")
+    direction: Direction = Field(description="Direction it acts in.")
+    ends: tuple[PointRef, Union[PointRef, Literal["ground"]]] = Field(
+        description="The two points it connects; the second may be `ground`."
+    )
+
+
+Component = Annotated[
+    Union[StringComponent, RodComponent, PointMass, Support, Spring, Damper],
+    Field(discriminator="type"),
+]
+
+
+# --------------------------------------------------------------------------- interfaces
+class Join(_Model):
+    """Matching condition: two points move together (displacements equal) in the directions
+    both have, or in `directions` when given."""
+
+    type: Literal["join"] = Field(description="Interface type.")
+    id: Id | None = Field(None, description="Optional name, used in messages.")
+    points: tuple[PointRef, PointRef] = Field(description="The two points joined.")
+    directions: tuple[Direction, ...] | None = Field(
+        None, description="Directions joined; default: those both points have."
+    )
+
+
+class Fixed(_Model):
+    """A point held at zero displacement in the given directions."""
+
+    type: Literal["fixed"] = Field(description="Interface type.")
+    id: Id | None = Field(None, description="Optional name, used in messages.")
+    point: PointRef = Field(description="The point held.")
+    directions: tuple[Direction, ...] = Field(
+        ("lateral", "axial"), min_length=1, description="Directions held."
+    )
+
+
+Interface = Annotated[Union[Join, Fixed], Field(discriminator="type")]
+
+
+# --------------------------------------------------------------------------- excitations
+class MotionExcitation(_Model):
+    """Prescribed displacement of a support in one direction (building sway, rail profile)."""
+
+    type: Literal["motion"] = Field(description="Excitation type.")
+    support: Id = Field(description="Id of a `support` component.")
+    direction: Direction = Field(description="Direction of the motion.")
+    displacement: Signal = Field(description="Displacement [m] of the support over time.")
+
+
+class ForceExcitation(_Model):
+    """A force on a point mass in one direction."""
+
+    type: Literal["force"] = Field(description="Excitation type.")
+    point: Id = Field(description="Id of a point mass.")
+    direction: Direction = Field(description="Direction of the force.")
+    force: Signal = Field(description="Force [N] over time.")
+
+
+Excitation = Annotated[Union[MotionExcitation, ForceExcitation], Field(discriminator="type")]
+
+
+# --------------------------------------------------------------------------- initial state
+class StaticInitial(_Model):
+    """Start from static equilibrium of the configuration at the start time, at rest."""
+
+    type: Literal["static"] = Field(description="Initial state type.")
+
+
+class RestInitial(_Model):
+    """Start with all displacements and velocities zero."""
+
+    type: Literal["rest"] = Field(description="Initial state type.")
+
+
+class CoordinatesInitial(_Model):
+    """Start at rest with given amplitudes of the internal trial functions (e.g.
+    `w0 = sum a_j sin(j pi xi)` for a string); all other coordinates zero."""
+
+    type: Literal["coordinates"] = Field(description="Initial state type.")
+    internal: dict[Id, tuple[Finite, ...]] = Field(
+        description="Per distributed component, amplitudes [m] of its first trial functions."
+    )
+
+
+Initial = Annotated[
+    Union[StaticInitial, RestInitial, CoordinatesInitial], Field(discriminator="type")
+]
+
+
+# --------------------------------------------------------------------------- settings
+class Solver(_Model):
+    """Time integration settings (scipy.integrate.solve_ivp)."""
+
+    start_time: Finite = Field(0.0, description="Start time [s].")
+    end_time: Finite = Field(description="End time [s]; must exceed start_time.")
+    output_step: Positive = Field(description="Time between output samples [s].")
+    method: Literal["RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"] = Field(
+        "DOP853",
+        description="Integrator; Radau, BDF and LSODA are implicit and get the analytic Jacobian.",
+    )
+    rtol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-8, description="Relative tolerance [-].")
+    atol: Annotated[float, Field(gt=0)] = Field(
+        1e-10, description="Absolute tolerance [m, m/s] on the independent coordinates."
+    )
+    max_step: Positive | None = Field(None, description="Largest step [s]; default unlimited.")
+
+
+class Output(_Model):
+    """What is written to the HDF5 result."""
+
+    path: str | None = Field(
+        None, description="Result file; relative paths are relative to the working directory. "
+        "Default `outputs/<name>.h5`."
+    )
+    grid_points: int = Field(
+        51, ge=2, le=10001, description="Evaluation points along each distributed component [-]."
+    )
+
+
+class Modes(_Model):
+    """Modal analysis settings."""
+
+    count: int = Field(6, ge=1, le=1000, description="Number of natural frequencies reported.")
+
+
+# --------------------------------------------------------------------------- the case
+class Case(_Model):
+    """One system: laws, components, interfaces, excitations, initial state and settings."""
+
+    schema_version: Literal[1] = Field(SCHEMA_VERSION, description="Case format version.")
+    name: Id = Field(description="Case name (used for the default output file).")
+    description: str = Field("", description="What the case is and where its values come from.")
+    gravity: NonNegative = Field(9.81, description="Gravitational acceleration g [m/s^2].")
+    laws: dict[Id, LawSpec] = Field({}, description="Named motion laws.")
+    components: tuple[Component, ...] = Field(min_length=1, description="The components.")
+    interfaces: tuple[Interface, ...] = Field((), description="Matching conditions.")
+    excitations: tuple[Excitation, ...] = Field((), description="Prescribed motions and forces.")
+    initial: Initial = Field(StaticInitial(type="static"), description="Initial state.")
+    solver: Solver = Field(description="Time integration settings.")
+    output: Output = Field(Output(), description="Output settings.")
+    modes: Modes = Field(Modes(), description="Modal analysis settings.")
+
+    @model_validator(mode="after")
+    def _check_references(self) -> "Case":
+        for path, message in reference_errors(self):
+            raise PydanticCustomError("reference", message, {"path": path})
+        if self.solver.end_time <= self.solver.start_time:
+            raise PydanticCustomError(
+                "reference",
+                "must exceed solver.start_time ({start})",
+                {"path": ("solver", "end_time"), "start": self.solver.start_time},
+            )
+        return self
+
+
+DISTRIBUTED = (StringComponent, RodComponent)
+LUMPED_POINTS = (PointMass, Support)
+
+
+def reference_errors(case: Case):
+    """Yield ``(key_path, message)`` for each id reference that does not resolve."""
+    by_id: dict[str, object] = {}
+    for i, comp in enumerate(case.components):
+        if comp.id in by_id:
+            yield ("components", i, "id"), f"duplicate component id '{comp.id}'"
+        by_id[comp.id] = comp
+
+    def point_error(ref: str) -> str | None:
+        name, _, end = ref.partition(".")
+        comp = by_id.get(name)
+        if comp is None:
+            return f"unknown point '{ref}': no component '{name}' (known: {_known(by_id)})"
+        if isinstance(comp, DISTRIBUTED) and not end:
+            return f"'{ref}' is a {comp.type}: name an end, '{name}.start' or '{name}.end'"
+        if isinstance(comp, LUMPED_POINTS) and end:
+            return f"'{ref}': a {comp.type} has no ends, write '{name}'"
+        if not isinstance(comp, DISTRIBUTED + LUMPED_POINTS):
+            return f"'{ref}' is a {comp.type}, not a point"
+        return None
+
+    def law_errors(signal, path):
+        terms = ()
+        if isinstance(signal, str):
+            terms = ((signal, path),)
+        elif isinstance(signal, Affine):
+            terms = ((t.law, path + ("terms", k, "law")) for k, t in enumerate(signal.terms))
+        for name, p in terms:
+            if name not in case.laws:
+                known = ", ".join(sorted(case.laws)) or "none defined"
+                yield p, f"unknown law '{name}' (known: {known})"
+
+    for i, comp in enumerate(case.components):
+        base = ("components", i)
+        if isinstance(comp, DISTRIBUTED):
+            yield from law_errors(comp.length, base + ("length",))
+            if isinstance(comp.material_speed, Affine):
+                yield from law_errors(comp.material_speed, base + ("material_speed",))
+            tension = getattr(comp, "tension", None)
+            if isinstance(tension, GravityTension) and isinstance(tension.end_mass, str):
+                target = by_id.get(tension.end_mass)
+                if not isinstance(target, PointMass):
+                    yield base + ("tension", "end_mass"), (
+                        f"'{tension.end_mass}' is not a point mass id"
+                    )
+        if isinstance(comp, (Spring, Damper)):
+            for k, ref in enumerate(comp.ends):
+                if ref != "ground" and (msg := point_error(ref)):
+                    yield base + ("ends", k), msg
+    for i, itf in enumerate(case.interfaces):
+        refs = itf.points if isinstance(itf, Join) else (itf.point,)
+        for k, ref in enumerate(refs):
+            if msg := point_error(ref):
+                key = ("points", k) if isinstance(itf, Join) else ("point",)
+                yield ("interfaces", i) + key, msg
+    for i, exc in enumerate(case.excitations):
+        base = ("excitations", i)
+        if isinstance(exc, MotionExcitation):
+            if not isinstance(by_id.get(exc.support), Support):
+                yield base + ("support",), f"'{exc.support}' is not a support id"
+            yield from law_errors(exc.displacement, base + ("displacement",))
+        else:
+            if not isinstance(by_id.get(exc.point), PointMass):
+                yield base + ("point",), f"'{exc.point}' is not a point mass id"
+            yield from law_errors(exc.force, base + ("force",))
+    if isinstance(case.initial, CoordinatesInitial):
+        for name, amps in case.initial.internal.items():
+            comp = by_id.get(name)
+            if not isinstance(comp, DISTRIBUTED):
+                yield ("initial", "internal", name), f"'{name}' is not a distributed component"
+            elif len(amps) > comp.trials:
+                yield ("initial", "internal", name), (
+                    f"{len(amps)} amplitudes given but '{name}' has {comp.trials} trials"
+                )
+
+
+def _known(by_id: dict) -> str:
+    names = sorted(by_id)
+    return ", ".join(names[:12]) + (", ..." if len(names) > 12 else "")
+
+
+def split_point(ref: str) -> tuple[str, str | None]:
+    """``'hoist.end' -> ('hoist', 'end')``, ``'car' -> ('car', None)``."""
+    m = re.fullmatch(r"(.+?)(?:\.(start|end))?", ref)
+    return m.group(1), m.group(2)

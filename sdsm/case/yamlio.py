@@ -1,0 +1,263 @@
+"""Safe YAML reading that remembers where every key is, and YAML writing of case data.
+
+:func:`parse_yaml` has ``yaml.safe_load`` semantics (plain data only: no Python object tags)
+and returns, beside the data, the 1-based line of every mapping key and sequence item, indexed
+by its key path (``('components', 0, 'linear_density') -> 14``), so that validation messages
+can point into the file. Duplicate keys in a mapping are an error, not "last one wins".
+
+Numbers like ``1e3`` or ``2.5e-4`` are read as floats (YAML 1.2, as editors read them); plain
+PyYAML would read them as strings.
+"""
+from __future__ import annotations
+
+import re
+from typing import Any
+
+import yaml
+
+from sdsm.errors import CaseError
+
+KeyPath = tuple  # of str (mapping keys) and int (sequence indices)
+
+MAX_NODES = 1_000_000
+"""Most nodes visited while indexing lines (guards against alias expansion bombs)."""
+
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+_TAG_PREFIX = "tag:yaml.org,2002:"
+
+
+class LineLoader(yaml.SafeLoader):
+    """A :class:`yaml.SafeLoader` that records the line of every key and item.
+
+    After :meth:`get_single_data`, :attr:`lines` maps key paths to 1-based lines and
+    :attr:`duplicates` lists ``(parent_path, key, line, first_line)`` of repeated keys.
+    """
+
+    def __init__(self, stream: str):
+        super().__init__(stream)
+        self.lines: dict[KeyPath, int] = {}
+        self.duplicates: list[tuple[KeyPath, Any, int, int]] = []
+        self._visited = 0
+        self._flattened: set[int] = set()
+
+    def get_single_node(self) -> yaml.Node | None:
+        self.get_event()  # stream start
+        document = None
+        if not self.check_event(yaml.StreamEndEvent):
+            document = self.compose_document()
+        if not self.check_event(yaml.StreamEndEvent):
+            raise SecondDocumentError(self.get_event().start_mark)
+        self.get_event()
+        return document
+
+    def construct_document(self, node: yaml.Node) -> Any:
+        self.lines[()] = node.start_mark.line + 1
+        self._index(node, (), set())
+        return super().construct_document(node)
+
+    def _index(self, node: yaml.Node, path: KeyPath, ancestors: set[int]) -> None:
+        self._visited += 1
+        if self._visited > MAX_NODES:
+            raise CaseError(f"more than {MAX_NODES} YAML nodes (aliases expanding too far?)")
+        if id(node) in ancestors:  # a recursive alias: construction handles it, indexing stops
+            return
+        if isinstance(node, yaml.MappingNode):
+            if id(node) not in self._flattened:  # an aliased mapping is checked once
+                self._check_duplicates(node, path)
+                self.flatten_mapping(node)  # resolve `<<` merge keys, as construction will
+                self._flattened.add(id(node))
+            ancestors = ancestors | {id(node)}
+            for key_node, value_node in node.value:
+                key = self._key(key_node)
+                if key is _UNHASHABLE:
+                    continue
+                self.lines[path + (key,)] = key_node.start_mark.line + 1
+                self._index(value_node, path + (key,), ancestors)
+        elif isinstance(node, yaml.SequenceNode):
+            ancestors = ancestors | {id(node)}
+            for i, item in enumerate(node.value):
+                self.lines[path + (i,)] = item.start_mark.line + 1
+                self._index(item, path + (i,), ancestors)
+
+    def _key(self, key_node: yaml.Node) -> Any:
+        if not isinstance(key_node, yaml.ScalarNode):
+            return _UNHASHABLE  # complex keys: construction will reject them
+        key = self.construct_object(key_node, deep=True)
+        try:
+            hash(key)
+        except TypeError:
+            return _UNHASHABLE
+        return key
+
+    def _check_duplicates(self, node: yaml.MappingNode, path: KeyPath) -> None:
+        seen: dict[Any, int] = {}
+        for key_node, _ in node.value:
+            if key_node.tag == _MERGE_TAG:
+                continue
+            key = self._key(key_node)
+            if key is _UNHASHABLE:
+                continue
+            line = key_node.start_mark.line + 1
+            if key in seen:
+                self.duplicates.append((path, key, line, seen[key]))
+            else:
+                seen[key] = line
+
+
+_UNHASHABLE = object()
+
+
+class UnsupportedTagError(yaml.constructor.ConstructorError):
+    """A node has a tag outside plain YAML data (``!!python/object``, a custom ``!tag``)."""
+
+    def __init__(self, tag: str, mark):
+        if tag.startswith(_TAG_PREFIX):
+            tag = "!!" + tag[len(_TAG_PREFIX):]
+        super().__init__(None, None, f"unsupported YAML tag '{tag}'", mark)
+        self.tag = tag
+
+
+class SecondDocumentError(yaml.composer.ComposerError):
+    """The stream holds more than one document."""
+
+    def __init__(self, mark):
+        super().__init__(None, None, "a case is one YAML document, found a second one", mark)
+
+
+def _construct_undefined(loader: LineLoader, node: yaml.Node):
+    raise UnsupportedTagError(node.tag, node.start_mark)
+
+
+LineLoader.add_constructor(None, _construct_undefined)
+
+# YAML 1.2 floats without a dot or without an exponent sign (`1e3`, `2.5e-4`, `1.0e3`).
+LineLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
+
+
+def parse_yaml(text: str, name: str) -> tuple[Any, dict[KeyPath, int]]:
+    """Parse one YAML document of plain data.
+
+    Parameters
+    ----------
+    text : str
+        The YAML text.
+    name : str
+        File name used in messages.
+
+    Returns
+    -------
+    data : Any
+        The document (``None`` when it is empty).
+    lines : dict
+        1-based line of every mapping key and sequence item by key path; ``()`` is the root.
+
+    Raises
+    ------
+    CaseError
+        ``<name>:<line>: invalid YAML: <problem>`` for syntax errors, unsupported tags and
+        duplicate keys.
+    """
+    loader = None
+    try:
+        loader = LineLoader(text)
+        data = loader.get_single_data()
+    except UnsupportedTagError as exc:
+        raise CaseError(
+            f"{_where(exc, name)}unsupported YAML tag '{exc.tag}' (a case holds plain data "
+            "only: mappings, lists, strings, numbers, booleans, null)"
+        ) from None
+    except yaml.MarkedYAMLError as exc:
+        raise CaseError(f"{_where(exc, name)}invalid YAML: {_problem(exc)}") from None
+    except yaml.reader.ReaderError as exc:
+        line = text.count("\n", 0, exc.position) + 1
+        raise CaseError(
+            f"{name}:{line}: invalid YAML: control character U+{exc.character:04X} is not allowed"
+        ) from None
+    except yaml.YAMLError as exc:
+        raise CaseError(f"{name}: invalid YAML: {exc}") from None
+    except CaseError as exc:
+        raise CaseError(f"{name}: {exc}") from None
+    except RecursionError:
+        raise CaseError(f"{name}: invalid YAML: nested too deeply") from None
+    finally:
+        if loader is not None:
+            loader.dispose()
+    if loader.duplicates:
+        path, key, line, first = loader.duplicates[0]
+        where = f"{format_key_path(data, path)}: " if path else ""
+        raise CaseError(f"{name}:{line}: {where}duplicate key {key!r} (first at line {first})")
+    return data, loader.lines
+
+
+def parse_value(text: str) -> Any:
+    """Parse a single YAML value (an override) with the same rules as case files.
+
+    Raises
+    ------
+    yaml.YAMLError
+        When the text is not valid YAML or uses an unsupported tag.
+    """
+    loader = LineLoader(text)
+    try:
+        return loader.get_single_data()
+    finally:
+        loader.dispose()
+
+
+def dump_yaml(data: Any) -> str:
+    """Block-style YAML of plain data, keys in their given order."""
+    return yaml.safe_dump(
+        data, sort_keys=False, allow_unicode=True, default_flow_style=False, width=100
+    )
+
+
+_ID = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
+
+
+def item_id(item: Any) -> str | None:
+    """The ``id`` of a list item when it is a mapping with a well-formed string id."""
+    if isinstance(item, dict):
+        ident = item.get("id")
+        if isinstance(ident, str) and _ID.match(ident):
+            return ident
+    return None
+
+
+def format_key_path(data: Any, path: KeyPath) -> str:
+    """The key path as users write it, list items with an ``id`` shown by their id.
+
+    ``('components', 0, 'linear_density') -> 'components.hoist.linear_density'`` when item 0
+    has ``id: hoist``; other items by index: ``'interfaces[2].points[1]'``.
+    """
+    out = ""
+    node = data
+    for seg in path:
+        if isinstance(seg, int) and not isinstance(node, dict):
+            ident = None
+            if isinstance(node, list) and 0 <= seg < len(node):
+                ident = item_id(node[seg])
+                node = node[seg]
+            else:
+                node = None
+            out += f".{ident}" if ident and out else f"[{seg}]"
+        else:
+            out += f".{seg}" if out else str(seg)
+            node = node.get(seg) if isinstance(node, dict) else None
+    return out
+
+
+def _where(exc: yaml.MarkedYAMLError, name: str) -> str:
+    mark = exc.problem_mark or exc.context_mark
+    return f"{name}:{mark.line + 1}: " if mark is not None else f"{name}: "
+
+
+def _problem(exc: yaml.MarkedYAMLError) -> str:
+    problem = exc.problem or "syntax error"
+    if exc.context and exc.context_mark is not None and exc.problem_mark is not None:
+        if exc.context_mark.line != exc.problem_mark.line:
+            return f"{problem} ({exc.context} at line {exc.context_mark.line + 1})"
+    return f"{problem} ({exc.context})" if exc.context else problem

@@ -1,0 +1,200 @@
+"""Length-variant distributed components: strings (lateral) and rods (axial).
+
+Field equation on ``x in [0, l(t)]`` (method.md §4), for ``w`` the lateral (string) or axial
+(rod) displacement:
+
+    rho D2w/Dt2 - (P w_x)_x + c Dw/Dt = f,      D/Dt = d/dt|xi + beta d/dxi,
+    beta = (v - xi dl/dt) / l = b0 + b1 xi,
+
+with ``P`` the tension (string) or ``EA`` (rod, ``f = rho (g_x - dv/dt)`` the weight and the
+inertia of the rope's rigid motion). With ``w = sum_k N_k(xi) Q_k`` and Galerkin projection onto
+``N_i`` the component contributes
+
+    M = rho l I(0;0,0)
+    G = 2 rho l [b0 I(0;0,1) + b1 I(1;0,1)] + c l I(0;0,0)
+    K = rho l [c0 I(0;0,1) + c1 I(1;0,1) + b0^2 I(0;0,2) + 2 b0 b1 I(1;0,2) + b1^2 I(2;0,2)]
+        + c l [b0 I(0;0,1) + b1 I(1;0,1)] + (1/l) [P0 I(0;1,1) + P1 I(1;1,1)]
+    F = rho l (g_x - dv/dt) int N_i            (rods only)
+
+where ``I(p;a,b) = int xi^p N_i^(a) N_k^(b) dxi``, ``P = P0 + P1 xi`` and
+``beta_t + beta beta_xi = c0 + c1 xi``. Each matrix below is one of those integrals; the scalar
+factors are the only thing computed per time step.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sdsm.basis.sine import SineBasis
+from sdsm.errors import PhysicsError
+
+# The dimensionless integrals each kind of matrix is built from, in coefficient order.
+M_TERMS = ((0, 0, 0),)
+G_TERMS = ((0, 0, 0), (0, 0, 1), (1, 0, 1))
+K_TERMS = ((0, 0, 1), (1, 0, 1), (0, 0, 2), (1, 0, 2), (2, 0, 2), (0, 1, 1), (1, 1, 1))
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """Length and material motion at one or many instants (arrays broadcast over time)."""
+
+    l: np.ndarray
+    dl: np.ndarray
+    ddl: np.ndarray
+    v: np.ndarray
+    dv: np.ndarray
+
+    @property
+    def beta(self):
+        """``beta = b0 + b1 xi``: returns ``(b0, b1)``."""
+        return self.v / self.l, -self.dl / self.l
+
+    @property
+    def beta_rate(self):
+        """``beta_t + beta beta_xi = c0 + c1 xi``: returns ``(c0, c1)``."""
+        l, dl = self.l, self.dl
+        c0 = self.dv / l - 2.0 * self.v * dl / l**2
+        c1 = -self.ddl / l + 2.0 * dl**2 / l**2
+        return c0, c1
+
+
+@dataclass(frozen=True)
+class Tension:
+    """``P(xi, t) = P0 + P1 xi`` from the quasi-static rope equilibrium (method.md §5).
+
+    ``kind``: ``constant`` (``P = value``), ``end`` (``(m + rho l (1 - xi)) (g_x - a) + F``) or
+    ``start`` (``F - rho l xi (g_x - a)``), ``a`` the material acceleration.
+    """
+
+    kind: str
+    force: float
+    mass: float = 0.0
+
+    def coefficients(self, rho: float, gx: float, kin: Kinematics):
+        if self.kind == "constant":
+            return self.force + 0.0 * kin.l, 0.0 * kin.l
+        load = rho * kin.l * (gx - kin.dv)
+        if self.kind == "end":
+            return (self.mass * (gx - kin.dv) + self.force) + load, -load
+        return self.force + 0.0 * kin.l, -load
+
+
+@dataclass(frozen=True)
+class Distributed:
+    """A string (``kind='string'``, lateral, ``tension`` given) or a rod (``kind='rod'``,
+    axial, ``axial_stiffness`` given), discretized by ``basis``.
+
+    ``length`` and ``material`` are laws (``evaluate(t) -> (pos, vel, acc, jerk)``); ``material``
+    ``None`` means the material speed equals the length rate; ``gx`` is gravity along ``x``.
+    """
+
+    id: str
+    kind: str
+    basis: SineBasis
+    length: object
+    material: object | None
+    linear_density: float
+    damping: float
+    gx: float
+    orientation_sign: float
+    tension: Tension | None = None
+    axial_stiffness: float = 0.0
+
+    @property
+    def direction(self) -> str:
+        return "lateral" if self.kind == "string" else "axial"
+
+    # ------------------------------------------------------------------ time functions
+    def kinematics(self, t, frozen: bool = False) -> Kinematics:
+        lrow = self.length.evaluate(t)
+        zero = 0.0 * lrow[0]
+        if frozen:
+            return Kinematics(lrow[0], zero, zero, zero, zero)
+        if self.material is None:
+            v, dv = lrow[1], lrow[2]
+        else:
+            mrow = self.material.evaluate(t)
+            v, dv = mrow[1], mrow[2]
+        return Kinematics(lrow[0], lrow[1], lrow[2], v, dv)
+
+    def tension_coefficients(self, kin: Kinematics):
+        """``(P0, P1)`` with ``P = P0 + P1 xi``: the string tension, or ``(EA, 0)`` for a rod."""
+        if self.kind == "rod":
+            return self.axial_stiffness + 0.0 * kin.l, 0.0 * kin.l
+        return self.tension.coefficients(self.linear_density, self.gx, kin)
+
+    def check(self, t, kin: Kinematics, p0, p1) -> None:
+        """Raise :class:`PhysicsError` where the length is not positive or a string is slack."""
+        if np.any(kin.l <= 0.0):
+            i = int(np.argmax(np.atleast_1d(kin.l) <= 0.0))
+            ti = float(np.atleast_1d(t)[i])
+            raise PhysicsError(
+                f"component {self.id}: length reaches {float(np.atleast_1d(kin.l)[i]):.6g} m "
+                f"at t = {ti:.6g} s (must stay > 0)", time=ti, component=self.id)
+        if self.kind != "string":
+            return
+        pl = p0 + p1
+        bad = np.minimum(p0, pl) <= 0.0
+        if np.any(bad):
+            i = int(np.argmax(np.atleast_1d(bad)))
+            ti = float(np.atleast_1d(t)[i])
+            at_start = np.atleast_1d(p0)[i] <= np.atleast_1d(pl)[i]
+            where = "x = 0 (start)" if at_start else f"x = {float(np.atleast_1d(kin.l)[i]):.6g} m (end)"
+            value = float(min(np.atleast_1d(p0)[i], np.atleast_1d(pl)[i]))
+            raise PhysicsError(
+                f"component {self.id}: tension falls to {value:.6g} N at {where} at t = {ti:.6g} s: "
+                "the rope goes slack and the string model is invalid", time=ti, component=self.id)
+
+    def coefficients(self, t: float, frozen: bool = False):
+        """Scalar factors of the blocks of :meth:`blocks` at time ``t``: ``(cM, cG, cK, cF)``."""
+        kin = self.kinematics(t, frozen)
+        p0, p1 = self.tension_coefficients(kin)
+        self.check(t, kin, p0, p1)
+        rho, c, l = self.linear_density, self.damping, kin.l
+        b0, b1 = kin.beta
+        c0, c1 = kin.beta_rate
+        rl = rho * l
+        cM = np.array([rl])
+        cG = np.array([c * l, 2.0 * rl * b0, 2.0 * rl * b1])
+        cK = np.array([rl * c0 + c * l * b0, rl * c1 + c * l * b1,
+                       rl * b0**2, 2.0 * rl * b0 * b1, rl * b1**2, p0 / l, p1 / l])
+        cF = np.array([rl * (self.gx - kin.dv)]) if self.kind == "rod" else np.zeros(0)
+        return cM, cG, cK, cF
+
+    def blocks(self):
+        """Constant dimensionless matrices, in the order of :meth:`coefficients`."""
+        b = self.basis
+        M = tuple(b.integral(*k) for k in M_TERMS)
+        G = tuple(b.integral(*k) for k in G_TERMS)
+        K = tuple(b.integral(*k) for k in K_TERMS)
+        F = (b.load(0, 0),) if self.kind == "rod" else ()
+        return M, G, K, F
+
+    # ------------------------------------------------------------------ recovery
+    def fields(self, times, q, qdot, xi):
+        """Fields on the grid ``xi`` from coordinates ``q``, ``qdot`` of shape ``(nt, size)``.
+
+        Returns a dict of arrays ``(nt, len(xi))`` (``displacement`` [m], ``velocity`` (material
+        velocity ``Dw/Dt``) [m/s], ``slope`` ``w_x`` [-], ``tension`` [N]) and ``(nt,)`` arrays
+        ``length`` [m], ``length_rate`` [m/s], ``material_speed`` [m/s].
+        """
+        kin = self.kinematics(times)
+        n0 = self.basis.evaluate(xi, 0)
+        n1 = self.basis.evaluate(xi, 1)
+        w = q @ n0.T
+        wxi = q @ n1.T
+        b0, b1 = kin.beta
+        l = kin.l[:, None]
+        out = {
+            "displacement": w,
+            "velocity": qdot @ n0.T + (b0[:, None] + b1[:, None] * xi) * wxi,
+            "slope": wxi / l,
+        }
+        if self.kind == "rod":
+            out["tension"] = self.axial_stiffness * wxi / l
+        else:
+            p0, p1 = self.tension_coefficients(kin)
+            out["tension"] = p0[:, None] + p1[:, None] * xi + 0.0 * w
+        out.update(length=kin.l, length_rate=kin.dl, material_speed=kin.v)
+        return out

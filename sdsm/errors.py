@@ -1,0 +1,45 @@
+"""Typed errors of the sdsm pipeline.
+
+Every stage (``load_case -> build -> run -> write``) fails with one of these; callers branch on
+the class or on :attr:`SdsmError.exit_code`, never on the message text. Messages are one line and
+say what was expected and where (file and key path, component or interface id, time).
+"""
+from __future__ import annotations
+
+
+class SdsmError(Exception):
+    """Base class: a one-line message and the process exit code the CLI uses."""
+
+    exit_code = 1
+
+
+class CaseError(SdsmError):
+    """The case file (or an override) is invalid: names the file, key path and line."""
+
+    exit_code = 2
+
+
+class BuildError(SdsmError):
+    """The case is well-formed but cannot be assembled (names the component or interface)."""
+
+    exit_code = 2
+
+
+class PhysicsError(SdsmError):
+    """The model became invalid during the run (slack rope, zero length, solver failure).
+
+    ``time`` is the instant [s] and ``component`` the id where it happened, when known.
+    """
+
+    exit_code = 3
+
+    def __init__(self, message: str, *, time: float | None = None, component: str | None = None):
+        super().__init__(message)
+        self.time = time
+        self.component = component
+
+
+class OutputError(SdsmError):
+    """The result could not be written (unwritable directory, disk full)."""
+
+    exit_code = 4

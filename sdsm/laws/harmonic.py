@@ -1,0 +1,106 @@
+"""Harmonic law with an optional smooth amplitude ramp (building sway)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.polynomial import polynomial as npoly
+
+from sdsm.laws.base import Law, as_times, stack_rows
+
+_SMOOTHSTEP = np.array([0.0, 0.0, 0.0, 0.0, 35.0, -84.0, 70.0, -20.0])
+"""Septic smoothstep ``35s^4 - 84s^5 + 70s^6 - 20s^7``: 0 -> 1 with three zero end derivatives."""
+_SMOOTHSTEP_ROWS = (_SMOOTHSTEP, npoly.polyder(_SMOOTHSTEP), npoly.polyder(_SMOOTHSTEP, 2),
+                    npoly.polyder(_SMOOTHSTEP, 3))
+
+
+def smoothstep_rows(u: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Septic smoothstep and its first three derivatives with respect to ``u``.
+
+    Parameters
+    ----------
+    u : numpy.ndarray
+        Normalised time; values outside ``[0, 1]`` are clipped, so the step is 0 before and 1
+        after, with zero derivatives outside.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``S(u), S'(u), S''(u), S'''(u)``.
+    """
+    s = np.clip(u, 0.0, 1.0)
+    return tuple(npoly.polyval(s, c) for c in _SMOOTHSTEP_ROWS)
+
+
+@dataclass(frozen=True)
+class Harmonic(Law):
+    """``offset + amplitude * r(t) * sin(2 pi f (t - start_time) + phase)``.
+
+    Parameters
+    ----------
+    amplitude : float
+        Amplitude [m].
+    frequency : float
+        Frequency [Hz], > 0.
+    phase : float
+        Phase at ``start_time`` [rad].
+    offset : float
+        Constant position offset [m].
+    start_time : float
+        Time origin of the phase and of the ramp [s].
+    ramp_time : float
+        Ramp duration [s]. With 0, ``r = 1`` for all t (a pure sinusoid, also before
+        ``start_time``); with > 0, ``r`` is the septic smoothstep from 0 at ``start_time`` to 1
+        at ``start_time + ramp_time`` (C3), so the value before ``start_time`` is ``offset``.
+    """
+
+    amplitude: float
+    frequency: float
+    phase: float = 0.0
+    offset: float = 0.0
+    start_time: float = 0.0
+    ramp_time: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not self.frequency > 0.0:
+            raise ValueError(f"Harmonic frequency must be > 0 Hz, got {self.frequency}")
+        if not self.ramp_time >= 0.0:
+            raise ValueError(f"Harmonic ramp_time must be >= 0 s, got {self.ramp_time}")
+
+    def _sine_rows(self, tau: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Unit-amplitude sine and its first three time derivatives at ``tau = t - t0``."""
+        omega = 2.0 * math.pi * self.frequency
+        theta = omega * tau + self.phase
+        sin, cos = np.sin(theta), np.cos(theta)
+        return (sin, omega * cos, -omega**2 * sin, -omega**3 * cos)
+
+    def _ramp_rows(self, tau: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Ramp ``r`` and its first three time derivatives at ``tau = t - t0``."""
+        if self.ramp_time == 0.0:
+            one = np.ones_like(tau)
+            return (one, 0.0 * one, 0.0 * one, 0.0 * one)
+        rows = smoothstep_rows(tau / self.ramp_time)
+        return tuple(row / self.ramp_time**k for k, row in enumerate(rows))
+
+    def evaluate(self, t: float | np.ndarray) -> np.ndarray:
+        """Rows with the exact product-rule terms of the ramp; see :meth:`Law.evaluate`."""
+        times = as_times(t)
+        tau = times - self.start_time
+        s0, s1, s2, s3 = self._sine_rows(tau)
+        r0, r1, r2, r3 = self._ramp_rows(tau)
+        a = self.amplitude
+        rows = (
+            self.offset + a * r0 * s0,
+            a * (r1 * s0 + r0 * s1),
+            a * (r2 * s0 + 2.0 * r1 * s1 + r0 * s2),
+            a * (r3 * s0 + 3.0 * r2 * s1 + 3.0 * r1 * s2 + r0 * s3),
+        )
+        return stack_rows(rows, times.shape)
+
+    @property
+    def breakpoints(self) -> tuple[float, ...]:
+        """Ramp start and end [s] (the fourth derivative jumps there); empty without ramp."""
+        if self.ramp_time == 0.0:
+            return ()
+        return (self.start_time, self.start_time + self.ramp_time)

@@ -1,0 +1,120 @@
+"""Pydantic models of the motion laws as written in a YAML case file.
+
+The ``type`` key selects the law; :data:`LawSpec` is the discriminated union. The models only
+describe and validate; :func:`sdsm.laws.make_law` builds the runtime law.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field, FiniteFloat, field_validator, model_validator
+
+
+class _LawModel(BaseModel):
+    """Common configuration: immutable, unknown keys rejected."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+class ConstantLaw(_LawModel):
+    """Constant position (a fixed rope length, a fixed support)."""
+
+    type: Literal["constant"] = Field("constant", description="Law type discriminator.")
+    value: FiniteFloat = Field(description="Position [m] (or [rad] for a rotation).")
+
+
+class LinearLaw(_LawModel):
+    """Motion at constant speed: position = initial + speed * (t - start_time) for all t."""
+
+    type: Literal["linear"] = Field("linear", description="Law type discriminator.")
+    initial: FiniteFloat = Field(0.0, description="Position at start_time [m].")
+    speed: FiniteFloat = Field(description="Constant speed [m/s].")
+    start_time: FiniteFloat = Field(0.0, description="Time where position = initial [s].")
+
+
+class PolynomialLaw(_LawModel):
+    """Polynomial position sum_k c_k (t - start_time)^k for all t."""
+
+    type: Literal["polynomial"] = Field("polynomial", description="Law type discriminator.")
+    coefficients: tuple[FiniteFloat, ...] = Field(
+        min_length=1,
+        description="Coefficients c0, c1, c2, ... in [m], [m/s], [m/s^2], ... (at least one).",
+    )
+    start_time: FiniteFloat = Field(0.0, description="Time origin of the powers [s].")
+
+
+class HarmonicLaw(_LawModel):
+    """Sinusoid offset + amplitude * r(t) * sin(2 pi frequency (t - start_time) + phase).
+
+    With ramp_time > 0 the amplitude factor r(t) rises smoothly (C3 septic smoothstep) from 0
+    at start_time to 1 at start_time + ramp_time, and the position is offset before start_time;
+    with ramp_time = 0, r = 1 for all t. Used for building sway.
+    """
+
+    type: Literal["harmonic"] = Field("harmonic", description="Law type discriminator.")
+    amplitude: FiniteFloat = Field(description="Amplitude [m].")
+    frequency: FiniteFloat = Field(gt=0.0, description="Frequency [Hz], > 0.")
+    phase: FiniteFloat = Field(0.0, description="Phase at start_time [rad].")
+    offset: FiniteFloat = Field(0.0, description="Mean position [m].")
+    start_time: FiniteFloat = Field(0.0, description="Time origin of phase and ramp [s].")
+    ramp_time: FiniteFloat = Field(
+        0.0, ge=0.0, description="Duration of the smooth amplitude ramp [s]; 0 for no ramp."
+    )
+
+
+class JerkLimitedLaw(_LawModel):
+    """Elevator travel: rest-to-rest 7-phase S-curve with limited speed, acceleration, jerk.
+
+    Position is initial before start_time and initial + distance after arrival; the limits
+    are never exceeded and the distance is exact also for short trips.
+    """
+
+    type: Literal["jerk_limited"] = Field("jerk_limited", description="Law type discriminator.")
+    distance: FiniteFloat = Field(
+        description="Signed travel distance [m], nonzero; negative travels downwards."
+    )
+    max_speed: FiniteFloat = Field(gt=0.0, description="Speed limit [m/s], > 0.")
+    max_acceleration: FiniteFloat = Field(gt=0.0, description="Acceleration limit [m/s^2], > 0.")
+    max_jerk: FiniteFloat = Field(gt=0.0, description="Jerk limit [m/s^3], > 0.")
+    start_time: FiniteFloat = Field(0.0, description="Departure time [s].")
+    initial: FiniteFloat = Field(0.0, description="Position before departure [m].")
+
+    @field_validator("distance")
+    @classmethod
+    def _nonzero_distance(cls, value: float) -> float:
+        if value == 0.0:
+            raise ValueError("distance must be nonzero [m]")
+        return value
+
+
+class TabulatedLaw(_LawModel):
+    """Position samples (time, value) read from a CSV file, interpolated by a quintic spline.
+
+    The law is defined between the first and last tabulated time (after time_offset).
+    """
+
+    type: Literal["tabulated"] = Field("tabulated", description="Law type discriminator.")
+    file: Path = Field(description="CSV file path, relative to the case file's directory.")
+    time_column: int = Field(0, ge=0, description="Zero-based column of the time [s].")
+    value_column: int = Field(1, ge=0, description="Zero-based column of the position [m].")
+    skip_header: int | None = Field(
+        None,
+        ge=0,
+        description="Leading lines to skip [-]; default: skip lines that are not numeric.",
+    )
+    scale: FiniteFloat = Field(1.0, description="Factor applied to the values [-].")
+    time_offset: FiniteFloat = Field(0.0, description="Added to the tabulated times [s].")
+
+    @model_validator(mode="after")
+    def _distinct_columns(self) -> TabulatedLaw:
+        if self.time_column == self.value_column:
+            raise ValueError("time_column and value_column must differ")
+        return self
+
+
+LawSpec = Annotated[
+    Union[ConstantLaw, LinearLaw, PolynomialLaw, HarmonicLaw, JerkLimitedLaw, TabulatedLaw],
+    Field(discriminator="type"),
+]
+"""Any motion law of a case file, selected by its ``type`` key."""

@@ -1,0 +1,115 @@
+"""Time integration of an assembled model.
+
+The loop drives one of scipy's ``OdeSolver`` classes step by step (what ``solve_ivp`` does
+internally), evaluates its dense output at the output times, checks the state after each step
+and reports progress; implicit methods get the analytic Jacobian of :func:`first_order`.
+"""
+from __future__ import annotations
+
+import time as _time
+from typing import Callable
+
+import numpy as np
+import scipy.linalg
+from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
+
+from sdsm.assembly.model import Model, first_order
+from sdsm.case.schema import CoordinatesInitial, RestInitial
+from sdsm.errors import BuildError, PhysicsError
+from sdsm.solve.result import Result
+
+METHODS = {"RK45": RK45, "RK23": RK23, "DOP853": DOP853, "Radau": Radau, "BDF": BDF,
+           "LSODA": LSODA}
+IMPLICIT = {"Radau", "BDF", "LSODA"}
+
+
+def output_times(t0: float, t1: float, step: float) -> np.ndarray:
+    """``t0, t0 + step, ...`` up to and including ``t1`` (the last sample is ``t1``)."""
+    n = int(np.floor((t1 - t0) / step + 1e-9))
+    times = t0 + step * np.arange(n + 1)
+    return times if np.isclose(times[-1], t1, rtol=0, atol=1e-9 * step) else np.append(times, t1)
+
+
+def check_configuration(model: Model, times: np.ndarray) -> None:
+    """Lengths positive and strings taut at ``times`` and at every law breakpoint (before any
+    integration; raises :class:`PhysicsError` saying when and where)."""
+    t0, t1 = times[0], times[-1]
+    for comp, _ in model.components:
+        extra = [b for law in (comp.length, comp.material) if law is not None
+                 for b in law.breakpoints if t0 <= b <= t1]
+        grid = np.union1d(np.union1d(times, np.linspace(t0, t1, 4001)), extra)
+        kin = comp.kinematics(grid)
+        comp.check(grid, kin, *comp.tension_coefficients(kin))
+
+
+def initial_state(model: Model, initial=None) -> tuple[np.ndarray, np.ndarray]:
+    """``(z0, z0')`` at the start time: static equilibrium (default), rest, or given internal
+    amplitudes; velocities are zero."""
+    initial = initial if initial is not None else model.meta.get("initial")
+    t0, n = model.t_span[0], model.n
+    T = model.reduction.T
+    if isinstance(initial, RestInitial):
+        return np.zeros(n), np.zeros(n)
+    if isinstance(initial, CoordinatesInitial):
+        q = np.zeros(T.shape[0])
+        for comp, sl in model.components:
+            amps = initial.internal.get(comp.id, ())
+            first = sl.start + comp.basis.n_boundary
+            q[first: first + len(amps)] = amps
+        return T.T @ q, np.zeros(n)
+    _, _, K, f = model.matrices(t0)
+    try:
+        z0 = scipy.linalg.solve(K, f, assume_a="sym")
+    except (scipy.linalg.LinAlgError, ValueError):
+        z0 = None
+    if z0 is None or not np.all(np.isfinite(z0)) or np.linalg.cond(K) > 1e13:
+        raise BuildError("initial: no static equilibrium at the start time (an unrestrained "
+                         "motion, e.g. a body with no spring in one direction); use "
+                         "initial: {type: rest}")
+    return z0, np.zeros(n)
+
+
+def run(model: Model, solver=None, *, progress: Callable[[float], None] | None = None) -> Result:
+    """Integrate ``model`` with the settings ``solver`` (default: the case's) and return the
+    :class:`Result` at the output times. Physics errors stop the run with
+    :class:`PhysicsError` naming the time and the component."""
+    settings = solver if solver is not None else model.meta["solver"]
+    t0, t1 = settings.start_time, settings.end_time
+    times = output_times(t0, t1, settings.output_step)
+    check_configuration(model, times)
+    z0, zd0 = initial_state(model)
+    fun, jac = first_order(model)
+    options = dict(rtol=settings.rtol, atol=settings.atol)
+    if settings.max_step is not None:
+        options["max_step"] = settings.max_step
+    if settings.method in IMPLICIT:
+        options["jac"] = jac
+    start = _time.perf_counter()
+    y = np.empty((times.size, 2 * model.n))
+    y[0] = np.concatenate([z0, zd0])
+    integrator = METHODS[settings.method](fun, t0, y[0].copy(), t1, **options)
+    k, steps = 1, 0
+    while k < times.size:
+        message = integrator.step()
+        steps += 1
+        if integrator.status == "failed":
+            raise PhysicsError(f"integrator {settings.method} failed at t = {integrator.t:.6g} s: "
+                               f"{message}", time=integrator.t)
+        if not np.all(np.isfinite(integrator.y)):
+            raise PhysicsError(f"state became non-finite at t = {integrator.t:.6g} s "
+                               f"({settings.method})", time=integrator.t)
+        k1 = int(np.searchsorted(times, integrator.t, side="right"))
+        if integrator.status == "finished":
+            k1 = times.size
+        if k1 > k:
+            dense = integrator.dense_output()
+            y[k:k1] = dense(times[k:k1]).T
+            k = k1
+        if progress is not None:
+            progress(integrator.t)
+    stats = dict(method=settings.method, rtol=settings.rtol, atol=settings.atol,
+                 nfev=int(integrator.nfev), njev=int(integrator.njev), nlu=int(integrator.nlu),
+                 steps=steps, wall_time=_time.perf_counter() - start, n_coordinates=model.n,
+                 status=0, message="completed")
+    n = model.n
+    return Result(model=model, time=times, z=y[:, :n], zdot=y[:, n:], stats=stats)

@@ -1,0 +1,54 @@
+"""Natural frequencies and mode shapes of the system frozen at one instant.
+
+The frozen system has the lengths of time ``t`` held still: no length rate, material speed or
+accelerations (so tensions are static). Its free vibration obeys ``K phi = omega^2 M phi`` on
+the independent coordinates; both matrices are symmetric and ``M`` is positive definite.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from sdsm.assembly.model import Model
+from sdsm.errors import BuildError
+
+
+@dataclass(frozen=True)
+class Modes:
+    """``omega`` [rad/s] and ``frequency`` [Hz] ascending; ``shapes`` ``(count, n_Q)`` are the
+    mode shapes in every component's generalized coordinates (mass-normalised in ``z``)."""
+
+    time: float
+    omega: np.ndarray
+    shapes: np.ndarray
+    labels: tuple[str, ...]
+
+    @property
+    def frequency(self) -> np.ndarray:
+        return self.omega / (2.0 * np.pi)
+
+
+def modes(model: Model, at: float | None = None, count: int | None = None) -> Modes:
+    """Modal analysis at time ``at`` (default the start time); ``count`` default from the case.
+
+    Raises :class:`BuildError` when the system has an unrestrained rigid-body motion (a zero
+    eigenvalue) or is unstable (a negative one), naming the coordinate the mode moves most.
+    """
+    t = model.t_span[0] if at is None else float(at)
+    count = count or model.meta["modes"].count
+    M, _, K, _ = model.matrices(t, frozen=True)
+    K = 0.5 * (K + K.T)
+    w2, phi = scipy.linalg.eigh(K, 0.5 * (M + M.T))
+    scale = max(np.abs(w2).max(), 1e-300)
+    if w2[0] <= 1e-10 * scale:
+        q = model.reduction.T @ phi[:, 0]
+        worst = model.labels[int(np.argmax(np.abs(q)))]
+        kind = "an unrestrained rigid-body motion" if w2[0] > -1e-10 * scale else "an unstable mode"
+        raise BuildError(f"modal analysis at t = {t:g} s: the system has {kind} "
+                         f"(omega^2 = {w2[0]:.3g}), mostly in coordinate '{worst}'; "
+                         "restrain it with a spring, support or fixed interface")
+    count = min(count, w2.size)
+    shapes = (model.reduction.T @ phi[:, :count]).T
+    return Modes(time=t, omega=np.sqrt(w2[:count]), shapes=shapes, labels=model.labels)
