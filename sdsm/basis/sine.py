@@ -4,8 +4,8 @@ The shape functions, in this order, are
 
     N_0 = 1 - xi                         (boundary-induced: displacement of the start, x = 0)
     N_1 = xi                             (boundary-induced: displacement of the end,   x = l)
-    N_2 = ((1 - xi)^3 - (1 - xi)) / 6    (boundary-induced: d2w/dxi2 at the start)
-    N_3 = (xi^3 - xi) / 6                (boundary-induced: d2w/dxi2 at the end)
+    N_2 = C_0(xi) - P_n C_0              (boundary-induced: d2w/dxi2 at the start)
+    N_3 = C_1(xi) - P_n C_1              (boundary-induced: d2w/dxi2 at the end)
     N_{3+j} = sin(j pi xi)               (internal, j = 1..n; zero, with zero second
                                           derivative, at both ends)
 
@@ -16,6 +16,13 @@ represent; with them the remainder the sines expand is smooth up to its second d
 ends, its coefficients fall like ``j^-5`` and the series for the slope (and so the end force
 ``EA u_x`` or ``P w_x``) converges uniformly and fast. ``curvature=False`` keeps only the linear
 terms (the plain form of method.md §3).
+
+Here ``C_0 = ((1 - xi)^3 - (1 - xi)) / 6`` and ``C_1 = (xi^3 - xi) / 6`` are the cubics with zero
+end values and unit second derivative at one end, and ``P_n C`` their L2 projection onto the
+``n`` internal sines. Removing the projection changes neither the span, nor the end values, nor
+the end curvatures (the sines have none), but makes the curvature terms orthogonal to every
+internal term: the raw cubics are almost in the span of the sines (their sine coefficients fall
+like ``j^-3``) and would make the mass matrix ill-conditioned (condition number ~1e8 at n = 8).
 
 Values and derivatives are evaluated once at Gauss-Legendre nodes; the dimensionless integrals
 ``int xi^p N_i^(a) N_k^(b) dxi`` are computed once per basis and memoised, so a time step only
@@ -51,6 +58,9 @@ class SineBasis:
         x, w = np.polynomial.legendre.leggauss(nq)
         self.nodes = 0.5 * (x + 1.0)
         self.weights = 0.5 * w
+        # sine coefficients of the two cubics: c[j, e] = 2 int C_e sin(j pi xi) dxi
+        sines = np.sin(np.outer(self.nodes, np.pi * np.arange(1, self.n + 1)))
+        self._projection = 2.0 * (sines * self.weights[:, None]).T @ _cubic(self.nodes, 0)
         # (derivative order, node, function)
         self._table = np.stack([self.evaluate(self.nodes, d) for d in range(3)])
         self._integrals: dict[tuple[int, int, int], np.ndarray] = {}
@@ -70,7 +80,7 @@ class SineBasis:
         internal = (k**derivative) * _SINE_DERIVATIVE[derivative](arg)
         columns = [_linear(xi, derivative)]
         if self.curvature:
-            columns.append(_cubic(xi, derivative))
+            columns.append(_cubic(xi, derivative) - internal @ self._projection)
         return np.concatenate(columns + [internal], axis=1)
 
     def integral(self, power: int, da: int, db: int) -> np.ndarray:
