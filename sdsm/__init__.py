@@ -1,4 +1,9 @@
-"""sdsm: the spatial discretization and substructure method for length-variant structures."""
-from sdsm._version import __version__
+"""sdsm: the spatial discretization and substructure method for length-variant structures.
 
-__all__ = ["__version__"]
+The public API is :mod:`sdsm.api`: ``load_case -> build -> run -> write`` and ``modes``.
+"""
+from sdsm._version import __version__
+from sdsm.api import build, case_from_text, check, load_case, modes, run, write
+
+__all__ = ["__version__", "build", "case_from_text", "check", "load_case", "modes", "run",
+           "write"]

@@ -30,8 +30,8 @@ class Stack:
     XR: np.ndarray
 
     def __post_init__(self):
-        object.__setattr__(self, "_flat", self.X.reshape(self.X.shape[0], -1))
-        object.__setattr__(self, "_flat_r", self.XR.reshape(self.XR.shape[0], -1))
+        object.__setattr__(self, "_flat", self.X.reshape(self.X.shape[0], self.X0.size))
+        object.__setattr__(self, "_flat_r", self.XR.reshape(self.XR.shape[0], self.XR0.size))
 
     def combine(self, c: np.ndarray):
         if c.size == 0:

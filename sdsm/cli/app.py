@@ -1,0 +1,299 @@
+"""The ``sdsm`` command line: a thin layer over :mod:`sdsm.api`.
+
+Commands: ``run``, ``validate``, ``modes``, ``schema`` (and ``--version``). Heavy modules are
+imported inside the commands. Errors of the pipeline (:class:`sdsm.errors.SdsmError`) print
+``error: <message>`` on stderr and exit with the error's ``exit_code``; unexpected exceptions
+exit 70 and Ctrl-C exits 130. ``--debug`` (before or after the command name) adds the traceback.
+
+Exit codes: 0 success, 1 other sdsm error, 2 invalid case or model (and command-line usage
+errors), 3 physics error during the run, 4 output not writable, 70 internal error,
+130 interrupted.
+"""
+from __future__ import annotations
+
+import contextlib
+import json
+import sys
+import traceback
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+EXIT_INTERNAL = 70
+EXIT_INTERRUPTED = 130
+DEFAULT_SCHEMA_PATH = Path("schemas") / "case.schema.json"
+
+app = typer.Typer(
+    name="sdsm",
+    help="Vibration of length-variant structures (elevator ropes, cars, sheaves) by the spatial "
+    "discretization and substructure method, driven by YAML case files.",
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    rich_markup_mode="markdown",
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+# --------------------------------------------------------------------------- options
+CaseArg = typer.Argument(..., help="The YAML case file.", show_default=False)
+SetOpt = typer.Option(
+    None, "--set", metavar="KEY.PATH=VALUE",
+    help="Override a case value before validation (repeatable), e.g. --set solver.end_time=5 "
+    "or --set components.hoist.linear_density=1.3.",
+)
+DebugOpt = typer.Option(False, "--debug", help="Show the traceback of errors.")
+
+
+def _version(value: bool) -> None:
+    if value:
+        from sdsm._version import __version__
+
+        typer.echo(f"sdsm {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(
+    ctx: typer.Context,
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                 help="Print the version and exit."),
+    debug: bool = typer.Option(False, "--debug", help="Show the traceback of errors."),
+) -> None:
+    ctx.obj = {"debug": debug}
+
+
+def _debug(ctx: typer.Context, debug: bool) -> bool:
+    return bool(debug or (ctx.obj or {}).get("debug"))
+
+
+def _err(message: str) -> None:
+    typer.echo(message, err=True)
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+@contextlib.contextmanager
+def _guard(debug: bool):
+    """Turn errors into one line on stderr and the right exit code."""
+    from sdsm.errors import SdsmError
+
+    try:
+        yield
+    except typer.Exit:
+        raise
+    except SdsmError as exc:
+        if debug:
+            traceback.print_exc()
+        _err(f"error: {_one_line(exc)}")
+        raise typer.Exit(exc.exit_code) from None
+    except KeyboardInterrupt:
+        if debug:
+            traceback.print_exc()
+        _err("interrupted")
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+    except Exception as exc:  # noqa: BLE001 - the last line of defence
+        if debug:
+            traceback.print_exc()
+            _err(f"internal error: {type(exc).__name__}: {_one_line(exc)}")
+        else:
+            _err(f"internal error: {type(exc).__name__}: {_one_line(exc)} "
+                 "(rerun with --debug for a traceback)")
+        raise typer.Exit(EXIT_INTERNAL) from None
+
+
+# --------------------------------------------------------------------------- run
+@app.command()
+def run(
+    ctx: typer.Context,
+    case: Path = CaseArg,
+    output: Optional[Path] = typer.Option(
+        None, "-o", "--output", metavar="OUT.h5",
+        help="Result file (default: output.path of the case, else `outputs/<name>.h5`). Its "
+        "directory must exist (outputs/ is created for the default).",
+    ),
+    overrides: Optional[List[str]] = SetOpt,
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
+    debug: bool = DebugOpt,
+) -> None:
+    """Integrate a case and write the HDF5 result.
+
+    Prints one summary line on stdout; a progress bar on stderr when it is a terminal.
+    """
+    with _guard(_debug(ctx, debug)):
+        import sdsm.api as api
+        from sdsm.output.hdf5 import resolve_output
+
+        doc = api.load_case(case, overrides or ())
+        model = api.build(doc)
+        target = resolve_output(doc, output)
+        settings = model.meta["solver"]
+        with _progress(settings.start_time, settings.end_time,
+                       enabled=not quiet and sys.stderr.isatty()) as progress:
+            result = api.run(model, progress=progress)
+        written = api.write(result, doc, target)
+        stats = result.stats
+        shown = output if output is not None else _relative(written)
+        typer.echo(
+            f"{shown}: {stats.get('n_coordinates', model.n)} coordinates, "
+            f"{result.time[-1] - result.time[0]:g} s simulated in "
+            f"{stats.get('wall_time', float('nan')):.3g} s wall time, "
+            f"{stats.get('nfev', 0)} function evaluations ({stats.get('method', '?')})"
+        )
+
+
+@contextlib.contextmanager
+def _progress(t0: float, t1: float, *, enabled: bool):
+    """A rich progress bar on stderr over simulated time, or nothing (yields the callback)."""
+    if not enabled:
+        yield None
+        return
+    from rich.console import Console
+    from rich.progress import (BarColumn, Progress, TextColumn, TimeElapsedColumn,
+                               TimeRemainingColumn)
+
+    span = max(t1 - t0, 1e-300)
+    with Progress(TextColumn("[progress.description]{task.description}"), BarColumn(),
+                  TextColumn("t = {task.fields[t]:.4g} s"), TimeElapsedColumn(),
+                  TimeRemainingColumn(), console=Console(stderr=True),
+                  transient=True) as bar:
+        task = bar.add_task("integrating", total=span, t=t0)
+
+        def update(t: float) -> None:
+            bar.update(task, completed=min(max(t - t0, 0.0), span), t=t)
+
+        yield update
+
+
+def _relative(path: Path) -> str:
+    try:
+        return str(path.relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
+
+
+# --------------------------------------------------------------------------- validate
+@app.command()
+def validate(
+    ctx: typer.Context,
+    cases: List[Path] = typer.Argument(..., help="Case files to check.", show_default=False),
+    debug: bool = DebugOpt,
+) -> None:
+    """Check case files without integrating them.
+
+    Loads and builds each case and checks lengths and tensions over the run. Prints
+    `ok  <file>` for each good file and every error of the others on stderr; exits with the
+    exit code of the first failure.
+    """
+    debug = _debug(ctx, debug)
+    code = 0
+    for path in cases:
+        try:
+            with _guard(debug):
+                import sdsm.api as api
+                from sdsm.errors import SdsmError
+
+                try:
+                    api.check(api.load_case(path))
+                except SdsmError as exc:
+                    messages = list(getattr(exc, "errors", None) or [str(exc)])
+                    if debug:
+                        traceback.print_exc()
+                    for message in messages:
+                        message = _one_line(message)
+                        if not message.startswith(str(path)):
+                            message = f"{path}: {message}"
+                        _err(f"error: {message}")
+                    raise typer.Exit(exc.exit_code) from None
+        except typer.Exit as exc:
+            code = code or exc.exit_code
+            continue
+        typer.echo(f"ok  {path}")
+    if code:
+        raise typer.Exit(code)
+
+
+# --------------------------------------------------------------------------- modes
+@app.command()
+def modes(
+    ctx: typer.Context,
+    case: Path = CaseArg,
+    at: Optional[float] = typer.Option(
+        None, "--at", metavar="T", help="Time [s] of the frozen system (default: start time)."),
+    count: Optional[int] = typer.Option(
+        None, "--count", "-n", min=1, help="Number of modes (default: modes.count of the case)."),
+    as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
+    overrides: Optional[List[str]] = SetOpt,
+    output: Optional[Path] = typer.Option(
+        None, "-o", "--output", metavar="OUT.h5",
+        help="Also write an HDF5 file with the root attributes and /modes."),
+    debug: bool = DebugOpt,
+) -> None:
+    """Natural frequencies of the system frozen at one instant."""
+    with _guard(_debug(ctx, debug)):
+        import sdsm.api as api
+        from sdsm.errors import CaseError
+        from sdsm.output.hdf5 import resolve_output, write_modes
+
+        doc = api.load_case(case, overrides or ())
+        model = api.build(doc)
+        t0, t1 = model.t_span
+        if at is not None and not t0 <= at <= t1:
+            raise CaseError(f"--at {at:g}: outside the run [{t0:g}, {t1:g}] s of the case "
+                            "(change it with --set solver.end_time=... or solver.start_time)")
+        target = resolve_output(doc, output) if output is not None else None
+        result = api.modes(model, at=at, count=count)
+        if as_json:
+            typer.echo(json.dumps({
+                "case": doc.case.name,
+                "time": float(result.time),
+                "frequency_hz": [float(v) for v in result.frequency],
+                "omega_rad_s": [float(v) for v in result.omega],
+            }))
+        else:
+            typer.echo(f"{doc.case.name}: {result.omega.size} modes of the system frozen at "
+                       f"t = {result.time:g} s")
+            typer.echo(f"{'mode':>4}  {'frequency [Hz]':>16}  {'omega [rad/s]':>16}")
+            for k, (fr, om) in enumerate(zip(result.frequency, result.omega), start=1):
+                typer.echo(f"{k:>4}  {fr:>16.8g}  {om:>16.8g}")
+        if target is not None:
+            write_modes(result, doc, target)
+            _err(f"wrote {output}")
+
+
+# --------------------------------------------------------------------------- schema
+@app.command()
+def schema(
+    ctx: typer.Context,
+    output: Path = typer.Option(DEFAULT_SCHEMA_PATH, "-o", "--output", metavar="PATH",
+                                help="Where to write the JSON Schema (directories are created)."),
+    debug: bool = DebugOpt,
+) -> None:
+    """Write the JSON Schema of case files (for editors) and print its path."""
+    with _guard(_debug(ctx, debug)):
+        from sdsm.case import write_case_schema
+        from sdsm.errors import OutputError
+
+        try:
+            output.parent.mkdir(parents=True, exist_ok=True)
+            write_case_schema(output)
+        except OSError as exc:
+            raise OutputError(f"cannot write the schema to {output}: "
+                              f"{exc.strerror or exc}") from None
+        typer.echo(str(output))
+
+
+# --------------------------------------------------------------------------- entry point
+def main() -> None:
+    """Console entry point (``sdsm``)."""
+    try:
+        app(prog_name="sdsm")
+    except KeyboardInterrupt:  # outside a command (while parsing)
+        _err("interrupted")
+        sys.exit(EXIT_INTERRUPTED)
+
+
+if __name__ == "__main__":
+    main()
