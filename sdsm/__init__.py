@@ -1,9 +1,17 @@
 """sdsm: the spatial discretization and substructure method for length-variant structures.
 
 The public API is :mod:`sdsm.api`: ``load_case -> build -> run -> write`` and ``modes``.
+Names are imported on first use, so ``import sdsm`` (and ``sdsm --help``) stays fast.
 """
 from sdsm._version import __version__
-from sdsm.api import build, case_from_text, check, load_case, modes, run, write
 
 __all__ = ["__version__", "build", "case_from_text", "check", "load_case", "modes", "run",
            "write"]
+
+
+def __getattr__(name: str):
+    if name in __all__:
+        from sdsm import api
+
+        return getattr(api, name)
+    raise AttributeError(f"module 'sdsm' has no attribute {name!r}")

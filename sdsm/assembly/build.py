@@ -44,7 +44,7 @@ def make_distributed(comp, laws: dict, gravity: float, masses: dict) -> Distribu
         material = signal(comp.material_speed, laws)
     gx = gravity * GRAVITY_SIGN[comp.orientation]
     common = dict(
-        id=comp.id, basis=sine_basis(comp.trials), length=signal(comp.length, laws),
+        id=comp.id, basis=sine_basis(comp.trials, comp.curvature_terms), length=signal(comp.length, laws),
         material=material, linear_density=comp.linear_density, damping=comp.damping, gx=gx,
         orientation_sign=-1.0 if comp.orientation == "up" else 1.0,
     )

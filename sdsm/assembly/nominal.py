@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sdsm.case.schema import Damper, Join, Spring
+from sdsm.case.schema import Damper, Join, Spring, Support
 from sdsm.errors import BuildError
 from sdsm.laws import Affine
 
@@ -53,6 +53,9 @@ def nominal_motions(case, distributed: dict, dofs, t_span) -> dict:
                                      "must move with it (material_speed: length_rate)")
                 law = Affine(0.0, ((d.orientation_sign, d.length),))
             sources.setdefault(find(point), []).append((point, law))
+    for comp in case.components:
+        if isinstance(comp, Support) and comp.id in parent:
+            sources.setdefault(find(comp.id), []).append((comp.id, None))
     times = np.linspace(t_span[0], t_span[1], 401)
     out = {}
     for root, found in sources.items():

@@ -125,6 +125,12 @@ class _Distributed(_Model):
     trials: int = Field(
         10, ge=1, le=MAX_TRIALS, description="Number of internal trial functions [-]."
     )
+    curvature_terms: bool = Field(
+        True,
+        description="Add boundary-induced terms for the end curvatures (d2w/dxi2 at each end) "
+        "to the end-displacement terms, so the series and its slope (end forces) converge "
+        "fast; false keeps only the linear end-displacement terms.",
+    )
     orientation: Literal["down", "up", "horizontal"] = Field(
         "down", description="Direction of increasing x: sets gravity along x (g, -g, 0)."
     )

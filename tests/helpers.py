@@ -1,0 +1,75 @@
+"""Small case builders shared by the physics tests (cases as YAML text, as a user writes them)."""
+from __future__ import annotations
+
+import math
+
+from sdsm.case import case_from_text
+
+
+def rod_with_car(trials: int, *, length=100.0, rho=1.5, ea=2.0e7, mass=1000.0, curvature=True,
+                 extra=""):
+    """A rod fixed at the top with a car (point mass) at its end, axial."""
+    return case_from_text(f"""
+name: rod_car
+components:
+  - {{id: rope, type: rod, length: {length}, linear_density: {rho}, axial_stiffness: {ea}, trials: {trials}, curvature_terms: {str(curvature).lower()}}}
+  - {{id: car, type: point_mass, mass: {mass}}}
+interfaces:
+  - {{type: fixed, point: rope.start}}
+  - {{type: join, points: [rope.end, car]}}
+solver: {{end_time: 1.0, output_step: 0.01}}
+{extra}
+""")
+
+
+def hanging_rope(trials: int, *, length=120.0, rho=1.2, mass=1500.0, spring=2.0e4, extra=""):
+    """A string hanging from a fixed top, tension from gravity, car at its end on a lateral
+    guide spring."""
+    return case_from_text(f"""
+name: hanging
+components:
+  - {{id: rope, type: string, length: {length}, linear_density: {rho}, tension: {{type: gravity, end_mass: car}}, trials: {trials}}}
+  - {{id: car, type: point_mass, mass: {mass}}}
+  - {{id: shoe, type: spring, stiffness: {spring}, direction: lateral, ends: [car, ground]}}
+interfaces:
+  - {{type: fixed, point: rope.start}}
+  - {{type: join, points: [rope.end, car]}}
+solver: {{end_time: 1.0, output_step: 0.01}}
+modes: {{count: 6}}
+{extra}
+""")
+
+
+# The moving string of method.md §7.4: l(t) = l0 + S(t), S(t) = A (1 - cos w t)^2, which starts
+# from rest with zero acceleration (so the exact solution is smooth: S''(0) = 0 keeps the
+# corner at x = 0, t = 0 compatible with a sine initial shape).
+MOVING = dict(A=2.0, f=0.5, l0=10.0, P=1.0e4, rho=1.0, amp=0.01)
+
+
+def moving_travel(t: float):
+    A, w = MOVING["A"], 2.0 * math.pi * MOVING["f"]
+    return A * (1.0 - math.cos(w * t)) ** 2, 2.0 * A * w * (1.0 - math.cos(w * t)) * math.sin(w * t)
+
+
+def moving_string(trials: int, *, end_time=1.0, output_step=0.25, curvature_note=""):
+    """Constant-tension string, both ends fixed laterally, far end attached to the material
+    (material speed = dl/dt), S(t) = A(1 - cos wt)^2 = A (3/2 - 2 cos wt + cos(2wt)/2)."""
+    A, f, l0, P, rho, amp = (MOVING[k] for k in ("A", "f", "l0", "P", "rho", "amp"))
+    return case_from_text(f"""
+name: moving_string
+laws:
+  h1: {{type: harmonic, amplitude: {-2 * A}, frequency: {f}, phase: {math.pi / 2}}}
+  h2: {{type: harmonic, amplitude: {A / 2}, frequency: {2 * f}, phase: {math.pi / 2}}}
+components:
+  - id: s
+    type: string
+    length: {{offset: {l0 + 1.5 * A}, terms: [{{law: h1}}, {{law: h2}}]}}
+    linear_density: {rho}
+    tension: {{type: constant, value: {P}}}
+    trials: {trials}
+interfaces:
+  - {{type: fixed, point: s.start}}
+  - {{type: fixed, point: s.end}}
+initial: {{type: coordinates, internal: {{s: [{amp}]}}}}
+solver: {{end_time: {end_time}, output_step: {output_step}, rtol: 1.0e-11, atol: 1.0e-13}}
+""")
