@@ -285,6 +285,21 @@ def schema(
         typer.echo(str(output))
 
 
+# --------------------------------------------------------------------------- verify
+@app.command()
+def verify(
+    ctx: typer.Context,
+    trials: int = typer.Option(10, "--trials", help="Internal trial functions per component."),
+    markdown: bool = typer.Option(False, "--markdown", help="Print a markdown table."),
+    debug: bool = DebugOpt,
+) -> None:
+    """Print the verification table: sdsm against the exact solutions (method.md §7)."""
+    with _guard(_debug(ctx, debug)):
+        from sdsm.reference.verification import table
+
+        typer.echo(table(trials, markdown=markdown))
+
+
 # --------------------------------------------------------------------------- entry point
 def main() -> None:
     """Console entry point (``sdsm``)."""
