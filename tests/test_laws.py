@@ -21,6 +21,9 @@ from sdsm.laws import (
     TabulatedLaw,
     make_law,
 )
+from sdsm.laws.harmonic import Harmonic
+from sdsm.laws.polynomial import Polynomial
+from sdsm.laws.profiles import JerkLimitedProfile
 
 HERE = Path(".")
 ADAPTER = TypeAdapter(LawSpec)
@@ -390,3 +393,17 @@ def test_spec_frozen_defaults_and_schema():
         definition = schema["$defs"][cls.__name__]
         assert definition["description"]
         assert all(p.get("description") for p in definition["properties"].values())
+
+
+@pytest.mark.parametrize("law", [
+    JerkLimitedProfile(200.0, 4.0, 1.0, 1.5, 1.0, 3.0),
+    JerkLimitedProfile(-0.3, 4.0, 1.0, 1.5),
+    Harmonic(0.1, 0.2, 0.3, 0.01, 1.0, 5.0),
+    Harmonic(0.1, 0.2),
+    Polynomial((1.0, 2.0, 3.0, 4.0), 0.5),
+])
+def test_scalar_fast_path_equals_vectorised_evaluation(law):
+    """Per-step evaluations take a plain-float path; it must give the same rows."""
+    times = np.linspace(-2.0, 70.0, 1001)
+    scalar = np.array([law.evaluate(float(t)) for t in times]).T
+    assert np.array_equal(scalar, law.evaluate(times))

@@ -142,6 +142,12 @@ class Affine(Law):
 
     def evaluate(self, t: float | np.ndarray) -> np.ndarray:
         """Combined rows; see :meth:`Law.evaluate`."""
+        if isinstance(t, (float, int)):
+            out = np.zeros(N_ROWS)
+            for scale, law in self.terms:
+                out += scale * law.evaluate(t)
+            out[0] += self.offset
+            return out
         times = as_times(t)
         out = np.zeros((N_ROWS,) + times.shape, dtype=float)
         for scale, law in self.terms:

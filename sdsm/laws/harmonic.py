@@ -33,6 +33,13 @@ def smoothstep_rows(u: np.ndarray) -> tuple[np.ndarray, ...]:
     return tuple(npoly.polyval(s, c) for c in _SMOOTHSTEP_ROWS)
 
 
+def _horner(coefficients, u: float) -> float:
+    value = 0.0
+    for c in reversed(coefficients):
+        value = value * u + c
+    return float(value)
+
+
 @dataclass(frozen=True)
 class Harmonic(Law):
     """``offset + amplitude * r(t) * sin(2 pi f (t - start_time) + phase)``.
@@ -72,21 +79,29 @@ class Harmonic(Law):
         """Unit-amplitude sine and its first three time derivatives at ``tau = t - t0``."""
         omega = 2.0 * math.pi * self.frequency
         theta = omega * tau + self.phase
-        sin, cos = np.sin(theta), np.cos(theta)
+        if isinstance(theta, float):
+            sin, cos = math.sin(theta), math.cos(theta)
+        else:
+            sin, cos = np.sin(theta), np.cos(theta)
         return (sin, omega * cos, -omega**2 * sin, -omega**3 * cos)
 
     def _ramp_rows(self, tau: np.ndarray) -> tuple[np.ndarray, ...]:
         """Ramp ``r`` and its first three time derivatives at ``tau = t - t0``."""
         if self.ramp_time == 0.0:
-            one = np.ones_like(tau)
+            one = 1.0 if isinstance(tau, float) else np.ones_like(tau)
             return (one, 0.0 * one, 0.0 * one, 0.0 * one)
-        rows = smoothstep_rows(tau / self.ramp_time)
+        if isinstance(tau, float):
+            u = min(max(tau / self.ramp_time, 0.0), 1.0)
+            rows = tuple(_horner(c, u) for c in _SMOOTHSTEP_ROWS)
+        else:
+            rows = smoothstep_rows(tau / self.ramp_time)
         return tuple(row / self.ramp_time**k for k, row in enumerate(rows))
 
     def evaluate(self, t: float | np.ndarray) -> np.ndarray:
         """Rows with the exact product-rule terms of the ramp; see :meth:`Law.evaluate`."""
+        scalar = isinstance(t, (float, int))
         times = as_times(t)
-        tau = times - self.start_time
+        tau = float(t) - self.start_time if scalar else times - self.start_time
         s0, s1, s2, s3 = self._sine_rows(tau)
         r0, r1, r2, r3 = self._ramp_rows(tau)
         a = self.amplitude
@@ -96,7 +111,7 @@ class Harmonic(Law):
             a * (r2 * s0 + 2.0 * r1 * s1 + r0 * s2),
             a * (r3 * s0 + 3.0 * r2 * s1 + 3.0 * r1 * s2 + r0 * s3),
         )
-        return stack_rows(rows, times.shape)
+        return np.array(rows, dtype=float) if scalar else stack_rows(rows, times.shape)
 
     @property
     def breakpoints(self) -> tuple[float, ...]:

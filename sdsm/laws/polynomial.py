@@ -41,10 +41,20 @@ class Polynomial(Law):
 
     def evaluate(self, t: float | np.ndarray) -> np.ndarray:
         """Rows of the polynomial and its derivatives; see :meth:`Law.evaluate`."""
+        if isinstance(t, (float, int)):
+            tau = float(t) - self.start_time
+            return np.array([_horner(c, tau) for c in self._rows])
         times = as_times(t)
         tau = times - self.start_time
         rows = tuple(npoly.polyval(tau, c) for c in self._rows)
         return stack_rows(rows, times.shape)
+
+
+def _horner(coefficients: np.ndarray, x: float) -> float:
+    value = 0.0
+    for c in coefficients[::-1].tolist():
+        value = value * x + c
+    return value
 
 
 def constant(value: float) -> Polynomial:

@@ -17,6 +17,7 @@ Three regimes give the exact distance ``D`` in closed form:
 """
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 
@@ -126,6 +127,24 @@ class JerkLimitedProfile(Law):
         object.__setattr__(self, "_starts", starts)
         object.__setattr__(self, "_states", _integrate_phases(phases, jerks) + (jerks,))
 
+    def _evaluate_scalar(self, t: float) -> np.ndarray:
+        """The same rows for one instant, in plain floats (the per-step path)."""
+        starts = self._starts
+        if t < starts[0]:
+            return np.array([self.initial, 0.0, 0.0, 0.0])
+        if t >= starts[-1]:
+            return np.array([self.initial + self.distance, 0.0, 0.0, 0.0])
+        k = min(bisect.bisect_right(starts, t) - 1, 6)
+        p0, v0, a0, jerk = (row[k] for row in self._states)
+        dt = t - starts[k]
+        sign = math.copysign(1.0, self.distance)
+        return np.array([
+            self.initial + sign * (p0 + dt * (v0 + dt * (a0 / 2.0 + dt * jerk / 6.0))),
+            sign * (v0 + dt * (a0 + dt * jerk / 2.0)),
+            sign * (a0 + dt * jerk),
+            sign * jerk,
+        ])
+
     @property
     def duration(self) -> float:
         """Total trip time [s]."""
@@ -162,6 +181,8 @@ class JerkLimitedProfile(Law):
 
     def evaluate(self, t: float | np.ndarray) -> np.ndarray:
         """Profile rows (right-continuous jerk); see :meth:`Law.evaluate`."""
+        if isinstance(t, (float, int)):
+            return self._evaluate_scalar(float(t))
         times = as_times(t)
         starts = np.asarray(self._starts)
         idx = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, 6)
