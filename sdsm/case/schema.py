@@ -293,6 +293,10 @@ class Solver(_Model):
     max_step: Positive | None = Field(None, description="Largest step [s]; default unlimited.")
 
 
+FieldName = Literal["displacement", "velocity", "slope", "tension", "bending_moment",
+                    "shear_force", "coordinates"]
+
+
 class Output(_Model):
     """What is written to the HDF5 result."""
 
@@ -302,6 +306,14 @@ class Output(_Model):
     )
     grid_points: int = Field(
         51, ge=2, le=10001, description="Evaluation points along each distributed component [-]."
+    )
+    grid: dict[Id, Annotated[int, Field(ge=2, le=10001)]] = Field(
+        {}, description="Evaluation points [-] for individual components (by id), overriding "
+        "grid_points."
+    )
+    fields: tuple[FieldName, ...] | None = Field(
+        None, description="Grid fields written for each distributed component (default: all it "
+        "has); lengths, rates and body motions are always written."
     )
 
 
@@ -410,6 +422,9 @@ def reference_errors(case: Case):
             if not isinstance(by_id.get(exc.point), PointMass):
                 yield base + ("point",), f"'{exc.point}' is not a point mass id"
             yield from law_errors(exc.force, base + ("force",))
+    for name in case.output.grid:
+        if not isinstance(by_id.get(name), DISTRIBUTED):
+            yield ("output", "grid", name), f"'{name}' is not a distributed component"
     if isinstance(case.initial, CoordinatesInitial):
         for name, amps in case.initial.internal.items():
             comp = by_id.get(name)

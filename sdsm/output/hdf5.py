@@ -135,7 +135,8 @@ def resolve_output(doc, path: str | os.PathLike | None = None) -> Path:
 
 
 # --------------------------------------------------------------------------- writing
-def write_result(result, doc, path: str | os.PathLike | None = None, *, modes=None) -> Path:
+def write_result(result, doc, path: str | os.PathLike | None = None, *, modes=None,
+                 extra_attrs=None) -> Path:
     """Write ``result`` (a :class:`~sdsm.solve.result.Result`) of the case ``doc`` to HDF5.
 
     Parameters
@@ -150,6 +151,10 @@ def write_result(result, doc, path: str | os.PathLike | None = None, *, modes=No
         exist).
     modes : Modes, optional
         Also write ``/modes``.
+    extra_attrs : mapping, optional
+        Additional root attributes (name -> str, number, bool; other values as JSON), written
+        after the standard ones (which they may not replace) and before ``complete``; parameter
+        studies record the study text, task index and overrides this way.
 
     Returns
     -------
@@ -161,7 +166,7 @@ def write_result(result, doc, path: str | os.PathLike | None = None, *, modes=No
     OutputError
         When the file cannot be written (names the path); nothing is left behind.
     """
-    return _write_file(doc, path, result=result, modes=modes)
+    return _write_file(doc, path, result=result, modes=modes, extra_attrs=extra_attrs)
 
 
 def write_modes(modes, doc, path: str | os.PathLike | None = None) -> Path:
@@ -172,7 +177,7 @@ def write_modes(modes, doc, path: str | os.PathLike | None = None) -> Path:
     return _write_file(doc, path, result=None, modes=modes)
 
 
-def _write_file(doc, path, *, result, modes) -> Path:
+def _write_file(doc, path, *, result, modes, extra_attrs=None) -> Path:
     import h5py
 
     target = resolve_output(doc, path)
@@ -187,8 +192,12 @@ def _write_file(doc, path, *, result, modes) -> Path:
     try:
         with h5py.File(tmp, "w", track_order=True) as f:
             _write_root(f, doc, result)
+            for key, value in (extra_attrs or {}).items():
+                if key in f.attrs or key == "complete":
+                    raise ValueError(f"extra attribute {key!r} would replace a standard one")
+                f.attrs[key] = _attr_value(value)
             if result is not None:
-                _write_run(f, result, doc.case.output.grid_points)
+                _write_run(f, result, doc.case.output)
             if modes is not None:
                 _write_modes_group(f, modes)
             f.attrs["complete"] = True
@@ -226,19 +235,24 @@ def _write_root(f, doc, result) -> None:
         a[STATS_PREFIX + key] = _attr_value(value)
 
 
-def _write_run(f, result, grid_points: int) -> None:
+def _write_run(f, result, output) -> None:
+    """The run's datasets; ``output`` (the case's output settings) chooses the grid of each
+    component and which grid fields are written."""
     model = result.model
     time = np.asarray(result.time, dtype=float)
     ts = _dataset(f, "time", time, "s", "output times (dimension scale of axis 0 of every time "
                                       "series)")
     ts.make_scale("time")
     coords = result.coordinates()
-    xi = np.linspace(0.0, 1.0, int(grid_points))
-    fields = result.fields(xi, coords)
+    grids = {comp.id: np.linspace(0.0, 1.0, int(output.grid.get(comp.id, output.grid_points)))
+             for comp, _ in model.components}
+    fields = result.fields(grids, coords)
+    wanted = None if output.fields is None else set(output.fields)
     series = []
 
     components = f.create_group("components", track_order=True)
     for comp, sl in model.components:
+        xi = grids[comp.id]
         g = components.create_group(comp.id, track_order=True)
         g.attrs.update(type=comp.kind, direction=comp.direction, trials=int(comp.basis.n),
                        grid_points=int(xi.size), linear_density=float(comp.linear_density),
@@ -261,13 +275,16 @@ def _write_run(f, result, grid_points: int) -> None:
                              ("material_speed", speed)):
             series.append(_dataset(g, name, values, *KINEMATICS_INFO[name]))
         for name, values in data.items():
+            if wanted is not None and name not in wanted:
+                continue
             units, description = FIELD_INFO.get(
                 name, ("unknown", f"field '{name}' (units not declared by sdsm.output.hdf5)"))
             grid.append(_dataset(g, name, np.asarray(values, dtype=float), units, description))
-        qs = _dataset(g, "q", q, "m", "generalized coordinates of the component (boundary "
-                                      "terms, then internal trial functions); names in labels")
-        qs.attrs["labels"] = list(model.labels[sl])
-        series.append(qs)
+        if wanted is None or "coordinates" in wanted:
+            qs = _dataset(g, "q", q, "m", "generalized coordinates of the component (boundary "
+                                          "terms, then internal trial functions); names in labels")
+            qs.attrs["labels"] = list(model.labels[sl])
+            series.append(qs)
         for ds in grid:
             if ds.ndim == 2 and ds.shape[1] == xi.size:
                 ds.dims[1].attach_scale(xs)

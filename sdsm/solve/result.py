@@ -45,13 +45,15 @@ class Result:
         return (red.expand(self.z, lam[0]), red.expand(self.zdot, lam[1]),
                 red.expand(self.zddot(), lam[2]))
 
-    def fields(self, xi: np.ndarray, coordinates=None) -> dict:
+    def fields(self, xi, coordinates=None) -> dict:
         """Per distributed component id, the fields on the grid ``xi`` (see
-        :meth:`sdsm.components.distributed.Distributed.fields`), plus its coordinates ``q``."""
+        :meth:`sdsm.components.distributed.Distributed.fields`), plus its coordinates ``q``.
+        ``xi`` is one array for all components or a mapping ``{id: array}``."""
         q, qd, _ = coordinates if coordinates is not None else self.coordinates()
         out = {}
         for comp, sl in self.model.components:
-            f = comp.fields(self.time, q[:, sl], qd[:, sl], xi)
+            grid = xi[comp.id] if isinstance(xi, dict) else xi
+            f = comp.fields(self.time, q[:, sl], qd[:, sl], grid)
             f["q"] = q[:, sl]
             out[comp.id] = f
         return out

@@ -1,0 +1,401 @@
+"""The HDF5 result file: one file per case, written atomically.
+
+The layout is documented in ``README.md`` (section "Output file layout (HDF5)"), which is the
+authoritative description; ``tests/test_output.py`` checks written files against it. In short::
+
+    /                       root attributes: provenance (version, case text and hash, overrides,
+                            creation time), status and the solver statistics (``solver_*``);
+                            ``complete = True`` is written last
+    /time                   (nt,) output times [s], the dimension scale of axis 0 of every
+                            time series
+    /components/<id>/...    per string or rod: grid ``xi``, ``x``, length, fields on the grid,
+                            generalized coordinates ``q``
+    /bodies/<id>/<dir>/...  per point mass and direction: displacement, velocity, acceleration
+                            (axial also the nominal motion)
+    /modes/...              natural frequencies and mode shapes, when modes are given
+
+Every dataset has the string attributes ``units`` and ``description``; the time series are
+chunked and gzip-compressed. The file is written to a temporary file in the target directory
+and renamed onto the target only when complete, so a failed or interrupted write never leaves
+a partial result under the target name.
+"""
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import tempfile
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sdsm.errors import OutputError
+
+DEFAULT_DIRECTORY = "outputs"
+"""Directory of the default result path ``outputs/<case name>.h5`` (relative to the cwd)."""
+
+COMPRESSION = "gzip"
+COMPRESSION_LEVEL = 4
+
+# name -> (units, description) of the fields of a distributed component. ``x`` and the
+# per-time kinematics are added by the writer; the rest come from ``Distributed.fields``.
+# Fields a future component type returns (beams) are written when present.
+FIELD_INFO: dict[str, tuple[str, str]] = {
+    "displacement": ("m", "displacement w(xi, t) on the grid (lateral for a string, axial for "
+                          "a rod)"),
+    "velocity": ("m/s", "material velocity Dw/Dt on the grid"),
+    "slope": ("1", "slope w_x on the grid"),
+    "tension": ("N", "tension on the grid: quasi-static tension P (string) or axial force "
+                     "EA u_x (rod)"),
+    "bending_moment": ("N*m", "bending moment on the grid"),
+    "shear_force": ("N", "shear force on the grid"),
+    "rotation": ("rad", "cross-section rotation on the grid"),
+}
+KINEMATICS_INFO: dict[str, tuple[str, str]] = {
+    "length": ("m", "length l(t)"),
+    "length_rate": ("m/s", "length rate dl/dt"),
+    "material_speed": ("m/s", "speed v(t) of the material through x = 0"),
+}
+BODY_INFO: dict[str, tuple[str, str]] = {
+    "displacement": ("m", "vibration displacement (axial: about the nominal position, positive "
+                          "downward)"),
+    "velocity": ("m/s", "vibration velocity"),
+    "acceleration": ("m/s^2", "vibration acceleration"),
+    "nominal_position": ("m", "nominal (rigid-body) position of the point mass"),
+    "nominal_velocity": ("m/s", "nominal velocity of the point mass"),
+    "nominal_acceleration": ("m/s^2", "nominal acceleration of the point mass"),
+}
+STATS_PREFIX = "solver_"
+
+
+# --------------------------------------------------------------------------- paths
+def default_path(doc) -> Path:
+    """``doc.case.output.path`` when set, else ``outputs/<case name>.h5`` (relative to the cwd)."""
+    configured = doc.case.output.path
+    return Path(configured) if configured else Path(DEFAULT_DIRECTORY) / f"{doc.case.name}.h5"
+
+
+def target_path(doc, path: str | os.PathLike | None = None) -> tuple[Path, bool]:
+    """The path results of ``doc`` go to, and whether it is the built-in default."""
+    if path is not None:
+        return Path(path), False
+    return default_path(doc), doc.case.output.path is None
+
+
+def check_writable(path: str | os.PathLike, *, create_parents: bool = False) -> Path:
+    """Check that a result can be written to ``path`` and return it as an absolute path.
+
+    The directory must exist (or, with ``create_parents``, be creatable) and accept a new file:
+    this creates and removes a temporary file there, which is a real test also for root (for
+    whom permission bits do not count) and for read-only file systems.
+
+    Raises
+    ------
+    OutputError
+        When ``path`` is a directory, its directory is missing, not a directory or not
+        writable; the one-line message names the path.
+    """
+    target = Path(os.path.abspath(os.fspath(path)))
+    shown = os.fspath(path)
+    if target.is_dir():
+        raise OutputError(f"cannot write result to {shown}: it is a directory")
+    parent = target.parent
+    if create_parents:
+        try:
+            parent.mkdir(parents=True, exist_ok=True)
+        except (FileExistsError, NotADirectoryError):
+            raise OutputError(f"cannot write result to {shown}: {parent} is not a directory "
+                              "(a file is in the way)") from None
+        except OSError as exc:
+            raise OutputError(f"cannot write result to {shown}: cannot create directory "
+                              f"{parent} ({_reason(exc)})") from None
+    if not parent.exists():
+        raise OutputError(f"cannot write result to {shown}: directory {parent} does not exist "
+                          "(create it first)")
+    if not parent.is_dir():
+        raise OutputError(f"cannot write result to {shown}: {parent} is not a directory")
+    try:
+        fd, probe = tempfile.mkstemp(dir=parent, prefix=f".{target.name}.", suffix=".probe")
+    except OSError as exc:
+        raise OutputError(f"cannot write result to {shown}: directory {parent} is not "
+                          f"writable ({_reason(exc)})") from None
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(probe)
+    return target
+
+
+def resolve_output(doc, path: str | os.PathLike | None = None) -> Path:
+    """:func:`check_writable` for the target of ``doc`` (creating ``outputs/`` for the default
+    path; a path given by the user or the case must be in an existing directory)."""
+    target, is_default = target_path(doc, path)
+    return check_writable(target, create_parents=is_default)
+
+
+# --------------------------------------------------------------------------- writing
+def write_result(result, doc, path: str | os.PathLike | None = None, *, modes=None,
+                 extra_attrs=None) -> Path:
+    """Write ``result`` (a :class:`~sdsm.solve.result.Result`) of the case ``doc`` to HDF5.
+
+    Parameters
+    ----------
+    result : Result
+        The run.
+    doc : CaseDocument
+        The case it came from (its text, hash, path and overrides are recorded).
+    path : path, optional
+        The file; default ``doc.case.output.path`` or ``outputs/<case name>.h5`` (the
+        ``outputs`` directory is created when missing; the directory of any other path must
+        exist).
+    modes : Modes, optional
+        Also write ``/modes``.
+    extra_attrs : mapping, optional
+        Additional root attributes (name -> str, number, bool; other values as JSON), written
+        after the standard ones (which they may not replace) and before ``complete``; parameter
+        studies record the study text, task index and overrides this way.
+
+    Returns
+    -------
+    Path
+        The absolute path written.
+
+    Raises
+    ------
+    OutputError
+        When the file cannot be written (names the path); nothing is left behind.
+    """
+    return _write_file(doc, path, result=result, modes=modes, extra_attrs=extra_attrs)
+
+
+def write_modes(modes, doc, path: str | os.PathLike | None = None) -> Path:
+    """Write a file with the root attributes and only ``/modes`` (what ``sdsm modes -o`` does).
+
+    ``status`` is 0 and ``message`` is ``modes only``; there are no ``solver_*`` attributes.
+    """
+    return _write_file(doc, path, result=None, modes=modes)
+
+
+def _write_file(doc, path, *, result, modes, extra_attrs=None) -> Path:
+    import h5py
+
+    target = resolve_output(doc, path)
+    shown = os.fspath(path) if path is not None else os.fspath(target_path(doc)[0])
+    try:
+        fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.",
+                                        suffix=".tmp")
+    except OSError as exc:
+        raise OutputError(f"cannot write result to {shown}: {_reason(exc)}") from None
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        with h5py.File(tmp, "w", track_order=True) as f:
+            _write_root(f, doc, result)
+            for key, value in (extra_attrs or {}).items():
+                if key in f.attrs or key == "complete":
+                    raise ValueError(f"extra attribute {key!r} would replace a standard one")
+                f.attrs[key] = _attr_value(value)
+            if result is not None:
+                _write_run(f, result, doc.case.output)
+            if modes is not None:
+                _write_modes_group(f, modes)
+            f.attrs["complete"] = True
+        _chmod_default(tmp)
+        os.replace(tmp, target)
+    except BaseException as exc:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        if isinstance(exc, OSError):
+            raise OutputError(f"cannot write result to {shown}: {_reason(exc)}") from exc
+        raise
+    return target
+
+
+def _write_root(f, doc, result) -> None:
+    import sdsm
+
+    a = f.attrs
+    a["sdsm_version"] = sdsm.__version__
+    a["schema_version"] = int(doc.case.schema_version)
+    a["case_name"] = doc.case.name
+    a["case_text"] = doc.text
+    a["case_sha256"] = doc.sha256
+    a["case_path"] = os.fspath(doc.path) if doc.path is not None else ""
+    a["overrides"] = json.dumps(list(doc.overrides))
+    a["created"] = datetime.now(timezone.utc).isoformat(timespec="seconds").replace("+00:00", "Z")
+    if result is None:
+        a["status"] = 0
+        a["message"] = "modes only"
+        return
+    stats = dict(result.stats)
+    a["status"] = int(stats.pop("status", 0))
+    a["message"] = str(stats.pop("message", "completed"))
+    for key, value in stats.items():
+        a[STATS_PREFIX + key] = _attr_value(value)
+
+
+def _write_run(f, result, output) -> None:
+    """The run's datasets; ``output`` (the case's output settings) chooses the grid of each
+    component and which grid fields are written."""
+    model = result.model
+    time = np.asarray(result.time, dtype=float)
+    ts = _dataset(f, "time", time, "s", "output times (dimension scale of axis 0 of every time "
+                                      "series)")
+    ts.make_scale("time")
+    coords = result.coordinates()
+    grids = {comp.id: np.linspace(0.0, 1.0, int(output.grid.get(comp.id, output.grid_points)))
+             for comp, _ in model.components}
+    fields = result.fields(grids, coords)
+    wanted = None if output.fields is None else set(output.fields)
+    series = []
+
+    components = f.create_group("components", track_order=True)
+    for comp, sl in model.components:
+        xi = grids[comp.id]
+        g = components.create_group(comp.id, track_order=True)
+        g.attrs.update(type=comp.kind, direction=comp.direction, trials=int(comp.basis.n),
+                       grid_points=int(xi.size), linear_density=float(comp.linear_density),
+                       damping=float(comp.damping))
+        if comp.kind == "rod":
+            g.attrs["axial_stiffness"] = float(comp.axial_stiffness)
+        data = dict(fields[comp.id])
+        xs = _dataset(g, "xi", xi, "1", "dimensionless grid xi = x / l(t), 0 at the start "
+                                         "(space-fixed end), 1 at the end", series=False)
+        xs.make_scale("xi")
+        nt = time.size
+        length = np.broadcast_to(np.asarray(data.pop("length"), dtype=float), (nt,))
+        rate = np.broadcast_to(np.asarray(data.pop("length_rate"), dtype=float), (nt,))
+        speed = np.broadcast_to(np.asarray(data.pop("material_speed"), dtype=float), (nt,))
+        q = np.asarray(data.pop("q"), dtype=float)
+        grid = []
+        grid.append(_dataset(g, "x", xi[None, :] * length[:, None], "m",
+                             "positions of the grid points x = xi l(t)"))
+        for name, values in (("length", length), ("length_rate", rate),
+                             ("material_speed", speed)):
+            series.append(_dataset(g, name, values, *KINEMATICS_INFO[name]))
+        for name, values in data.items():
+            if wanted is not None and name not in wanted:
+                continue
+            units, description = FIELD_INFO.get(
+                name, ("unknown", f"field '{name}' (units not declared by sdsm.output.hdf5)"))
+            grid.append(_dataset(g, name, np.asarray(values, dtype=float), units, description))
+        if wanted is None or "coordinates" in wanted:
+            qs = _dataset(g, "q", q, "m", "generalized coordinates of the component (boundary "
+                                          "terms, then internal trial functions); names in labels")
+            qs.attrs["labels"] = list(model.labels[sl])
+            series.append(qs)
+        for ds in grid:
+            if ds.ndim == 2 and ds.shape[1] == xi.size:
+                ds.dims[1].attach_scale(xs)
+                ds.dims[1].label = "xi"
+        series.extend(grid)
+
+    bodies = f.create_group("bodies", track_order=True)
+    for name, per in result.bodies(coords).items():
+        g = bodies.create_group(name, track_order=True)
+        for direction, values in per.items():
+            d = g.create_group(direction, track_order=True)
+            for key, arr in values.items():
+                units, description = BODY_INFO.get(key, ("unknown", key))
+                series.append(_dataset(d, key, np.asarray(arr, dtype=float), units,
+                                       f"{name} {direction}: {description}"))
+
+    for ds in series:
+        ds.dims[0].attach_scale(ts)
+        ds.dims[0].label = "time"
+
+
+def _write_modes_group(f, modes) -> None:
+    g = f.create_group("modes", track_order=True)
+    g.attrs["time"] = float(modes.time)
+    g.attrs["count"] = int(np.size(modes.omega))
+    _dataset(g, "omega", np.asarray(modes.omega, dtype=float), "rad/s",
+             "natural circular frequencies of the system frozen at the time attribute, "
+             "ascending", series=False)
+    _dataset(g, "frequency", np.asarray(modes.frequency, dtype=float), "Hz",
+             "natural frequencies omega / (2 pi), ascending", series=False)
+    shapes = _dataset(g, "shapes", np.asarray(modes.shapes, dtype=float), "m",
+                      "mode shapes (count, nQ) in every component's generalized coordinates, "
+                      "mass-normalised in the independent coordinates (scale arbitrary); "
+                      "coordinate names in labels", series=False)
+    shapes.attrs["labels"] = list(modes.labels)
+
+
+def _dataset(group, name: str, data: np.ndarray, units: str, description: str, *,
+             series: bool = True):
+    data = np.asarray(data)
+    options: dict[str, Any] = {}
+    if series and data.ndim >= 1 and data.size > 0 and all(n > 0 for n in data.shape):
+        options = dict(chunks=True, compression=COMPRESSION, compression_opts=COMPRESSION_LEVEL,
+                       shuffle=True)
+    ds = group.create_dataset(name, data=data, **options)
+    ds.attrs["units"] = units
+    ds.attrs["description"] = description
+    return ds
+
+
+def _attr_value(value):
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value)
+    if value is None:
+        return ""
+    if isinstance(value, (str, bytes)):
+        return value
+    return json.dumps(value, default=str)
+
+
+def _chmod_default(path: Path) -> None:
+    """mkstemp creates 0600 files; give the result the usual ``0666 & ~umask``."""
+    umask = _umask()
+    with contextlib.suppress(OSError):
+        os.chmod(path, 0o666 & ~umask)
+
+
+def _umask() -> int:
+    """The process umask, read from ``/proc`` where possible (``os.umask`` can only be read by
+    setting it, which races with other threads creating files)."""
+    with contextlib.suppress(OSError, ValueError):
+        with open("/proc/self/status", encoding="ascii") as status:
+            for line in status:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    umask = os.umask(0o022)
+    os.umask(umask)
+    return umask
+
+
+def _reason(exc: OSError) -> str:
+    return exc.strerror or str(exc) or type(exc).__name__
+
+
+# --------------------------------------------------------------------------- reading
+def read_summary(path: str | os.PathLike) -> dict:
+    """The root attributes of a result file as a dict of plain Python values (``overrides``
+    decoded from JSON)."""
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        out = {key: _plain(value) for key, value in f.attrs.items()}
+    if isinstance(out.get("overrides"), str):
+        with contextlib.suppress(ValueError):
+            out["overrides"] = json.loads(out["overrides"])
+    return out
+
+
+def _plain(value):
+    if isinstance(value, bytes):
+        return value.decode("utf-8")
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return [_plain(v) for v in value.tolist()] if value.dtype.kind == "O" else value.tolist()
+    return value
+
+
+__all__ = ["check_writable", "default_path", "read_summary", "resolve_output", "write_modes",
+           "write_result"]
