@@ -18,13 +18,20 @@
 #
 # The trip: from the top landing (rope length 10 m) to the lowest landing (250 m), law
 # `height` = car height above the lowest landing (jerk_limited, negative distance = down).
-# Axial rods are stiff (the rope's own axial modes reach kHz at 10 m): implicit Radau with the
-# analytic Jacobian.
+# Timeline: the car departs at t = 4 s and arrives at t = 57.7 s (5.7 s accelerating, 42.3 s
+# at 5 m/s, 5.7 s decelerating); the run ends at 64 s, the car at rest at the bottom.
+#
+# Numerics: axial rods are stiff (the rope's own axial modes reach about 3 kHz at 10 m with 10
+# trials): implicit Radau with the analytic Jacobian, rtol 1e-6. Every switch of the jerk
+# excites those modes a little (velocity amplitudes of order 1e-8 m/s), and the error control
+# follows them wherever they exceed atol: atol 1e-9 costs about 100 s on this run, atol 1e-7
+# about 9 s and agrees with the 1e-9 run to 0.05 N in tension and 3e-5 m/s^2 in car
+# acceleration; atol 1e-6 is too loose (errors of 100 N around the departure).
 #
 # Values (typical, not from one specific source): five 12 mm steel wire ropes lumped into one
 # rope with 2.5 kg/m and EA = 5 x 8e6 N = 4e7 N; a small distributed damping of 10 N s/m^2
-# (about 1 % of critical for the car bounce at 250 m); car plus load 2000 kg; rated speed
-# 5 m/s, acceleration 1 m/s^2, jerk 1.5 m/s^3.
+# (about 2 % of critical for the car bounce at 250 m, less on the short rope); car plus load
+# 2000 kg; rated speed 5 m/s, acceleration 1 m/s^2, jerk 1.5 m/s^3.
 schema_version: 1
 name: travel_axial
 description: >-
@@ -76,6 +83,6 @@ solver:
   output_step: 0.02
   method: Radau
   rtol: 1.0e-6
-  atol: 1.0e-9
+  atol: 1.0e-7
 modes:
   count: 6

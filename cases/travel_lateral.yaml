@@ -16,10 +16,18 @@
 # lengthens; x is measured from the sheave, which is fixed to the building. The law `height`
 # is the car's height above the lowest landing in the jerk_limited law's own convention
 # (negative distance = downwards); the rope length is 250 - height.
-# Its first lateral frequency falls from about 1.7 Hz at 10 m to 0.19 Hz at 250 m (see
-# `sdsm modes --at`), approaching the building sway frequency (period 6 s, 0.167 Hz): the
-# rope's lateral response grows as the car nears the bottom, the classic rope-sway problem of
-# tall buildings.
+# The first rope mode falls from about 4.4 Hz at 10 m to 0.19 Hz at 250 m (the car on its
+# guides stays near 0.8 Hz; see `sdsm modes --at`), approaching the building sway frequency
+# (period 6 s, 0.167 Hz): the rope's lateral response grows as the car nears the bottom (to
+# about 2.6 times the sway amplitude at mid-span here), the classic rope-sway problem of tall
+# buildings. The car itself, held by guides far stiffer than the rope's lateral stiffness
+# P/l, moves only a few mm.
+#
+# Timeline: the sway ramps in over one period from t = 0; the car departs at t = 4 s and
+# arrives at t = 57.7 s (53.7 s trip: 5.7 s accelerating, 42.3 s at 5 m/s, 5.7 s
+# decelerating); the run ends at 62 s, the car at rest at the bottom.
+# Numerics: 12 internal sines (converged to about 1e-6 m against 24), DOP853; the shortest
+# rope (10 m, at the start) sets the explicit step.
 #
 # Simplifications: the guide rails are taken as stationary (`ground`), only the machine room
 # moves with the sway; the car is a point mass (the two guide shoes act in parallel, so only
@@ -69,7 +77,7 @@ components:
     linear_density: 2.5
     orientation: down
     tension: {type: gravity, end_mass: car}
-    trials: 16
+    trials: 12
   - type: point_mass
     id: car
     description: Car plus load.
