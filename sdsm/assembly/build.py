@@ -61,6 +61,18 @@ def make_distributed(comp, laws: dict, gravity: float, masses: dict) -> Distribu
     return Distributed(kind="string", tension=tension, **common)
 
 
+def _breakpoints(laws: dict, t_span) -> tuple[float, ...]:
+    """Times inside the run where a law's jerk (or a higher derivative) jumps: the integrator
+    restarts there instead of stepping across (merged when closer than 1e-9 of the span)."""
+    t0, t1 = t_span
+    tol = 1e-9 * (t1 - t0)
+    out: list[float] = []
+    for b in sorted({b for law in laws.values() for b in law.breakpoints}):
+        if t0 + tol < b < t1 - tol and (not out or b - out[-1] > tol):
+            out.append(float(b))
+    return tuple(out)
+
+
 def _check_domains(laws: dict, t_span) -> None:
     for name, law in laws.items():
         lo, hi = law.domain
@@ -113,7 +125,7 @@ def build(case, base_dir: Path | None = None) -> Model:
         coefficient_fns=tuple(p.coefficients for p in parts if p.coefficients is not None),
         prescribed=prescribed, components=components, bodies=bodies, t_span=t_span,
         meta={"solver": case.solver, "output": case.output, "initial": case.initial,
-              "modes": case.modes, "n_full": n_q},
+              "modes": case.modes, "n_full": n_q, "breakpoints": _breakpoints(laws, t_span)},
     )
 
 

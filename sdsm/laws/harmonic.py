@@ -95,7 +95,8 @@ class Harmonic(Law):
             rows = tuple(_horner(c, u) for c in _SMOOTHSTEP_ROWS)
         else:
             rows = smoothstep_rows(tau / self.ramp_time)
-        return tuple(row / self.ramp_time**k for k, row in enumerate(rows))
+        rate = 1.0 / self.ramp_time  # (1/T)^k underflows to 0 where T^k would overflow
+        return tuple(row * rate**k for k, row in enumerate(rows))
 
     def evaluate(self, t: float | np.ndarray) -> np.ndarray:
         """Rows with the exact product-rule terms of the ramp; see :meth:`Law.evaluate`."""

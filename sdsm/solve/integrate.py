@@ -87,29 +87,45 @@ def run(model: Model, solver=None, *, progress: Callable[[float], None] | None =
     start = _time.perf_counter()
     y = np.empty((times.size, 2 * model.n))
     y[0] = np.concatenate([z0, zd0])
-    integrator = METHODS[settings.method](fun, t0, y[0].copy(), t1, **options)
-    k, steps = 1, 0
-    while k < times.size:
-        message = integrator.step()
-        steps += 1
+    counts = dict(nfev=0, njev=0, nlu=0, steps=0)
+    k, ta, ya = 1, t0, y[0].copy()
+    for tb in model.meta.get("breakpoints", ()) + (t1,):
+        integrator = METHODS[settings.method](fun, ta, ya, tb, **options)
+        k = _advance(integrator, times, y, k, settings.method, progress, counts)
+        ta, ya = tb, integrator.y.copy()
+    stats = dict(method=settings.method, rtol=settings.rtol, atol=settings.atol, **counts,
+                 wall_time=_time.perf_counter() - start, n_coordinates=model.n,
+                 segments=len(model.meta.get("breakpoints", ())) + 1, status=0,
+                 message="completed")
+    n = model.n
+    return Result(model=model, time=times, z=y[:, :n], zdot=y[:, n:], stats=stats)
+
+
+def _advance(integrator, times, y, k, method, progress, counts) -> int:
+    """Step ``integrator`` to the end of its segment, filling ``y`` at the output times it
+    passes (from index ``k``); returns the next output index. A law breakpoint ends a segment,
+    so no step straddles a jump of a law's jerk."""
+    while integrator.status == "running":
+        try:
+            message = integrator.step()
+        except (OverflowError, FloatingPointError, ZeroDivisionError, ValueError) as exc:
+            raise PhysicsError(f"numerical failure at t = {integrator.t:.6g} s ({method}): "
+                               f"{type(exc).__name__}: {exc}", time=integrator.t) from None
+        counts["steps"] += 1
         if integrator.status == "failed":
-            raise PhysicsError(f"integrator {settings.method} failed at t = {integrator.t:.6g} s: "
+            raise PhysicsError(f"integrator {method} failed at t = {integrator.t:.6g} s: "
                                f"{message}", time=integrator.t)
         if not np.all(np.isfinite(integrator.y)):
             raise PhysicsError(f"state became non-finite at t = {integrator.t:.6g} s "
-                               f"({settings.method})", time=integrator.t)
+                               f"({method})", time=integrator.t)
         k1 = int(np.searchsorted(times, integrator.t, side="right"))
-        if integrator.status == "finished":
+        if integrator.status == "finished" and integrator.t_bound >= times[-1]:
             k1 = times.size
         if k1 > k:
-            dense = integrator.dense_output()
-            y[k:k1] = dense(times[k:k1]).T
+            y[k:k1] = integrator.dense_output()(times[k:k1]).T
             k = k1
         if progress is not None:
             progress(integrator.t)
-    stats = dict(method=settings.method, rtol=settings.rtol, atol=settings.atol,
-                 nfev=int(integrator.nfev), njev=int(integrator.njev), nlu=int(integrator.nlu),
-                 steps=steps, wall_time=_time.perf_counter() - start, n_coordinates=model.n,
-                 status=0, message="completed")
-    n = model.n
-    return Result(model=model, time=times, z=y[:, :n], zdot=y[:, n:], stats=stats)
+    for name in ("nfev", "njev", "nlu"):
+        counts[name] += int(getattr(integrator, name))
+    return k
