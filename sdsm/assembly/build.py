@@ -14,12 +14,14 @@ from sdsm.assembly.constraints import eliminate
 from sdsm.assembly.dofs import DIRECTIONS, check_forces_targets, conditions, number, point_directions
 from sdsm.assembly.model import Model, Stack
 from sdsm.assembly.nominal import nominal_motions
+from sdsm.basis.hermite import beam_basis
 from sdsm.basis.sine import sine_basis
 from sdsm.case.schema import (
-    Affine as AffineSpec, ConstantTension, Damper, ForceExcitation, GravityTension, PointMass,
+    Affine as AffineSpec, BeamComponent, ConstantTension, Damper, ForceExcitation, GravityTension, PointMass,
     RodComponent, Spring, StringComponent,
 )
 from sdsm.components import contribution as contrib
+from sdsm.components.beam import Beam
 from sdsm.components.distributed import Distributed, Tension
 from sdsm.errors import BuildError
 from sdsm.laws import Affine, make_law
@@ -43,21 +45,30 @@ def make_distributed(comp, laws: dict, gravity: float, masses: dict) -> Distribu
     elif isinstance(comp.material_speed, AffineSpec):
         material = signal(comp.material_speed, laws)
     gx = gravity * GRAVITY_SIGN[comp.orientation]
+    if isinstance(comp, BeamComponent):
+        basis = beam_basis(comp.trials, 2 if comp.curvature_terms else 0)
+    else:
+        basis = sine_basis(comp.trials, comp.curvature_terms)
     common = dict(
-        id=comp.id, basis=sine_basis(comp.trials, comp.curvature_terms), length=signal(comp.length, laws),
+        id=comp.id, basis=basis, length=signal(comp.length, laws),
         material=material, linear_density=comp.linear_density, damping=comp.damping, gx=gx,
         orientation_sign=-1.0 if comp.orientation == "up" else 1.0,
     )
     if isinstance(comp, RodComponent):
         return Distributed(kind="rod", axial_stiffness=comp.axial_stiffness, **common)
     t = comp.tension
-    if isinstance(t, ConstantTension):
+    if t is None:
+        tension = None
+    elif isinstance(t, ConstantTension):
         tension = Tension("constant", t.value)
     elif isinstance(t, GravityTension):
         m = masses[t.end_mass] if isinstance(t.end_mass, str) else t.end_mass
         tension = Tension("end", t.end_force, m)
     else:
         tension = Tension("start", t.start_force)
+    if isinstance(comp, BeamComponent):
+        return Beam(kind="beam", tension=tension, bending_stiffness=comp.bending_stiffness,
+                    lateral_load=comp.lateral_load, **common)
     return Distributed(kind="string", tension=tension, **common)
 
 
@@ -95,7 +106,7 @@ def build(case, base_dir: Path | None = None) -> Model:
     _check_domains(laws, t_span)
     masses = {c.id: c.mass for c in case.components if isinstance(c, PointMass)}
     distributed = {c.id: make_distributed(c, laws, case.gravity, masses)
-                   for c in case.components if isinstance(c, (StringComponent, RodComponent))}
+                   for c in case.components if isinstance(c, (StringComponent, RodComponent, BeamComponent))}
     dirs = point_directions(case, distributed)
     dofs = number(case, distributed, dirs)
     check_forces_targets(case, dofs)

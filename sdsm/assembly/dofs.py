@@ -1,7 +1,8 @@
 """Generalized coordinates: which points have which directions, and their numbering.
 
 A distributed component's coordinates are its basis coefficients (the two end displacements,
-then the internal terms) in its one direction (string: lateral, rod: axial). A point mass or
+then the internal terms) in its one direction (string, beam: lateral, rod: axial). A beam's end
+slope coordinates (``dw/dxi``) are indexed as ``(end point, "slope")`` for ``fixed_slope``. A point mass or
 support gets one coordinate in each direction something acts on it in. Axial coordinates are
 measured downward; the end coordinate of a rod oriented `up` enters with sign -1.
 """
@@ -10,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from sdsm.case.schema import (
-    Damper, Fixed, ForceExcitation, Join, MotionExcitation, PointMass, Spring, Support,
+    Damper, Fixed, FixedSlope, ForceExcitation, Join, MotionExcitation, PointMass, Spring, Support,
     split_point,
 )
 from sdsm.errors import BuildError
@@ -86,6 +87,9 @@ def number(case, distributed: dict, dirs: dict) -> Dofs:
                 if k < 2:
                     index[(f"{comp.id}.{lab}", d.direction)] = len(labels)
                     sign[len(labels)] = s
+                elif lab in ("start_slope", "end_slope"):  # beam end slopes dw/dxi
+                    index[(f"{comp.id}.{lab[:-6]}", "slope")] = len(labels)
+                    sign[len(labels)] = 1.0
                 labels.append(f"{comp.id}.{lab}")
         elif comp.id in dirs:
             for direction in DIRECTIONS:
@@ -119,6 +123,8 @@ def conditions(case, dofs: Dofs, dirs: dict):
                                  f"{list(itf.directions)}")
             for d in held:
                 rows.append(({dofs.index[(itf.point, d)]: 1.0}, None, name))
+        elif isinstance(itf, FixedSlope):
+            rows.append(({dofs.get(itf.point, "slope", name): 1.0}, None, name))
     motions = {}
     for i, exc in enumerate(case.excitations):
         if isinstance(exc, MotionExcitation):

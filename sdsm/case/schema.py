@@ -150,6 +150,39 @@ class RodComponent(_Distributed):
     axial_stiffness: Positive = Field(description="Axial stiffness EA [N].")
 
 
+class BeamComponent(_Distributed):
+    """A tensioned Euler-Bernoulli beam (lateral motion with bending stiffness `EI`): an
+    elevator rope with small bending stiffness, or a stiff member. Same kinematics and tension
+    models as the string; field equation `rho D2w/Dt2 - (P w_x)_x + (EI w_xx)_xx + c Dw/Dt = q`.
+
+    End conditions are interfaces on its end points: pinned = `{type: fixed, point: b.end}`,
+    clamped = `fixed` plus `{type: fixed_slope, point: b.end}`, free = nothing, attached to a
+    point mass or support = `join` (lateral displacement; a join between two beam ends is a
+    hinge: the slopes stay independent). Its generalized coordinates are the
+    end displacements, the end slopes `dw/dxi = l w_x` [m], the end values of `d2w/dxi2` and
+    `d4w/dxi4` (scaled, see `sdsm.basis.hermite`) and the internal trial functions
+    `phi_j = sin(j pi xi) - j/(j+2) sin((j+2) pi xi)` (zero end values, slopes and even
+    derivatives; `initial: coordinates` gives their amplitudes). Outputs:
+    displacement, velocity, slope, bending moment `EI w_xx`, shear force `-EI w_xxx`, tension.
+    """
+
+    type: Literal["beam"] = Field(description="Component type.")
+    bending_stiffness: Positive = Field(description="Bending stiffness EI [N m^2].")
+    tension: Tension | None = Field(
+        None, description="How the tension P(x, t) is obtained; omitted: no tension (P = 0)."
+    )
+    lateral_load: Finite = Field(
+        0.0, description="Uniform lateral load q [N/m] along the beam, constant in time."
+    )
+    curvature_terms: bool = Field(
+        True,
+        description="Add boundary-induced terms for the end values of d2w/dxi2 and d4w/dxi4 to "
+        "the end-displacement and end-slope terms, so the bending moment and shear force "
+        "converge uniformly and fast; false keeps only the displacement and slope terms (then "
+        "every shape function has zero curvature at the ends).",
+    )
+
+
 class PointMass(_Model):
     """A point mass (car, counterweight). Has a coordinate in each direction something
     attaches to it. Its axial coordinate is measured downward from its nominal position."""
@@ -193,7 +226,7 @@ class Damper(_Model):
 
 
 Component = Annotated[
-    Union[StringComponent, RodComponent, PointMass, Support, Spring, Damper],
+    Union[StringComponent, RodComponent, BeamComponent, PointMass, Support, Spring, Damper],
     Field(discriminator="type"),
 ]
 
@@ -222,7 +255,16 @@ class Fixed(_Model):
     )
 
 
-Interface = Annotated[Union[Join, Fixed], Field(discriminator="type")]
+class FixedSlope(_Model):
+    """A beam end held at zero slope (`w_x = 0`). Together with `fixed` on the same point it
+    clamps the end; alone it is a sliding clamp (the end may move, but not turn)."""
+
+    type: Literal["fixed_slope"] = Field(description="Interface type.")
+    id: Id | None = Field(None, description="Optional name, used in messages.")
+    point: PointRef = Field(description="The beam end held (`beam.start` or `beam.end`).")
+
+
+Interface = Annotated[Union[Join, Fixed, FixedSlope], Field(discriminator="type")]
 
 
 # --------------------------------------------------------------------------- excitations
@@ -353,7 +395,7 @@ class Case(_Model):
         return self
 
 
-DISTRIBUTED = (StringComponent, RodComponent)
+DISTRIBUTED = (StringComponent, RodComponent, BeamComponent)
 LUMPED_POINTS = (PointMass, Support)
 
 
@@ -412,6 +454,9 @@ def reference_errors(case: Case):
             if msg := point_error(ref):
                 key = ("points", k) if isinstance(itf, Join) else ("point",)
                 yield ("interfaces", i) + key, msg
+            elif isinstance(itf, FixedSlope) and not isinstance(
+                    by_id.get(split_point(ref)[0]), BeamComponent):
+                yield ("interfaces", i, "point"), f"'{ref}' is not a beam end: only beams have slopes"
     for i, exc in enumerate(case.excitations):
         base = ("excitations", i)
         if isinstance(exc, MotionExcitation):

@@ -18,6 +18,7 @@ __all__ = [
     "tensioned_pinned_beam_frequencies",
     "clamped_clamped_beam_frequencies",
     "hanging_rod_static",
+    "tensioned_clamped_beam_static",
 ]
 
 _RTOL = 4.0 * np.finfo(float).eps  # the smallest relative tolerance brentq accepts
@@ -297,3 +298,71 @@ def hanging_rod_static(
     force = (mass + linear_density * (length - x)) * gravity
     u = gravity * (mass * x + linear_density * (length * x - 0.5 * x**2)) / axial_stiffness
     return u, force
+
+
+def tensioned_clamped_beam_static(
+    x, *, length: float, bending_stiffness: float, tension: float, load: float
+) -> dict:
+    """Static deflection and internal forces of a clamped-clamped tensioned Euler beam.
+
+    Problem: ``EI w'''' - P w'' = q`` on ``0 <= x <= l`` with uniform ``EI > 0``, tension
+    ``P >= 0`` and lateral load ``q``, and ``w = w' = 0`` at both ends. With ``k = sqrt(P/EI)``,
+    ``s = x - l/2`` and ``a = k l / 2`` the (symmetric) solution is
+
+        w(x) = q (l^2/4 - s^2) / (2 P) + q l (cosh(k s) - cosh a) / (2 P k sinh a),
+        M(x) = EI w''  = (q / k^2) ((k l / 2) cosh(k s) / sinh a - 1),
+        V(x) = -EI w''' = -(q l / 2) sinh(k s) / sinh a,
+
+    so the end shear forces are ``V(0) = q l / 2 = -V(l)`` (equilibrium; the slope is zero
+    there) and the end moments ``M(0) = M(l) = (q/k^2) (a coth a - 1)``, which tends to the
+    untensioned ``q l^2 / 12`` as ``P -> 0``. For ``k l > 40`` the ratios of hyperbolic
+    functions are evaluated as exponentials of non-positive arguments, so large ``k l`` does
+    not overflow. ``P = 0`` gives the polynomial ``w = q x^2 (l - x)^2 / (24 EI)``; for small
+    ``k l > 0`` the relative round-off of ``M`` grows like ``eps / (k l)^2``.
+
+    Parameters
+    ----------
+    x : array_like
+        Positions in ``[0, l]`` [m].
+    length, bending_stiffness : float
+        ``l`` [m] and ``EI`` [N m^2], > 0.
+    tension : float
+        ``P`` [N], >= 0.
+    load : float
+        ``q`` [N/m] (positive in the direction of positive ``w``).
+
+    Returns
+    -------
+    dict
+        ``displacement`` [m], ``slope`` [-], ``bending_moment`` ``EI w''`` [N m] and
+        ``shear_force`` ``-EI w'''`` [N] at ``x``.
+    """
+    _check_positive(length=length, bending_stiffness=bending_stiffness)
+    if not np.isfinite(tension) or tension < 0.0:
+        raise ValueError(f"tension must be finite and >= 0, got {tension!r}")
+    x = np.asarray(x, dtype=float)
+    l, ei, p, q = float(length), float(bending_stiffness), float(tension), float(load)
+    if p == 0.0:
+        return {
+            "displacement": q * x**2 * (l - x) ** 2 / (24.0 * ei),
+            "slope": q * x * (l - x) * (l - 2.0 * x) / (12.0 * ei),
+            "bending_moment": q * (l**2 - 6.0 * l * x + 6.0 * x**2) / 12.0,
+            "shear_force": q * (l - 2.0 * x) / 2.0,
+        }
+    k = np.sqrt(p / ei)
+    a = 0.5 * k * l
+    s = x - 0.5 * l
+    if a < 20.0:
+        ch, sh, coth = np.cosh(k * s) / np.sinh(a), np.sinh(k * s) / np.sinh(a), 1.0 / np.tanh(a)
+    else:  # the same ratios without overflow
+        e = np.exp(-2.0 * a)
+        grow, decay = np.exp(k * np.abs(s) - a), np.exp(-k * np.abs(s) - a)
+        ch = (grow + decay) / (1.0 - e)  # cosh(k s) / sinh(a)
+        sh = np.sign(s) * (grow - decay) / (1.0 - e)  # sinh(k s) / sinh(a)
+        coth = (1.0 + e) / (1.0 - e)
+    return {
+        "displacement": q * (0.25 * l**2 - s**2) / (2.0 * p) + q * l * (ch - coth) / (2.0 * p * k),
+        "slope": -q * s / p + q * l * sh / (2.0 * p),
+        "bending_moment": q / k**2 * (a * ch - 1.0),
+        "shear_force": -0.5 * q * l * sh,
+    }

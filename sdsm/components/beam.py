@@ -1,0 +1,72 @@
+"""The length-variant, tensioned Euler-Bernoulli beam (lateral motion).
+
+Field equation on ``x in [0, l(t)]`` (method.md §4), ``w`` the lateral displacement:
+
+    rho D2w/Dt2 - (P w_x)_x + (EI w_xx)_xx + c Dw/Dt = q,
+
+with the kinematics (``l(t)``, material speed ``v(t)``, ``D/Dt = d/dt|xi + beta d/dxi``) and the
+tension models ``P = P0 + P1 xi`` of the string (:mod:`sdsm.components.distributed`), uniform
+``EI`` and a uniform lateral load ``q`` [N/m]. The Galerkin projection onto the shape functions
+of :class:`~sdsm.basis.hermite.BeamBasis` (end displacements, end slopes ``dw/dxi``, scaled even
+end derivatives, internal terms) gives the string's ``M``, ``G`` and ``K`` plus
+
+    K += (EI / l^3) I(0;2,2),        F = q l int N_i dxi,
+
+(the second integration by parts of the bending term; its boundary terms, the end shear force
+and bending moment, are the forces on what is attached at the ends and cancel in the assembly).
+So the beam is the string's short combination of cached dimensionless integrals with one more
+stiffness block and, when loaded, one load vector.
+
+Unlike a string, a beam may carry zero or compressive tension (no tension model means
+``P = 0``); its stability is then a matter of ``EI``: a buckled configuration shows as an
+unstable mode in the modal analysis. Only the length is checked at run time.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sdsm.components.distributed import Distributed, Kinematics
+
+
+@dataclass(frozen=True)
+class Beam(Distributed):
+    """A tensioned Euler-Bernoulli beam (``kind='beam'``), discretized by a
+    :class:`~sdsm.basis.hermite.BeamBasis`; ``tension`` ``None`` means no tension."""
+
+    bending_stiffness: float = 0.0
+    lateral_load: float = 0.0
+
+    @property
+    def direction(self) -> str:
+        return "lateral"
+
+    def tension_coefficients(self, kin: Kinematics):
+        if self.tension is None:
+            return 0.0 * kin.l, 0.0 * kin.l
+        return self.tension.coefficients(self.linear_density, self.gx, kin)
+
+    def coefficients(self, t: float, frozen: bool = False):
+        cM, cG, cK, _ = super().coefficients(t, frozen)
+        l = self.kinematics(t, frozen).l
+        cK = np.append(cK, self.bending_stiffness / l**3)
+        cF = np.array([self.lateral_load * l]) if self.lateral_load else np.zeros(0)
+        return cM, cG, cK, cF
+
+    def blocks(self):
+        M, G, K, _ = super().blocks()
+        K = K + (self.basis.integral(0, 2, 2),)
+        F = (self.basis.load(0, 0),) if self.lateral_load else ()
+        return M, G, K, F
+
+    def fields(self, times, q, qdot, xi):
+        """The string's fields (``displacement``, ``velocity``, ``slope``, ``tension``, and the
+        kinematics) plus ``bending_moment`` ``EI w_xx`` [N m] and ``shear_force``
+        ``-(EI w_xx)_x = -EI w_xxx`` [N] on the grid ``xi``."""
+        out = super().fields(times, q, qdot, xi)
+        l = np.atleast_1d(self.kinematics(times).l)[:, None]
+        ei = self.bending_stiffness
+        out["bending_moment"] = ei * (q @ self.basis.evaluate(xi, 2).T) / l**2
+        out["shear_force"] = -ei * (q @ self.basis.evaluate(xi, 3).T) / l**3
+        return out
