@@ -1,0 +1,135 @@
+"""Named channels of a result HDF5 file (layout: README "Output file layout").
+
+Channel names::
+
+    time                              /time [s]
+    <body>.<quantity>.<direction>     /bodies/<body>/<direction>/<quantity>, e.g.
+                                      car.acceleration.lateral, car.displacement.axial,
+                                      car.nominal_velocity.axial
+    <body>.total_acceleration.axial   nominal_acceleration + acceleration (positive down)
+    <component>.<series>              /components/<component>/<series> of shape (nt,), e.g.
+                                      hoist.length, hoist.length_rate, hoist.material_speed
+    <component>.<field>@top           grid field at xi = 0 (the space-fixed end x = 0)
+    <component>.<field>@end           grid field at xi = 1 (the far end x = l(t))
+    <component>.<field>@<xi>          grid field at 0 <= xi <= 1, linear in xi between grid
+                                      points, e.g. hoist.tension@0.5
+
+Every channel is a ``(nt,)`` array on ``/time``. Grid fields are the ``(nt, ng)`` datasets
+(``tension``, ``displacement``, ``velocity``, ``slope``, ``x``, ...).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+_POSITIONS = {"top": 0.0, "end": 1.0}
+
+
+class ChannelError(KeyError):
+    """A channel that is not in the file (the message lists the valid ones)."""
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
+
+
+def _catalog(f) -> dict:
+    """``{name: (kind, dataset path or paths)}`` of the plain and grid channels of file ``f``."""
+    if "time" not in f:
+        raise ChannelError(f"{f.filename} is not a run result (no /time dataset)")
+    nt = f["time"].shape[0]
+    out = {"time": ("series", "time")}
+    for body, group in f.get("bodies", {}).items():
+        for direction, sub in group.items():
+            for quantity in sub:
+                out[f"{body}.{quantity}.{direction}"] = ("series", sub[quantity].name)
+            if direction == "axial" and {"acceleration", "nominal_acceleration"} <= set(sub):
+                out[f"{body}.total_acceleration.axial"] = (
+                    "sum", (sub["nominal_acceleration"].name, sub["acceleration"].name))
+    for comp, group in f.get("components", {}).items():
+        ng = group["xi"].shape[0] if "xi" in group else None
+        for name, ds in group.items():
+            if ds.shape == (nt,):
+                out[f"{comp}.{name}"] = ("series", ds.name)
+            elif ng is not None and name != "q" and ds.shape == (nt, ng):
+                out[f"{comp}.{name}@"] = ("grid", ds.name)
+    return out
+
+
+def _names(catalog: dict) -> list[str]:
+    names = []
+    for name, (kind, _) in catalog.items():
+        names += [name + "top", name + "end"] if kind == "grid" else [name]
+    return sorted(names)
+
+
+def list_channels(path) -> list[str]:
+    """The channel names of a result file, sorted (grid fields as ``@top`` and ``@end``; any
+    ``@<xi>`` with ``0 <= xi <= 1`` is valid too)."""
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        return _names(_catalog(f))
+
+
+def _position(name: str, where: str) -> float | None:
+    if where in _POSITIONS:
+        return _POSITIONS[where]
+    try:
+        xi = float(where)
+    except ValueError:
+        return None
+    return xi if math.isfinite(xi) and 0.0 <= xi <= 1.0 else None
+
+
+def _grid_value(group, dataset, xi: float) -> np.ndarray:
+    """Field ``dataset`` (nt, ng) at ``xi``, linear between the two neighbouring grid points."""
+    grid = group["xi"][:]
+    j = int(np.clip(np.searchsorted(grid, xi, side="right") - 1, 0, grid.size - 2))
+    w = (xi - grid[j]) / (grid[j + 1] - grid[j])
+    cols = dataset[:, j:j + 2]
+    return cols[:, 0] if w == 0.0 else (1.0 - w) * cols[:, 0] + w * cols[:, 1]
+
+
+def read_channel(path, name: str) -> np.ndarray:
+    """One channel of a result file.
+
+    Parameters
+    ----------
+    path : path
+        Result HDF5 file (``sdsm run`` / ``sdsm.write``).
+    name : str
+        Channel name (module docstring; :func:`list_channels`).
+
+    Returns
+    -------
+    ndarray
+        ``(nt,)`` values at ``/time`` in the dataset's units (SI).
+
+    Raises
+    ------
+    ChannelError
+        The channel is not in the file; the message lists the valid names.
+    """
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        catalog = _catalog(f)
+        base, at, where = name.partition("@")
+        entry = catalog.get(base + "@" if at else base)
+        if entry is not None and entry[0] == "grid" and at:
+            xi = _position(name, where)
+            if xi is not None:
+                ds = f[entry[1]]
+                return _grid_value(ds.parent, ds, xi)
+        elif entry is not None and not at:
+            kind, src = entry
+            return f[src][:] if kind == "series" else f[src[0]][:] + f[src[1]][:]
+        raise ChannelError(f"no channel {name!r} in {path}; valid channels: "
+                           f"{', '.join(_names(catalog))} (grid fields also @<xi>, "
+                           f"0 <= xi <= 1)")
+
+
+def read_channels(path, names) -> dict[str, np.ndarray]:
+    """Several channels, ``{name: (nt,) array}`` (see :func:`read_channel`)."""
+    return {name: read_channel(path, name) for name in names}
