@@ -11,14 +11,16 @@ from pathlib import Path
 import numpy as np
 
 from sdsm.assembly.constraints import eliminate
-from sdsm.assembly.dofs import DIRECTIONS, check_forces_targets, conditions, number, point_directions
+from sdsm.assembly.dofs import (
+    DIRECTIONS, body_points, check_forces_targets, conditions, difference, number, point_directions,
+)
 from sdsm.assembly.model import Model, Stack
 from sdsm.assembly.nominal import nominal_motions
 from sdsm.basis.hermite import beam_basis
 from sdsm.basis.sine import sine_basis
 from sdsm.case.schema import (
-    Affine as AffineSpec, BeamComponent, ConstantTension, Damper, ForceExcitation, GravityTension, PointMass,
-    RodComponent, Spring, StringComponent,
+    Affine as AffineSpec, BeamComponent, ConstantTension, Damper, ForceExcitation, GravityTension,
+    Fixed, Join, PointMass, RigidBody, RodComponent, Spring, StringComponent,
 )
 from sdsm.components import contribution as contrib
 from sdsm.components.beam import Beam
@@ -104,7 +106,7 @@ def build(case, base_dir: Path | None = None) -> Model:
     t_span = (case.solver.start_time, case.solver.end_time)
     laws = {name: make_law(spec, base_dir) for name, spec in case.laws.items()}
     _check_domains(laws, t_span)
-    masses = {c.id: c.mass for c in case.components if isinstance(c, PointMass)}
+    masses = {c.id: c.mass for c in case.components if isinstance(c, (PointMass, RigidBody))}
     distributed = {c.id: make_distributed(c, laws, case.gravity, masses)
                    for c in case.components if isinstance(c, (StringComponent, RodComponent, BeamComponent))}
     dirs = point_directions(case, distributed)
@@ -127,9 +129,10 @@ def build(case, base_dir: Path | None = None) -> Model:
     stacks = _stacks(parts, reduction)
     components = tuple((distributed[c], dofs.slices[c]) for c in distributed)
     bodies = tuple(
-        (c.id, {d: dofs.index[(c.id, d)] for d in DIRECTIONS if (c.id, d) in dofs.index},
+        (c.id, {d: dofs.index[(c.id, d)] for d in DIRECTIONS + ("rotation",)
+                if (c.id, d) in dofs.index},
          nominal.get(c.id))
-        for c in case.components if isinstance(c, PointMass)
+        for c in case.components if isinstance(c, (PointMass, RigidBody))
     )
     return Model(
         name=case.name, labels=dofs.labels, reduction=reduction, **stacks,
@@ -155,18 +158,83 @@ def _contributions(case, distributed, dofs, laws, nominal):
             if (comp.id, "axial") in dofs.index:
                 parts.append(contrib.weight(comp.id, dofs.index[(comp.id, "axial")], comp.mass,
                                             case.gravity, nominal.get(comp.id)))
+        elif isinstance(comp, RigidBody):
+            sl = dofs.slices[comp.id]
+            own = tuple(range(sl.start, sl.stop))
+            if not own:
+                raise BuildError(f"{where}: nothing is attached to rigid body '{comp.id}'")
+            kinds = tuple(dofs.labels[i].rsplit(".", 1)[1] for i in own)
+            parts.append(contrib.rigid_body(comp.id, own, kinds, comp.mass, comp.inertia))
+            if (comp.id, "axial") in dofs.index:
+                parts.append(contrib.weight(comp.id, dofs.index[(comp.id, "axial")], comp.mass,
+                                            case.gravity, nominal.get(comp.id)))
+            if (comp.id, "rotation") in dofs.index:
+                levers, ends = _hung_ropes(case, distributed, comp, nominal)
+                if levers:
+                    parts.append(contrib.pendulum(f"{comp.id}.rotation", dofs.index[
+                        (comp.id, "rotation")], levers, ends))
         elif isinstance(comp, (Spring, Damper)):
-            ends = [e for e in comp.ends if e != "ground"]
-            idx = tuple(dofs.get(e, comp.direction, where) for e in ends)
-            signs = tuple(dofs.sign[i] for i in idx)
-            rate = comp.stiffness if isinstance(comp, Spring) else comp.damping
-            make = contrib.spring if isinstance(comp, Spring) else contrib.damper
-            parts.append(make(comp.id, idx, rate, signs))
+            a, b = (None if p == "ground" else dofs.map(p, comp.direction, where)
+                    for p in comp.ends)
+            e = difference(a or {}, b)
+            if isinstance(comp, Spring):
+                parts.append(contrib.spring_on(comp.id, comp.stiffness, e))
+            else:
+                parts.append(contrib.damper_on(comp.id, comp.damping, e))
     for i, exc in enumerate(case.excitations):
         if isinstance(exc, ForceExcitation):
             parts.append(contrib.force(f"excitations[{i}]", dofs.index[(exc.point, exc.direction)],
                                        signal(exc.force, laws)))
     return parts
+
+
+def _hung_ropes(case, distributed, body, nominal) -> tuple[tuple, tuple]:
+    """The axial pulls on the points of the rigid body ``body`` that stiffen (or soften) its
+    rotation: ``(levers, ends)`` for :func:`contrib.pendulum`.
+
+    - Tensioned lateral components (strings, beams) joined directly to a body point: a rope
+      whose ``x`` runs down (``orientation: down``) pulls its ``end`` (``x = l``) up and its
+      ``start`` down; the downward force on the body is ``F = -s P(l)`` at an end and
+      ``+s P(0)`` at a start (``s = 1`` down, ``-1`` up), and the lever is ``F / P`` times the
+      point's axial offset.
+    - A body whose only axial attachment is one rod end: the rod carries the quasi-static
+      ``m (g - a_nominal)`` upward at that point (a column below makes it an inverted
+      pendulum). With several axial attachments the split of the weight is not known and this
+      term is left out.
+    """
+    offsets = {p: e_ax for p, (b, _, e_ax) in body_points(case).items() if b == body.id}
+    orientation = {c.id: getattr(c, "orientation", None) for c in case.components}
+    levers, ends, axial = [], [], []
+    for itf in case.interfaces:
+        if not isinstance(itf, Join):
+            continue
+        for p, q in (itf.points, itf.points[::-1]):
+            if p not in offsets:
+                continue
+            name, _, end = q.partition(".")
+            comp = distributed.get(name)
+            if comp is not None and comp.kind == "rod" or comp is None and (
+                    itf.directions is None or "axial" in itf.directions):
+                axial.append((p, comp))
+            if (itf.directions and "lateral" not in itf.directions) or comp is None \
+                    or comp.kind == "rod" or getattr(comp, "tension", None) is None \
+                    or orientation[name] not in ("down", "up"):
+                continue
+            s = 1.0 if orientation[name] == "down" else -1.0
+            side = -s if end == "end" else s
+            if offsets[p] != 0.0:
+                levers.append(side * offsets[p])
+                ends.append((comp, 1.0 if end == "end" else 0.0))
+    springs = [c for c in case.components if isinstance(c, (Spring, Damper))
+               and c.direction == "axial" and any(e in offsets for e in c.ends)]
+    held = [i for i in case.interfaces if isinstance(i, Fixed) and i.point in offsets
+            and "axial" in i.directions]
+    if len(axial) == 1 and axial[0][1] is not None and not springs and not held:
+        p = axial[0][0]
+        if offsets[p] != 0.0:
+            levers.append(-offsets[p])
+            ends.append(contrib.support_pull(body.mass, case.gravity, nominal.get(body.id)))
+    return tuple(levers), tuple(ends)
 
 
 def _stacks(parts, reduction) -> dict:

@@ -5,14 +5,28 @@ then the internal terms) in its one direction (string, beam: lateral, rod: axial
 slope coordinates (``dw/dxi``) are indexed as ``(end point, "slope")`` for ``fixed_slope``. A point mass or
 support gets one coordinate in each direction something acts on it in. Axial coordinates are
 measured downward; the end coordinate of a rod oriented `up` enters with sign -1.
+
+The displacement of a point in a direction is a *linear combination of coordinates*,
+``Dofs.maps[(point, direction)] = {coordinate index: coefficient}``: a distributed end is
+``{i: sign}``, a point mass ``{i: 1}``. A planar rigid body (``rigid_body``) has coordinates
+``lateral`` and ``axial`` (of its centre of mass) and ``rotation`` ``theta``, those in use;
+``theta`` is positive when it turns the lateral axis towards the axial (downward) axis. For
+small rotations an attachment point at offset ``(e_lat, e_ax)`` from the centre of mass
+(``e_ax`` positive downward) moves
+
+    lateral:  u_lat - e_ax theta,        axial:  u_ax + e_lat theta,
+
+so a point above the centre of mass (``e_ax = -h``) moves ``u_lat + h theta``. A join is the
+row ``map_a - map_b = 0``, a fixed point ``map_a = 0``, and a spring or damper of rate ``k``
+acts on ``e = map_a - map_b`` with the matrix ``k e e^T``.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from sdsm.case.schema import (
-    Damper, Fixed, FixedSlope, ForceExcitation, Join, MotionExcitation, PointMass, Spring, Support,
-    split_point,
+    Damper, Fixed, FixedSlope, ForceExcitation, Join, MotionExcitation, PointMass, RigidBody,
+    Spring, Support, split_point,
 )
 from sdsm.errors import BuildError
 
@@ -22,18 +36,48 @@ DIRECTIONS = ("lateral", "axial")
 @dataclass(frozen=True)
 class Dofs:
     """``index[(point, direction)]`` -> coordinate, ``labels[i]`` its name, ``sign`` of the
-    coordinate relative to the global direction (down for axial), ``slices[component]``."""
+    coordinate relative to the global direction (down for axial), ``slices[component]``, and
+    ``maps[(point, direction)]`` -> ``{coordinate: coefficient}``, the point's displacement as
+    a linear combination of coordinates (see the module docstring)."""
 
     index: dict
     labels: tuple[str, ...]
     sign: dict
     slices: dict
+    maps: dict = field(default_factory=dict)
 
     def get(self, point: str, direction: str, where: str) -> int:
         try:
             return self.index[(point, direction)]
         except KeyError:
             raise BuildError(f"{where}: point '{point}' has no {direction} coordinate") from None
+
+    def map(self, point: str, direction: str, where: str) -> dict:
+        """``{coordinate: coefficient}`` of the displacement of ``point`` in ``direction``."""
+        try:
+            return self.maps[(point, direction)]
+        except KeyError:
+            raise BuildError(f"{where}: point '{point}' has no {direction} coordinate") from None
+
+
+def difference(a: dict, b: dict | None = None) -> dict:
+    """``a - b`` of two linear combinations ``{coordinate: coefficient}``."""
+    out = dict(a)
+    for i, c in (b or {}).items():
+        out[i] = out.get(i, 0.0) - c
+    return out
+
+
+def body_points(case) -> dict:
+    """``{point: (rigid body id, e_lat, e_ax)}`` for every rigid body point, the bare id being
+    the centre of mass."""
+    out = {}
+    for comp in case.components:
+        if isinstance(comp, RigidBody):
+            out[comp.id] = (comp.id, 0.0, 0.0)
+            for name, (e_lat, e_ax) in comp.points.items():
+                out[f"{comp.id}.{name}"] = (comp.id, float(e_lat), float(e_ax))
+    return out
 
 
 def _name(itf, i: int) -> str:
@@ -51,7 +95,13 @@ def point_directions(case, distributed: dict) -> dict[str, set]:
                 dirs[f"{comp.id}.{end}"] = {distributed[comp.id].direction}
         elif isinstance(comp, (PointMass, Support)):
             dirs[comp.id] = set()
-    lumped = {c.id for c in case.components if isinstance(c, (PointMass, Support))}
+    bodies = body_points(case)
+    for point in bodies:
+        dirs[point] = set()
+    lumped = {c.id for c in case.components if isinstance(c, (PointMass, Support))} | set(bodies)
+    for itf in case.interfaces:  # a held body point counts: its offset may need the rotation
+        if isinstance(itf, Fixed) and itf.point in bodies:
+            dirs[itf.point] |= set(itf.directions)
     for comp in case.components:
         if isinstance(comp, (Spring, Damper)):
             for ref in comp.ends:
@@ -72,12 +122,17 @@ def point_directions(case, distributed: dict) -> dict[str, set]:
                 if p in lumped and not shared <= dirs[p]:
                     dirs[p] |= shared
                     changed = True
+        for point, (body, _, _) in bodies.items():  # a body moves in its points' directions
+            if point != body and not dirs[point] <= dirs[body]:
+                dirs[body] |= dirs[point]
+                changed = True
     return dirs
 
 
 def number(case, distributed: dict, dirs: dict) -> Dofs:
-    """Number the coordinates in component order."""
+    """Number the coordinates in component order, and map every point onto them."""
     index, labels, sign, slices = {}, [], {}, {}
+    bodies = body_points(case)
     for comp in case.components:
         start = len(labels)
         if comp.id in distributed:
@@ -91,6 +146,8 @@ def number(case, distributed: dict, dirs: dict) -> Dofs:
                     index[(f"{comp.id}.{lab[:-6]}", "slope")] = len(labels)
                     sign[len(labels)] = 1.0
                 labels.append(f"{comp.id}.{lab}")
+        elif isinstance(comp, RigidBody):
+            _number_body(comp, bodies, dirs, index, labels, sign)
         elif comp.id in dirs:
             for direction in DIRECTIONS:
                 if direction in dirs[comp.id]:
@@ -98,7 +155,31 @@ def number(case, distributed: dict, dirs: dict) -> Dofs:
                     sign[len(labels)] = 1.0
                     labels.append(f"{comp.id}.{direction}")
         slices[comp.id] = slice(start, len(labels))
-    return Dofs(index, tuple(labels), sign, slices)
+    maps = {key: {i: sign[i]} for key, i in index.items()}
+    for point, (body, e_lat, e_ax) in bodies.items():
+        rot = index.get((body, "rotation"))
+        for direction, lever in (("lateral", -e_ax), ("axial", e_lat)):
+            if (body, direction) in index:
+                m = {index[(body, direction)]: 1.0}
+                if rot is not None and lever != 0.0:
+                    m[rot] = lever
+                maps[(point, direction)] = m
+    return Dofs(index, tuple(labels), sign, slices, maps)
+
+
+def _number_body(comp, bodies: dict, dirs: dict, index, labels, sign) -> None:
+    """A rigid body's coordinates: lateral, axial (of the centre of mass) and rotation, those
+    in use; the rotation is in use when an attachment acts through a lever arm."""
+    own = dirs[comp.id]
+    rotation = any(
+        ("lateral" in dirs[p] and e_ax != 0.0) or ("axial" in dirs[p] and e_lat != 0.0)
+        for p, (body, e_lat, e_ax) in bodies.items() if body == comp.id
+    )
+    for direction in DIRECTIONS + ("rotation",):
+        if direction in own or (direction == "rotation" and rotation):
+            index[(comp.id, direction)] = len(labels)
+            sign[len(labels)] = 1.0
+            labels.append(f"{comp.id}.{direction}")
 
 
 def conditions(case, dofs: Dofs, dirs: dict):
@@ -114,15 +195,15 @@ def conditions(case, dofs: Dofs, dirs: dict):
                 raise BuildError(f"{name}: points '{a}' and '{b}' share no direction "
                                  f"({a}: {sorted(dirs[a]) or 'none'}, {b}: {sorted(dirs[b]) or 'none'})")
             for d in sorted(shared):
-                ia, ib = dofs.get(a, d, name), dofs.get(b, d, name)
-                rows.append(({ia: dofs.sign[ia], ib: -dofs.sign[ib]}, None, name))
+                ma, mb = dofs.map(a, d, name), dofs.map(b, d, name)
+                rows.append((difference(ma, mb), None, name))
         elif isinstance(itf, Fixed):
-            held = [d for d in itf.directions if (itf.point, d) in dofs.index]
+            held = [d for d in itf.directions if (itf.point, d) in dofs.maps]
             if not held and split_point(itf.point)[1] is not None:
                 raise BuildError(f"{name}: point '{itf.point}' has none of the directions "
                                  f"{list(itf.directions)}")
             for d in held:
-                rows.append(({dofs.index[(itf.point, d)]: 1.0}, None, name))
+                rows.append((dict(dofs.maps[(itf.point, d)]), None, name))
         elif isinstance(itf, FixedSlope):
             rows.append(({dofs.get(itf.point, "slope", name): 1.0}, None, name))
     motions = {}

@@ -2,7 +2,7 @@
 
 Axial coordinates are vibrations about a nominal motion: a rod's material moves rigidly with
 speed ``v(t)``, so its far end (and the car hung there) travels with the length ``l(t)``. A point
-mass inherits the nominal motion of the rod ends it is connected to axially (directly, or through
+mass (or a rigid body, through any of its points) inherits the nominal motion of the rod ends it is connected to axially (directly, or through
 joins, springs and dampers); its weight and the inertia of that motion load its axial coordinate
 (``m (g - a_nominal)``). Points connected axially must share one nominal motion (up to a
 constant offset), or the connection would be stretched by the trip itself.
@@ -11,23 +11,32 @@ from __future__ import annotations
 
 import numpy as np
 
+from sdsm.assembly.dofs import body_points
 from sdsm.case.schema import Damper, Join, Spring, Support
 from sdsm.errors import BuildError
 from sdsm.laws import Affine
 
 
 def _axial_edges(case, dofs):
+    """Axial connections between points; a rigid body's points stand for the body (its centre
+    of mass follows the rope end it hangs on; small rotations do not move it nominally)."""
+    body = {p: b for p, (b, _, _) in body_points(case).items()}
+
+    def node(p):
+        return body.get(p, p)
+
     for i, itf in enumerate(case.interfaces):
-        if isinstance(itf, Join) and all((p, "axial") in dofs.index for p in itf.points):
+        if isinstance(itf, Join) and all((p, "axial") in dofs.maps for p in itf.points):
             if itf.directions is None or "axial" in itf.directions:
-                yield itf.points, f"interfaces[{i}]"
+                yield tuple(node(p) for p in itf.points), f"interfaces[{i}]"
     for comp in case.components:
         if isinstance(comp, (Spring, Damper)) and comp.direction == "axial" and "ground" not in comp.ends:
-            yield comp.ends, f"components.{comp.id}"
+            yield tuple(node(p) for p in comp.ends), f"components.{comp.id}"
 
 
 def nominal_motions(case, distributed: dict, dofs, t_span) -> dict:
-    """``{point mass id: law of its nominal downward position, or None if stationary}``."""
+    """``{point mass or rigid body id: law of its nominal downward position, or None if
+    stationary}``."""
     parent: dict[str, str] = {}
 
     def find(p):

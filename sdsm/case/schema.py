@@ -9,11 +9,11 @@ Points
 ------
 A *point* names where something attaches: ``car`` for a lumped component (point mass, support)
 and ``hoist.start`` / ``hoist.end`` for the two ends of a distributed component (``start`` is the
-space-fixed end at ``x = 0``, ``end`` the far end at ``x = l(t)``).
+space-fixed end at ``x = 0``, ``end`` the far end at ``x = l(t)``). A rigid body ``car`` has
+its centre of mass ``car`` and named attachment points ``car.top`` (see :class:`RigidBody`).
 """
 from __future__ import annotations
 
-import re
 from typing import Annotated, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -28,9 +28,10 @@ Id = Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$", max_length=64)]
 PointRef = Annotated[
     str,
     Field(
-        pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*(\.(start|end))?$",
-        description="A point: a lumped component id (`car`), or a distributed component end "
-        "(`hoist.start` at x = 0, `hoist.end` at x = l).",
+        pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*(\.(start|end)|\.[A-Za-z_][A-Za-z0-9_\-]*)?$",
+        description="A point: a lumped component id (`car`; for a rigid body its centre of "
+        "mass), a distributed component end (`hoist.start` at x = 0, `hoist.end` at x = l), or "
+        "a named attachment point of a rigid body (`car.top`).",
     ),
 ]
 Direction = Literal["lateral", "axial"]
@@ -85,7 +86,8 @@ class GravityTension(_Model):
 
     type: Literal["gravity"] = Field(description="Tension model.")
     end_mass: Union[NonNegative, Id] = Field(
-        0.0, description="Mass hanging at x = l [kg], or the id of the point mass there."
+        0.0, description="Mass hanging at x = l [kg], or the id of the point mass (or rigid "
+        "body) there."
     )
     end_force: Finite = Field(
         0.0, description="Extra pull at x = l [N] (a compensating rope, a tension weight)."
@@ -193,6 +195,34 @@ class PointMass(_Model):
     mass: Positive = Field(description="Mass [kg].")
 
 
+class RigidBody(_Model):
+    """A planar rigid body (car, counterweight, conveyance): two translations of its centre of
+    mass and a rotation in the lateral-axial plane, with named attachment points.
+
+    A point ``body.name`` sits at ``points[name] = [e_lat, e_ax]`` from the centre of mass
+    (lateral; axial positive downward); the bare id ``body`` is the centre of mass. Rotations
+    are small, so every matching condition stays linear: with the rotation ``theta`` positive
+    when it turns the lateral axis towards the axial (downward) axis, a point moves
+    ``u_lat - theta e_ax`` laterally and ``u_ax + theta e_lat`` axially. The body has a
+    coordinate in each direction something acts on one of its points in, and a rotation when
+    one of those attachments has a lever arm (a lateral one with ``e_ax != 0`` or an axial one
+    with ``e_lat != 0``). Its axial coordinate is measured downward from its nominal position,
+    as for a point mass."""
+
+    type: Literal["rigid_body"] = Field(description="Component type.")
+    id: Id = Field(description="Unique component id.")
+    description: str = Field("", description="Free text.")
+    mass: Positive = Field(description="Mass [kg].")
+    inertia: Positive = Field(
+        description="Moment of inertia about the centre of mass for rotation in the "
+        "lateral-axial plane [kg m^2]."
+    )
+    points: dict[Id, tuple[Finite, Finite]] = Field(
+        {}, description="Named attachment points: [lateral offset, axial offset] [m] from the "
+        "centre of mass (axial positive downward), e.g. `{top: [0, -1.5], bottom: [0, 1.5]}`."
+    )
+
+
 class Support(_Model):
     """A point fixed in space, or moving as an excitation of type `motion` prescribes."""
 
@@ -226,7 +256,8 @@ class Damper(_Model):
 
 
 Component = Annotated[
-    Union[StringComponent, RodComponent, BeamComponent, PointMass, Support, Spring, Damper],
+    Union[StringComponent, RodComponent, BeamComponent, PointMass, RigidBody, Support, Spring,
+          Damper],
     Field(discriminator="type"),
 ]
 
@@ -278,10 +309,10 @@ class MotionExcitation(_Model):
 
 
 class ForceExcitation(_Model):
-    """A force on a point mass in one direction."""
+    """A force on a point mass (or on a rigid body, at its centre of mass) in one direction."""
 
     type: Literal["force"] = Field(description="Excitation type.")
-    point: Id = Field(description="Id of a point mass.")
+    point: Id = Field(description="Id of a point mass or rigid body.")
     direction: Direction = Field(description="Direction of the force.")
     force: Signal = Field(description="Force [N] over time.")
 
@@ -412,8 +443,17 @@ def reference_errors(case: Case):
         comp = by_id.get(name)
         if comp is None:
             return f"unknown point '{ref}': no component '{name}' (known: {_known(by_id)})"
+        if isinstance(comp, RigidBody):
+            if end and end not in comp.points:
+                known = ", ".join(sorted(comp.points)) or "none defined"
+                return (f"unknown point '{ref}': rigid body '{name}' has no point '{end}' "
+                        f"(known points: {known})")
+            return None
         if isinstance(comp, DISTRIBUTED) and not end:
             return f"'{ref}' is a {comp.type}: name an end, '{name}.start' or '{name}.end'"
+        if isinstance(comp, DISTRIBUTED) and end not in ("start", "end"):
+            return ("must be a point: a component id, or an id with .start or .end (a letter "
+                    f"or _, then letters, digits, _ or -), got '{ref}'")
         if isinstance(comp, LUMPED_POINTS) and end:
             return f"'{ref}': a {comp.type} has no ends, write '{name}'"
         if not isinstance(comp, DISTRIBUTED + LUMPED_POINTS):
@@ -440,7 +480,7 @@ def reference_errors(case: Case):
             tension = getattr(comp, "tension", None)
             if isinstance(tension, GravityTension) and isinstance(tension.end_mass, str):
                 target = by_id.get(tension.end_mass)
-                if not isinstance(target, PointMass):
+                if not isinstance(target, (PointMass, RigidBody)):
                     yield base + ("tension", "end_mass"), (
                         f"'{tension.end_mass}' is not a point mass id"
                     )
@@ -464,7 +504,7 @@ def reference_errors(case: Case):
                 yield base + ("support",), f"'{exc.support}' is not a support id"
             yield from law_errors(exc.displacement, base + ("displacement",))
         else:
-            if not isinstance(by_id.get(exc.point), PointMass):
+            if not isinstance(by_id.get(exc.point), (PointMass, RigidBody)):
                 yield base + ("point",), f"'{exc.point}' is not a point mass id"
             yield from law_errors(exc.force, base + ("force",))
     for name in case.output.grid:
@@ -487,6 +527,7 @@ def _known(by_id: dict) -> str:
 
 
 def split_point(ref: str) -> tuple[str, str | None]:
-    """``'hoist.end' -> ('hoist', 'end')``, ``'car' -> ('car', None)``."""
-    m = re.fullmatch(r"(.+?)(?:\.(start|end))?", ref)
-    return m.group(1), m.group(2)
+    """``'hoist.end' -> ('hoist', 'end')``, ``'car.top' -> ('car', 'top')``,
+    ``'car' -> ('car', None)``."""
+    name, dot, end = ref.partition(".")
+    return name, (end if dot else None)

@@ -42,6 +42,23 @@ def two_point(k: float, signs: tuple[float, ...]) -> np.ndarray:
     return k * np.outer(e, e)
 
 
+def combination(k: float, coefficients: dict) -> tuple[tuple[int, ...], np.ndarray]:
+    """``(coordinates, k e e^T)`` of a spring (or damper) of rate ``k`` acting on the linear
+    combination ``e . Q`` of coordinates, ``coefficients = {coordinate: e_i}`` (the difference
+    of the maps of its two points, see :mod:`sdsm.assembly.dofs`). A single coordinate with
+    coefficient ``s`` is :func:`two_point` with one sign."""
+    dofs = tuple(coefficients)
+    e = np.array([coefficients[i] for i in dofs], dtype=float)
+    return dofs, k * np.outer(e, e)
+
+
+def rigid_body(name: str, dofs: tuple[int, ...], kinds: tuple[str, ...], mass: float,
+               inertia: float) -> Contribution:
+    """Inertia of a planar rigid body: ``m`` on its translations, ``J`` on its rotation."""
+    diag = [inertia if k == "rotation" else mass for k in kinds]
+    return Contribution(name, dofs, M=(np.diag(diag),))
+
+
 def point_mass(name: str, dofs: tuple[int, ...], mass: float) -> Contribution:
     """Inertia ``m`` on each of the body's coordinates."""
     return Contribution(name, dofs, M=(mass * np.eye(len(dofs)),))
@@ -64,6 +81,56 @@ def spring(name: str, dofs: tuple[int, ...], stiffness: float, signs) -> Contrib
 
 def damper(name: str, dofs: tuple[int, ...], damping: float, signs) -> Contribution:
     return Contribution(name, dofs, G=(two_point(damping, signs),))
+
+
+def spring_on(name: str, stiffness: float, coefficients: dict) -> Contribution:
+    """A spring on the linear combination ``coefficients`` (see :func:`combination`)."""
+    dofs, K = combination(stiffness, coefficients)
+    return Contribution(name, dofs, K=(K,))
+
+
+def damper_on(name: str, damping: float, coefficients: dict) -> Contribution:
+    """A damper on the linear combination ``coefficients`` (see :func:`combination`)."""
+    dofs, G = combination(damping, coefficients)
+    return Contribution(name, dofs, G=(G,))
+
+
+def pendulum(name: str, dof: int, levers: tuple, ends: tuple) -> Contribution:
+    """Geometric stiffness of a rigid body's rotation under the axial pull of the ropes hung
+    on it (small rotations, second order in ``theta``).
+
+    A point at axial offset ``e_ax`` moves axially by ``-e_ax theta^2 / 2`` to second order; a
+    downward force ``F`` there does the work ``-F e_ax theta^2 / 2``, so the potential gains
+    ``F e_ax theta^2 / 2``. A string above the body pulling up with its tension ``P`` at a point
+    ``e_ax = -h`` gives ``P h`` (the physical pendulum ``m g h`` of a car hung at its top).
+    ``levers[a]`` is the factor on the pull of ``ends[a]``: the stiffness is
+    ``sum_a levers[a] P_a(t)``. ``ends[a]`` is ``(component, xi)`` for a string or beam (its
+    quasi-static tension there) or a callable ``P(t, frozen)``."""
+
+    def coefficients(t, frozen=False):
+        total = 0.0
+        for lever, end in zip(levers, ends):
+            if callable(end):
+                total += lever * float(end(t, frozen))
+                continue
+            comp, xi = end
+            kin = comp.kinematics(t, frozen)
+            p0, p1 = comp.tension_coefficients(kin)
+            total += lever * float(p0 + p1 * xi)
+        return _E, _E, np.array([total]), _E
+
+    return Contribution(name, (dof,), K=(np.ones((1, 1)),), coefficients=coefficients)
+
+
+def support_pull(mass: float, gravity: float, nominal):
+    """``P(t, frozen) = m (g - a_nominal)``: the quasi-static upward pull of the one axial
+    support of a body of mass ``m`` (for :func:`pendulum`)."""
+
+    def pull(t, frozen=False):
+        a = 0.0 if (frozen or nominal is None) else float(nominal.evaluate(t)[2])
+        return mass * (gravity - a)
+
+    return pull
 
 
 def force(name: str, dof: int, signal) -> Contribution:

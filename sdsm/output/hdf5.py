@@ -10,8 +10,9 @@ authoritative description; ``tests/test_output.py`` checks written files against
                             time series
     /components/<id>/...    per string or rod: grid ``xi``, ``x``, length, fields on the grid,
                             generalized coordinates ``q``
-    /bodies/<id>/<dir>/...  per point mass and direction: displacement, velocity, acceleration
-                            (axial also the nominal motion)
+    /bodies/<id>/<dir>/...  per point mass or rigid body and direction: displacement, velocity,
+                            acceleration (axial also the nominal motion; a rigid body's
+                            ``rotation`` in rad, rad/s, rad/s^2)
     /modes/...              natural frequencies and mode shapes, when modes are given
 
 Every dataset has the string attributes ``units`` and ``description``; the time series are
@@ -66,6 +67,13 @@ BODY_INFO: dict[str, tuple[str, str]] = {
     "nominal_position": ("m", "nominal (rigid-body) position of the point mass"),
     "nominal_velocity": ("m/s", "nominal velocity of the point mass"),
     "nominal_acceleration": ("m/s^2", "nominal acceleration of the point mass"),
+}
+# The rotation of a rigid body: the same keys in angular units.
+ROTATION_INFO: dict[str, tuple[str, str]] = {
+    "displacement": ("rad", "rotation angle (small; positive turning the lateral axis towards "
+                            "the axial, downward, axis)"),
+    "velocity": ("rad/s", "angular velocity"),
+    "acceleration": ("rad/s^2", "angular acceleration"),
 }
 STATS_PREFIX = "solver_"
 
@@ -297,7 +305,8 @@ def _write_run(f, result, output) -> None:
         for direction, values in per.items():
             d = g.create_group(direction, track_order=True)
             for key, arr in values.items():
-                units, description = BODY_INFO.get(key, ("unknown", key))
+                info = ROTATION_INFO if direction == "rotation" else BODY_INFO
+                units, description = info.get(key, ("unknown", key))
                 series.append(_dataset(d, key, np.asarray(arr, dtype=float), units,
                                        f"{name} {direction}: {description}"))
 

@@ -52,3 +52,17 @@ def modes(model: Model, at: float | None = None, count: int | None = None) -> Mo
     count = min(count, w2.size)
     shapes = (model.reduction.T @ phi[:, :count]).T
     return Modes(time=t, omega=np.sqrt(w2[:count]), shapes=shapes, labels=model.labels)
+
+
+def frequency_map(model: Model, times, count: int | None = None) -> np.ndarray:
+    """Natural circular frequencies [rad/s] of the frozen configuration at each of ``times``:
+    an array ``(len(times), count)``, row ``k`` equal to ``modes(model, at=times[k],
+    count).omega`` (``count`` default from the case). How the frequencies of a travelling
+    system drift as its lengths change (a frozen-time, quasi-static view of a time-varying
+    system). Raises as :func:`modes` does at the first time where the system is not
+    restrained."""
+    times = np.atleast_1d(np.asarray(times, dtype=float))
+    count = count or model.meta["modes"].count
+    rows = [modes(model, at=float(t), count=count).omega for t in times]
+    width = min(len(r) for r in rows) if rows else 0
+    return np.array([r[:width] for r in rows]).reshape(len(rows), width)

@@ -59,8 +59,11 @@ class Result:
         return out
 
     def bodies(self, coordinates=None) -> dict:
-        """Per point mass and direction: ``displacement``, ``velocity``, ``acceleration`` of the
-        vibration (axial: about the nominal motion, also given as ``nominal_*``)."""
+        """Per point mass or rigid body and direction: ``displacement``, ``velocity``,
+        ``acceleration`` of the vibration (axial: about the nominal motion, also given as
+        ``nominal_*``). A rigid body's are those of its centre of mass, and its ``rotation``
+        (when it has one) gives the angle [rad], rate [rad/s] and angular acceleration
+        [rad/s^2], positive when it turns the lateral axis towards the axial (downward) one."""
         q, qd, qdd = coordinates if coordinates is not None else self.coordinates()
         out = {}
         for name, dofs, nominal in self.model.bodies:
