@@ -20,9 +20,11 @@ from sdsm.basis.hermite import beam_basis
 from sdsm.basis.sine import sine_basis
 from sdsm.case.schema import (
     Affine as AffineSpec, BeamComponent, ConstantTension, Damper, ForceExcitation, GravityTension,
-    Fixed, Join, PointMass, RigidBody, RodComponent, Spring, StringComponent,
+    Fixed, Join, PointMass, RigidBody, RodComponent, RotationExcitation, Sheave, Spring,
+    StringComponent, TorqueExcitation,
 )
 from sdsm.components import contribution as contrib
+from sdsm.components.assumed import assumed_modes_basis
 from sdsm.components.beam import Beam
 from sdsm.components.distributed import Distributed, Tension
 from sdsm.errors import BuildError
@@ -47,7 +49,12 @@ def make_distributed(comp, laws: dict, gravity: float, masses: dict) -> Distribu
     elif isinstance(comp.material_speed, AffineSpec):
         material = signal(comp.material_speed, laws)
     gx = gravity * GRAVITY_SIGN[comp.orientation]
-    if isinstance(comp, BeamComponent):
+    if comp.discretization == "assumed_modes":
+        if isinstance(comp, BeamComponent):
+            raise BuildError(f"components.{comp.id}: discretization assumed_modes is available "
+                             "for strings and rods only")
+        basis = assumed_modes_basis(comp.trials)
+    elif isinstance(comp, BeamComponent):
         basis = beam_basis(comp.trials, 2 if comp.curvature_terms else 0)
     else:
         basis = sine_basis(comp.trials, comp.curvature_terms)
@@ -113,6 +120,7 @@ def build(case, base_dir: Path | None = None) -> Model:
     dofs = number(case, distributed, dirs)
     check_forces_targets(case, dofs)
     rows, prescribed_idx = conditions(case, dofs, dirs)
+    check_sheaves(case, distributed, t_span)
     nominal = nominal_motions(case, distributed, dofs, t_span)
     parts = _contributions(case, distributed, dofs, laws, nominal)
 
@@ -125,14 +133,15 @@ def build(case, base_dir: Path | None = None) -> Model:
         if k is not None:
             B[r, k] = 1.0
     reduction = eliminate(A, B, [name for _, _, name in rows])
-    prescribed = tuple(signal(case.excitations[i].displacement, laws) for i in prescribed_idx)
+    prescribed = tuple(signal(_prescribed_signal(case.excitations[i]), laws)
+                       for i in prescribed_idx)
     stacks = _stacks(parts, reduction)
     components = tuple((distributed[c], dofs.slices[c]) for c in distributed)
     bodies = tuple(
         (c.id, {d: dofs.index[(c.id, d)] for d in DIRECTIONS + ("rotation",)
                 if (c.id, d) in dofs.index},
          nominal.get(c.id))
-        for c in case.components if isinstance(c, (PointMass, RigidBody))
+        for c in case.components if isinstance(c, (PointMass, RigidBody, Sheave))
     )
     return Model(
         name=case.name, labels=dofs.labels, reduction=reduction, **stacks,
@@ -173,6 +182,14 @@ def _contributions(case, distributed, dofs, laws, nominal):
                 if levers:
                     parts.append(contrib.pendulum(f"{comp.id}.rotation", dofs.index[
                         (comp.id, "rotation")], levers, ends))
+        elif isinstance(comp, Sheave):
+            sl = dofs.slices[comp.id]
+            own = tuple(range(sl.start, sl.stop))
+            kinds = tuple(dofs.labels[i].rsplit(".", 1)[1] for i in own)
+            parts.append(contrib.rigid_body(comp.id, own, kinds, comp.mass, comp.inertia))
+            if (comp.id, "axial") in dofs.index and comp.mass > 0.0:
+                parts.append(contrib.weight(comp.id, dofs.index[(comp.id, "axial")], comp.mass,
+                                            case.gravity, nominal.get(comp.id)))
         elif isinstance(comp, (Spring, Damper)):
             a, b = (None if p == "ground" else dofs.map(p, comp.direction, where)
                     for p in comp.ends)
@@ -185,7 +202,62 @@ def _contributions(case, distributed, dofs, laws, nominal):
         if isinstance(exc, ForceExcitation):
             parts.append(contrib.force(f"excitations[{i}]", dofs.index[(exc.point, exc.direction)],
                                        signal(exc.force, laws)))
+        elif isinstance(exc, TorqueExcitation):
+            parts.append(contrib.force(f"excitations[{i}]", dofs.index[(exc.sheave, "rotation")],
+                                       signal(exc.torque, laws)))
     return parts
+
+
+def _prescribed_signal(exc):
+    return exc.angle if isinstance(exc, RotationExcitation) else exc.displacement
+
+
+def sheave_ropes(case, sheave_id: str) -> list[tuple[str, str]]:
+    """``[(rope id, its end at the sheave)]`` of the distributed components joined to the
+    tangent points of the sheave ``sheave_id``."""
+    kinds = (StringComponent, RodComponent, BeamComponent)
+    distributed = {c.id for c in case.components if isinstance(c, kinds)}
+    out = []
+    for itf in case.interfaces:
+        if not isinstance(itf, Join):
+            continue
+        for p, q in (itf.points, itf.points[::-1]):
+            if p in (f"{sheave_id}.left", f"{sheave_id}.right"):
+                name, _, end = q.partition(".")
+                if name in distributed:
+                    out.append((name, end))
+    return out
+
+
+def check_sheaves(case, distributed: dict, t_span) -> None:
+    """Every sheave has something attached to its tangent points, and the ropes over it keep
+    their total length during the run (sampled at 401 times): no slip, no rope created."""
+    used = {p for itf in case.interfaces for p in
+            (itf.points if isinstance(itf, Join) else (itf.point,))}
+    used |= {p for c in case.components if isinstance(c, (Spring, Damper)) for p in c.ends}
+    times = np.linspace(t_span[0], t_span[1], 401)
+    for comp in case.components:
+        if not isinstance(comp, Sheave):
+            continue
+        where = f"components.{comp.id}"
+        if not used & {f"{comp.id}.left", f"{comp.id}.right"}:
+            raise BuildError(f"{where}: nothing is attached to sheave '{comp.id}' (join rope "
+                             f"ends to '{comp.id}.left' / '{comp.id}.right')")
+        ropes = sheave_ropes(case, comp.id)
+        if len(ropes) < 2:
+            continue
+        lengths = [distributed[r].length.evaluate(times)[0] for r, _ in ropes]
+        total = np.sum(lengths, axis=0)
+        change = float(total.max() - total.min())
+        scale = max(float(np.abs(l).max()) for l in lengths)
+        if change > 1e-9 * scale:
+            names = " + ".join(f"'{r}'" for r, _ in ropes)
+            i, j = int(np.argmin(total)), int(np.argmax(total))
+            raise BuildError(
+                f"{where}: inconsistent total rope length around a sheave '{comp.id}': "
+                f"{names} = {total[0]:.6g} m at t = {times[0]:g} s but ranges over "
+                f"[{total[i]:.6g}, {total[j]:.6g}] m during the run (it must stay constant: "
+                "the ropes pass over the sheave without slip)")
 
 
 def _hung_ropes(case, distributed, body, nominal) -> tuple[tuple, tuple]:

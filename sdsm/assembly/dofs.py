@@ -16,7 +16,17 @@ small rotations an attachment point at offset ``(e_lat, e_ax)`` from the centre 
 
     lateral:  u_lat - e_ax theta,        axial:  u_ax + e_lat theta,
 
-so a point above the centre of mass (``e_ax = -h``) moves ``u_lat + h theta``. A join is the
+so a point above the centre of mass (``e_ax = -h``) moves ``u_lat + h theta``.
+
+A sheave ``s`` has the coordinate ``rotation`` ``phi`` (about its nominal rotation) and, when
+something attaches to its bare id, ``axial`` (its axle, downward). Its tangent points map to
+
+    s.left:  u_axle + R phi,        s.right:  u_axle - R phi       (axial, downward),
+
+so a rope whose start is joined there moves ``+-R phi`` at ``x = 0`` in the downward sense; the
+rope's own orientation sign turns it into its axial displacement (a rope hanging down from the
+left side pays out ``R phi``). A string or rod with ``discretization: assumed_modes`` has no end
+coordinates: its end points map to ``sum_j phi_j(end) q_j`` (zero at the start). A join is the
 row ``map_a - map_b = 0``, a fixed point ``map_a = 0``, and a spring or damper of rate ``k``
 acts on ``e = map_a - map_b`` with the matrix ``k e e^T``.
 """
@@ -25,8 +35,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from sdsm.case.schema import (
-    Damper, Fixed, FixedSlope, ForceExcitation, Join, MotionExcitation, PointMass, RigidBody,
-    Spring, Support, split_point,
+    SHEAVE_POINTS, Damper, Fixed, FixedSlope, ForceExcitation, Join, MotionExcitation, PointMass,
+    RigidBody, RotationExcitation, Sheave, Spring, Support, TorqueExcitation, split_point,
 )
 from sdsm.errors import BuildError
 
@@ -93,12 +103,20 @@ def point_directions(case, distributed: dict) -> dict[str, set]:
         if comp.id in distributed:
             for end in ("start", "end"):
                 dirs[f"{comp.id}.{end}"] = {distributed[comp.id].direction}
-        elif isinstance(comp, (PointMass, Support)):
+        elif isinstance(comp, (PointMass, Support, Sheave)):
             dirs[comp.id] = set()
+        if isinstance(comp, Sheave):  # tangent points: axial, like a rope end
+            for side in SHEAVE_POINTS:
+                dirs[f"{comp.id}.{side}"] = {"axial"}
     bodies = body_points(case)
     for point in bodies:
         dirs[point] = set()
-    lumped = {c.id for c in case.components if isinstance(c, (PointMass, Support))} | set(bodies)
+    lumped = {c.id for c in case.components
+              if isinstance(c, (PointMass, Support, Sheave))} | set(bodies)
+    for itf in case.interfaces:  # a held sheave axle
+        if isinstance(itf, Fixed) and itf.point in dirs and itf.point in lumped \
+                and isinstance(_by_id(case, itf.point), Sheave):
+            dirs[itf.point] |= set(itf.directions) & {"axial"}
     for itf in case.interfaces:  # a held body point counts: its offset may need the rotation
         if isinstance(itf, Fixed) and itf.point in bodies:
             dirs[itf.point] |= set(itf.directions)
@@ -108,9 +126,17 @@ def point_directions(case, distributed: dict) -> dict[str, set]:
                 if ref in lumped:
                     dirs[ref].add(comp.direction)
     for exc in case.excitations:
+        if isinstance(exc, (RotationExcitation, TorqueExcitation)):
+            continue
         target = exc.support if isinstance(exc, MotionExcitation) else exc.point
         dirs[target].add(exc.direction)
     joins = [itf for itf in case.interfaces if isinstance(itf, Join)]
+    sheaves = {c.id for c in case.components if isinstance(c, Sheave)}
+    for itf in joins:  # a sheave axle moves axially with what is joined to it
+        if itf.directions is None and sheaves & set(itf.points):
+            for p in itf.points:
+                if p in lumped:
+                    dirs[p].add("axial")
     changed = True
     while changed:
         changed = False
@@ -131,13 +157,17 @@ def point_directions(case, distributed: dict) -> dict[str, set]:
 
 def number(case, distributed: dict, dirs: dict) -> Dofs:
     """Number the coordinates in component order, and map every point onto them."""
-    index, labels, sign, slices = {}, [], {}, {}
+    index, labels, sign, slices, assumed = {}, [], {}, {}, {}
     bodies = body_points(case)
     for comp in case.components:
         start = len(labels)
         if comp.id in distributed:
             d = distributed[comp.id]
             s = d.orientation_sign if d.direction == "axial" else 1.0
+            if getattr(d.basis, "assumed_modes", False):
+                _number_assumed(comp.id, d, s, labels, sign, assumed)
+                slices[comp.id] = slice(start, len(labels))
+                continue
             for k, lab in enumerate(d.basis.labels):
                 if k < 2:
                     index[(f"{comp.id}.{lab}", d.direction)] = len(labels)
@@ -148,6 +178,12 @@ def number(case, distributed: dict, dirs: dict) -> Dofs:
                 labels.append(f"{comp.id}.{lab}")
         elif isinstance(comp, RigidBody):
             _number_body(comp, bodies, dirs, index, labels, sign)
+        elif isinstance(comp, Sheave):
+            for direction in ("rotation", "axial"):
+                if direction == "rotation" or direction in dirs[comp.id]:
+                    index[(comp.id, direction)] = len(labels)
+                    sign[len(labels)] = 1.0
+                    labels.append(f"{comp.id}.{direction}")
         elif comp.id in dirs:
             for direction in DIRECTIONS:
                 if direction in dirs[comp.id]:
@@ -156,6 +192,7 @@ def number(case, distributed: dict, dirs: dict) -> Dofs:
                     labels.append(f"{comp.id}.{direction}")
         slices[comp.id] = slice(start, len(labels))
     maps = {key: {i: sign[i]} for key, i in index.items()}
+    maps.update(assumed)
     for point, (body, e_lat, e_ax) in bodies.items():
         rot = index.get((body, "rotation"))
         for direction, lever in (("lateral", -e_ax), ("axial", e_lat)):
@@ -164,7 +201,31 @@ def number(case, distributed: dict, dirs: dict) -> Dofs:
                 if rot is not None and lever != 0.0:
                     m[rot] = lever
                 maps[(point, direction)] = m
+    for comp in case.components:
+        if isinstance(comp, Sheave):  # tangent points: u_axle +- R phi (down)
+            axle = index.get((comp.id, "axial"))
+            for side, s in zip(SHEAVE_POINTS, (1.0, -1.0)):
+                m = {index[(comp.id, "rotation")]: s * comp.radius}
+                if axle is not None:
+                    m[axle] = 1.0
+                maps[(f"{comp.id}.{side}", "axial")] = m
     return Dofs(index, tuple(labels), sign, slices, maps)
+
+
+def _by_id(case, cid: str):
+    return next((c for c in case.components if c.id == cid), None)
+
+
+def _number_assumed(cid, d, s, labels, sign, maps) -> None:
+    """Assumed modes: no end coordinates; the end displacements are the combinations
+    ``sum_j phi_j(end) q_j`` (zero at the start)."""
+    first = len(labels)
+    for lab in d.basis.labels:
+        sign[len(labels)] = 1.0
+        labels.append(f"{cid}.{lab}")
+    for end, values in zip(("start", "end"), d.basis.end_values()):
+        maps[(f"{cid}.{end}", d.direction)] = {
+            first + j: s * float(v) for j, v in enumerate(values) if abs(v) > 1e-14}
 
 
 def _number_body(comp, bodies: dict, dirs: dict, index, labels, sign) -> None:
@@ -203,7 +264,8 @@ def conditions(case, dofs: Dofs, dirs: dict):
                 raise BuildError(f"{name}: point '{itf.point}' has none of the directions "
                                  f"{list(itf.directions)}")
             for d in held:
-                rows.append((dict(dofs.maps[(itf.point, d)]), None, name))
+                if dofs.maps[(itf.point, d)]:  # an assumed-modes start is fixed already
+                    rows.append((dict(dofs.maps[(itf.point, d)]), None, name))
         elif isinstance(itf, FixedSlope):
             rows.append(({dofs.get(itf.point, "slope", name): 1.0}, None, name))
     motions = {}
@@ -214,6 +276,10 @@ def conditions(case, dofs: Dofs, dirs: dict):
                 raise BuildError(f"excitations[{i}]: support '{exc.support}' already has a "
                                  f"{exc.direction} motion (excitations[{motions[key]}])")
             motions[key] = i
+        elif isinstance(exc, RotationExcitation):
+            rows.append(({dofs.index[(exc.sheave, "rotation")]: 1.0}, len(prescribed),
+                         f"excitations[{i}]"))
+            prescribed.append(i)
     for comp in case.components:
         if isinstance(comp, Support):
             for d in DIRECTIONS:
@@ -230,3 +296,5 @@ def check_forces_targets(case, dofs: Dofs) -> None:
     for i, exc in enumerate(case.excitations):
         if isinstance(exc, ForceExcitation):
             dofs.get(exc.point, exc.direction, f"excitations[{i}]")
+        elif isinstance(exc, TorqueExcitation):
+            dofs.get(exc.sheave, "rotation", f"excitations[{i}]")

@@ -136,6 +136,14 @@ class _Distributed(_Model):
     orientation: Literal["down", "up", "horizontal"] = Field(
         "down", description="Direction of increasing x: sets gravity along x (g, -g, 0)."
     )
+    discretization: Literal["sdsm", "assumed_modes"] = Field(
+        "sdsm",
+        description="`sdsm`: boundary-induced terms plus internal sines (end forces converge); "
+        "`assumed_modes` (strings and rods only, for comparison): the trial functions "
+        "sin((2j - 1) pi xi / 2) of a fixed-start / free-end component alone, `trials` of them, "
+        "no boundary-induced terms; the start is then fixed and the end displacement is "
+        "sum phi_j(1) q_j (its end slope, hence its end force, is zero for any number of terms).",
+    )
 
 
 class StringComponent(_Distributed):
@@ -255,9 +263,43 @@ class Damper(_Model):
     )
 
 
+class Sheave(_Model):
+    """A sheave (traction sheave, deflector, compensating or tension sheave) the ropes pass over
+    without slip. Its coordinate ``phi`` [rad] is the rotation about its nominal rotation (the
+    rope speed over the radius); optionally its axle translates axially (a tension sheave
+    carrying a tension weight).
+
+    Points: ``sheave.left`` and ``sheave.right`` are the tangent points where the ropes leave it;
+    their axial (downward) displacements are ``u_axle + R phi`` and ``u_axle - R phi``: a
+    positive ``phi`` moves the left tangent point down and the right one up. Join a rope's
+    space-fixed end (``hoist.start``) to one of them; the rope's orientation turns the downward
+    displacement into its own axial displacement (a rope hanging down from the left side pays
+    out ``R phi``, one on the right is drawn in). The bare id ``sheave`` is the axle: it has an
+    axial coordinate (positive down) only when something attaches to it (a tension weight joined
+    to it, a spring); otherwise the axle is fixed in space. The ropes over a sheave must keep
+    their total length over the run (checked at build time).
+
+    Drive: an excitation ``{type: rotation, sheave: id, angle: ...}`` prescribes ``phi`` (a motor
+    holding the nominal speed: ``angle: 0``); ``{type: torque, sheave: id, torque: ...}`` applies
+    a torque [N m] on ``phi`` (in addition to whatever holds the nominal motion); without
+    either the sheave turns freely."""
+
+    type: Literal["sheave"] = Field(description="Component type.")
+    id: Id = Field(description="Unique component id.")
+    description: str = Field("", description="Free text.")
+    radius: Positive = Field(description="Radius R at the rope centre line [m].")
+    inertia: Positive = Field(description="Rotational inertia about the axle [kg m^2].")
+    mass: NonNegative = Field(
+        0.0, description="Mass of the axle translation [kg] (sheave plus frame), used only when "
+        "the axle moves (something attaches to the bare id)."
+    )
+
+
+SHEAVE_POINTS = ("left", "right")
+
 Component = Annotated[
     Union[StringComponent, RodComponent, BeamComponent, PointMass, RigidBody, Support, Spring,
-          Damper],
+          Damper, Sheave],
     Field(discriminator="type"),
 ]
 
@@ -317,7 +359,28 @@ class ForceExcitation(_Model):
     force: Signal = Field(description="Force [N] over time.")
 
 
-Excitation = Annotated[Union[MotionExcitation, ForceExcitation], Field(discriminator="type")]
+class RotationExcitation(_Model):
+    """Prescribed rotation ``phi`` of a sheave about its nominal rotation (a speed-controlled
+    traction machine: `angle: 0` holds the nominal speed exactly)."""
+
+    type: Literal["rotation"] = Field(description="Excitation type.")
+    sheave: Id = Field(description="Id of a `sheave` component.")
+    angle: Signal = Field(description="Rotation phi [rad] over time.")
+
+
+class TorqueExcitation(_Model):
+    """A torque on a sheave's rotation ``phi`` (positive turning it the way ``phi`` is positive:
+    the left tangent point down)."""
+
+    type: Literal["torque"] = Field(description="Excitation type.")
+    sheave: Id = Field(description="Id of a `sheave` component.")
+    torque: Signal = Field(description="Torque [N m] over time.")
+
+
+Excitation = Annotated[
+    Union[MotionExcitation, ForceExcitation, RotationExcitation, TorqueExcitation],
+    Field(discriminator="type"),
+]
 
 
 # --------------------------------------------------------------------------- initial state
@@ -449,6 +512,11 @@ def reference_errors(case: Case):
                 return (f"unknown point '{ref}': rigid body '{name}' has no point '{end}' "
                         f"(known points: {known})")
             return None
+        if isinstance(comp, Sheave):
+            if end and end not in SHEAVE_POINTS:
+                return (f"unknown point '{ref}': sheave '{name}' has the points '{name}.left', "
+                        f"'{name}.right' (tangent points) and '{name}' (the axle)")
+            return None
         if isinstance(comp, DISTRIBUTED) and not end:
             return f"'{ref}' is a {comp.type}: name an end, '{name}.start' or '{name}.end'"
         if isinstance(comp, DISTRIBUTED) and end not in ("start", "end"):
@@ -503,6 +571,21 @@ def reference_errors(case: Case):
             if not isinstance(by_id.get(exc.support), Support):
                 yield base + ("support",), f"'{exc.support}' is not a support id"
             yield from law_errors(exc.displacement, base + ("displacement",))
+        elif isinstance(exc, (RotationExcitation, TorqueExcitation)):
+            if not isinstance(by_id.get(exc.sheave), Sheave):
+                yield base + ("sheave",), f"'{exc.sheave}' is not a sheave id"
+            key = "angle" if isinstance(exc, RotationExcitation) else "torque"
+            yield from law_errors(getattr(exc, key), base + (key,))
+            for j, other in enumerate(case.excitations[:i]):
+                if isinstance(other, (RotationExcitation, TorqueExcitation)) \
+                        and other.sheave == exc.sheave and "rotation" in (other.type, exc.type):
+                    kinds = {other.type, exc.type}
+                    what = ("is driven both by a prescribed rotation and by a torque "
+                            f"(excitations[{j}]): give one of them" if kinds == {"rotation",
+                                                                                "torque"}
+                            else f"already has a prescribed rotation (excitations[{j}])")
+                    yield base + ("sheave",), f"sheave '{exc.sheave}' {what}"
+                    break
         else:
             if not isinstance(by_id.get(exc.point), (PointMass, RigidBody)):
                 yield base + ("point",), f"'{exc.point}' is not a point mass id"
