@@ -300,6 +300,13 @@ def verify(
         typer.echo(table(trials, markdown=markdown))
 
 
+# --------------------------------------------------------------------------- studies
+# sweep, batch {plan, run, slurm, status, gather} and plot live in sdsm.batch.cli.
+from sdsm.batch.cli import register as _register_study_commands  # noqa: E402
+
+_register_study_commands(app)
+
+
 # --------------------------------------------------------------------------- entry point
 def main() -> None:
     """Console entry point (``sdsm``)."""

@@ -1,0 +1,61 @@
+"""Scalar metrics of a case, computed from its HDF5 result file.
+
+Metrics are always computed from the written file (never from the in-memory result), so a
+sweep, a job array and a Dask run give the same numbers from the same files, and a resumed
+case's metrics come from the output it already has.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from sdsm.batch.study import SERIES_FIELDS, Metric
+from sdsm.errors import SdsmError
+
+
+class MetricError(SdsmError):
+    """A metric cannot be computed from a result file (exit code 1)."""
+
+
+def compute_metrics(f, metrics) -> dict[str, float]:
+    """``{name: value}`` of every metric from the open h5py file ``f``."""
+    return {m.name: metric_value(f, m) for m in metrics}
+
+
+def metric_value(f, m: Metric) -> float:
+    """One metric from the open h5py file ``f`` (see :class:`sdsm.batch.study.Metric`)."""
+    if m.quantity == "first_frequency":
+        if "modes/frequency" not in f:
+            raise MetricError(f"metric {m.name}: the result has no /modes (rerun the case)")
+        return float(f["modes/frequency"][0])
+    parts = m.quantity.split(".")
+    if parts[0] == "bodies":
+        key = f"bodies/{parts[1]}/{parts[2]}/{parts[3]}"
+    else:
+        key = f"components/{parts[1]}/{parts[2]}"
+    if key not in f:
+        raise MetricError(f"metric {m.name}: no dataset /{key} in the result")
+    data = np.asarray(f[key][...], dtype=float)
+    time = np.asarray(f["time"][...], dtype=float)
+    if data.ndim == 2:
+        if m.at is not None:
+            xi = np.asarray(f[f"components/{parts[1]}/xi"][...], dtype=float)
+            data = np.array([np.interp(m.at, xi, row) for row in data])
+    elif parts[0] == "components" and parts[2] not in SERIES_FIELDS and m.at is not None:
+        raise MetricError(f"metric {m.name}: /{key} has no grid axis")
+    if m.reduce == "value_at":
+        t = float(m.time)
+        if not time[0] - 1e-12 <= t <= time[-1] + 1e-12:
+            raise MetricError(f"metric {m.name}: time {t:g} s is outside the output times "
+                              f"[{time[0]:g}, {time[-1]:g}] s")
+        if data.ndim != 1:
+            raise MetricError(f"metric {m.name}: value_at of /{key} needs a position at")
+        return float(np.interp(t, time, data))
+    if m.reduce == "max":
+        return float(np.max(data))
+    if m.reduce == "min":
+        return float(np.min(data))
+    if m.reduce == "max_abs":
+        return float(np.max(np.abs(data)))
+    if m.reduce == "rms":
+        return float(np.sqrt(np.mean(data * data)))
+    raise MetricError(f"metric {m.name}: unknown reduction {m.reduce!r}")

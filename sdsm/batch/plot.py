@@ -1,0 +1,223 @@
+"""PNG plots of a result file and of a study summary (matplotlib, Agg backend).
+
+``plot_result``: per distributed component the envelope (min and max over time) of the
+displacement and of the tension along xi, one figure of every body's responses over time, and
+the natural frequencies when ``/modes`` is present. ``plot_summary``: a metric against one
+parameter (a line per value of nothing else) or against two (a colour map on the grid of the
+two, or a scatter when the values do not form a grid).
+"""
+from __future__ import annotations
+
+import math
+import os
+import re
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from sdsm.errors import SdsmError
+
+
+class PlotError(SdsmError):
+    """A plot cannot be made as asked (unknown column, not a result file; exit code 2)."""
+
+    exit_code = 2
+
+
+def _pyplot():
+    try:
+        import matplotlib
+    except ImportError:
+        raise SdsmError("plotting needs matplotlib: pip install 'sdsm[plot]'") from None
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _safe(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_\-]+", "_", text).strip("_")
+
+
+def _save(fig, path: Path) -> Path:
+    try:
+        fig.savefig(path, dpi=100)
+    except OSError as exc:
+        from sdsm.errors import OutputError
+
+        raise OutputError(f"cannot write {path}: {exc.strerror or exc}") from None
+    finally:
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+    return path
+
+
+def plot_file(source: str | os.PathLike, *, x: Optional[str] = None, y: Optional[str] = None,
+              metric: Optional[str] = None, directory: Optional[str | os.PathLike] = None
+              ) -> list[Path]:
+    """Plot a result (.h5) or a summary (summary.csv / summary.h5); returns the PNGs written."""
+    source = Path(source)
+    if not source.is_file():
+        raise PlotError(f"{source}: no such file")
+    out = Path(directory) if directory is not None else source.parent
+    if not out.is_dir():
+        raise PlotError(f"{out}: no such directory")
+    if source.suffix.lower() == ".csv":
+        return [plot_summary(source, x=x, y=y, metric=metric, directory=out)]
+    import h5py
+
+    try:
+        with h5py.File(source, "r") as f:
+            is_summary = "metrics" in f and "index" in f
+    except OSError:
+        raise PlotError(f"{source}: not an HDF5 file (expected a result .h5 or a summary "
+                        ".csv/.h5)") from None
+    if is_summary:
+        return [plot_summary(source, x=x, y=y, metric=metric, directory=out)]
+    if x or y or metric:
+        raise PlotError(f"{source}: --x, --y and --metric are for summaries, this is a result")
+    return plot_result(source, directory=out)
+
+
+# --------------------------------------------------------------------------- results
+def plot_result(path: Path, *, directory: Path) -> list[Path]:
+    import h5py
+
+    plt = _pyplot()
+    written = []
+    stem = path.stem
+    with h5py.File(path, "r") as f:
+        if "time" not in f and "modes" not in f:
+            raise PlotError(f"{path}: not an sdsm result (no /time and no /modes)")
+        name = f.attrs.get("case_name", stem)
+        for comp, g in (f["components"].items() if "components" in f else []):
+            xi = g["xi"][:]
+            fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+            for ax, key, label in ((axes[0], "displacement", "displacement [m]"),
+                                   (axes[1], "tension", "tension [N]")):
+                if key not in g:
+                    ax.set_visible(False)
+                    continue
+                data = g[key][:]
+                ax.fill_between(xi, data.min(axis=0), data.max(axis=0), alpha=0.35,
+                                label="envelope (min..max over time)")
+                ax.plot(xi, data.min(axis=0), lw=1)
+                ax.plot(xi, data.max(axis=0), lw=1)
+                ax.set_xlabel("xi = x / l(t) [-]")
+                ax.set_ylabel(label)
+                ax.grid(True, alpha=0.3)
+                ax.legend(loc="best", fontsize=8)
+            fig.suptitle(f"{name}: {comp} ({g.attrs.get('direction', '')})")
+            written.append(_save(fig, directory / f"{stem}_{_safe(comp)}.png"))
+        if "bodies" in f and len(f["bodies"]):
+            series = [(f"{b}.{d}", f["bodies"][b][d]) for b in f["bodies"]
+                      for d in f["bodies"][b]]
+            t = f["time"][:]
+            fig, axes = plt.subplots(len(series), 3, figsize=(12, 2.8 * len(series)),
+                                     squeeze=False, constrained_layout=True)
+            for row, (label, g) in zip(axes, series):
+                for ax, key, unit in zip(row, ("displacement", "velocity", "acceleration"),
+                                         ("m", "m/s", "m/s^2")):
+                    ax.plot(t, g[key][:], lw=1)
+                    ax.set_title(f"{label} {key}", fontsize=9)
+                    ax.set_xlabel("t [s]")
+                    ax.set_ylabel(f"[{unit}]")
+                    ax.grid(True, alpha=0.3)
+            fig.suptitle(f"{name}: bodies")
+            written.append(_save(fig, directory / f"{stem}_bodies.png"))
+        if "modes" in f:
+            freq = f["modes/frequency"][:]
+            fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
+            k = np.arange(1, freq.size + 1)
+            ax.bar(k, freq)
+            for kk, fr in zip(k, freq):
+                ax.annotate(f"{fr:.3g}", (kk, fr), ha="center", va="bottom", fontsize=8)
+            ax.set_xlabel("mode")
+            ax.set_ylabel("frequency [Hz]")
+            ax.set_title(f"{name}: natural frequencies at t = {f['modes'].attrs['time']:g} s")
+            written.append(_save(fig, directory / f"{stem}_modes.png"))
+    if not written:
+        raise PlotError(f"{path}: nothing to plot")
+    return written
+
+
+# --------------------------------------------------------------------------- summaries
+def _summary_columns(path: Path) -> tuple[dict[str, np.ndarray], list[str], list[str]]:
+    """Columns (done rows only), parameter names, metric names."""
+    if path.suffix.lower() == ".csv":
+        import csv
+
+        with open(path, encoding="utf-8", newline="") as fh:
+            rows = list(csv.DictReader(fh))
+            header = list(rows[0]) if rows else []
+        rows = [r for r in rows if r.get("status") == "done"]
+        if "status" not in header or "exit_code" not in header:
+            raise PlotError(f"{path}: not an sdsm summary (no status and exit_code columns)")
+        inner = header[header.index("status") + 1:header.index("exit_code")]
+
+        def number(v):
+            try:
+                return float(v)
+            except ValueError:
+                return math.nan
+
+        cols = {c: np.array([number(r[c]) for r in rows]) for c in inner}
+        return cols, inner, inner
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        done = np.array([s.decode() if isinstance(s, bytes) else s for s in f["status"][:]]) \
+            == "done"
+        cols = {}
+        params = list(f["parameters"])
+        metrics = list(f["metrics"])
+        for name in params:
+            data = f["parameters"][name][:]
+            cols[name] = data[done].astype(float) if data.dtype.kind == "f" else np.full(
+                int(done.sum()), math.nan)
+        for name in metrics:
+            cols[name] = f["metrics"][name][:][done]
+    return cols, params + metrics, params + metrics
+
+
+def plot_summary(path: Path, *, x: Optional[str], y: Optional[str], metric: Optional[str],
+                 directory: Path) -> Path:
+    cols, names, _ = _summary_columns(path)
+    if metric is None:
+        raise PlotError(f"{path}: give --metric NAME (columns: {', '.join(names)})")
+    if x is None:
+        raise PlotError(f"{path}: give --x PARAMETER (columns: {', '.join(names)})")
+    for option, name in (("--metric", metric), ("--x", x), ("--y", y)):
+        if name is not None and name not in cols:
+            raise PlotError(f"{option} {name}: no such column in {path} (columns: "
+                            f"{', '.join(names)})")
+    values = cols[metric]
+    if values.size == 0 or not np.isfinite(values).any():
+        raise PlotError(f"{path}: no finished case with a value of {metric}")
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 5), constrained_layout=True)
+    xs = cols[x]
+    if y is None:
+        order = np.argsort(xs, kind="stable")
+        ax.plot(xs[order], values[order], "o-")
+        ax.set_xlabel(x)
+        ax.set_ylabel(metric)
+        ax.grid(True, alpha=0.3)
+        target = directory / f"{path.stem}_{_safe(metric)}_vs_{_safe(x)}.png"
+    else:
+        ys = cols[y]
+        ux, uy = np.unique(xs), np.unique(ys)
+        if ux.size * uy.size == xs.size and ux.size > 1 and uy.size > 1:
+            grid = np.full((uy.size, ux.size), np.nan)
+            grid[np.searchsorted(uy, ys), np.searchsorted(ux, xs)] = values
+            mesh = ax.pcolormesh(ux, uy, grid, shading="nearest")
+        else:
+            mesh = ax.scatter(xs, ys, c=values, s=40)
+        fig.colorbar(mesh, ax=ax, label=metric)
+        ax.set_xlabel(x)
+        ax.set_ylabel(y)
+        target = directory / f"{path.stem}_{_safe(metric)}_vs_{_safe(x)}_{_safe(y)}.png"
+    ax.set_title(f"{metric} ({path.name})")
+    return _save(fig, target)

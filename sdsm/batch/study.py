@@ -1,0 +1,597 @@
+"""Study files: a base case, parameters to vary and the scalar metrics to compute.
+
+A study is one YAML document::
+
+    base: ../hanging_rope_lateral.yaml      # the case, relative to the study file
+    seed: 1                                 # for random and latin_hypercube values
+    combine: grid                           # grid (every combination) or zip (row by row)
+    parameters:
+      - path: components.car.mass           # a key path as in --set
+        values: [1500, 2000, 2500]
+      - path: components.hoist.linear_density
+        values: {linspace: [2.0, 3.0, 3]}
+    metrics:
+      - {name: car_max, quantity: bodies.car.lateral.displacement, reduce: max_abs}
+      - {name: top_tension, quantity: components.hoist.tension, at: 0.0, reduce: max}
+      - {name: f1, quantity: first_frequency}
+
+:func:`load_study` reads and validates it (one-line messages ``<file>:<line>: <key.path>: ...``
+as for case files), :func:`expand` turns it into ``(index, overrides)`` and :func:`plan_study`
+validates every case before anything runs (an invalid combination is reported with its index).
+"""
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal, Optional, Union
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic_core import PydanticCustomError
+
+from sdsm.case.loader import MAX_CASE_BYTES, CaseDocument, case_from_text
+from sdsm.case.messages import validation_messages
+from sdsm.case.yamlio import format_key_path, item_id, parse_yaml
+from sdsm.errors import CaseError, SdsmError
+
+STUDY_SCHEMA_ID = "urn:sdsm:study-schema:v1"
+JSON_SCHEMA_DIALECT = "https://json-schema.org/draft/2020-12/schema"
+MAX_CASES = 100_000
+"""Most cases one study may expand to."""
+
+RESERVED_COLUMNS = ("index", "status", "exit_code", "error")
+"""Columns of the summary table beside the parameters and metrics."""
+
+BODY_FIELDS = ("displacement", "velocity", "acceleration", "nominal_position",
+               "nominal_velocity", "nominal_acceleration")
+COMPONENT_FIELDS = ("displacement", "velocity", "slope", "tension", "bending_moment",
+                    "shear_force", "rotation", "length", "length_rate", "material_speed", "x")
+SERIES_FIELDS = ("length", "length_rate", "material_speed")
+"""Component quantities that are time series only (no grid axis): ``at`` must be null."""
+
+
+class StudyError(CaseError):
+    """The study file is invalid, or a case it expands to is (exit code 2).
+
+    :attr:`errors` lists every message (one per problem, per case for invalid cases).
+    """
+
+
+def _error(messages: list[str]) -> StudyError:
+    first = messages[0]
+    more = len(messages) - 1
+    if more:
+        first += f" (and {more} more error{'s' * (more != 1)})"
+    error = StudyError(first)
+    error.errors = list(messages)
+    return error
+
+
+# --------------------------------------------------------------------------- the model
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Linspace(_Model):
+    """Evenly spaced values from a to b inclusive (numpy.linspace)."""
+
+    linspace: tuple[float, float, int] = Field(
+        description="[a, b, n]: first value, last value (in the parameter's units) and the "
+        "number of values n >= 1.")
+
+
+class Logspace(_Model):
+    """Values evenly spaced on a log scale from a to b inclusive (numpy.geomspace)."""
+
+    logspace: tuple[float, float, int] = Field(
+        description="[a, b, n]: first and last value (> 0, in the parameter's units; the values "
+        "themselves, not their exponents) and the number of values n >= 1.")
+
+
+class RandomRange(_Model):
+    """Bounds and count of sampled values."""
+
+    low: float = Field(description="Lower bound (in the parameter's units).")
+    high: float = Field(description="Upper bound (in the parameter's units); must exceed low.")
+    n: int = Field(ge=1, le=MAX_CASES, description="Number of values [-].")
+
+
+class RandomValues(_Model):
+    """Independent uniform samples in [low, high) from the study seed."""
+
+    random: RandomRange = Field(description="Uniform random values: low, high, n.")
+
+
+class LatinHypercube(_Model):
+    """Latin hypercube samples in [low, high): one value in each of n equal strata, in random
+    order (parameters zipped together form a Latin hypercube design)."""
+
+    latin_hypercube: RandomRange = Field(description="Latin hypercube values: low, high, n.")
+
+
+Values = Union[Linspace, Logspace, RandomValues, LatinHypercube, tuple[Any, ...]]
+
+
+class Parameter(_Model):
+    """One varied case value."""
+
+    path: str = Field(
+        pattern=r"^[^.=\s][^=\s]*$", max_length=300,
+        description="Dotted key path in the base case, as in `--set` (list items by id or index), "
+        "e.g. components.car.mass. It must exist in the base case.")
+    values: Values = Field(
+        description="The values (in the units of the case key): a list of YAML values, or "
+        "{linspace: [a, b, n]}, {logspace: [a, b, n]}, {random: {low, high, n}} or "
+        "{latin_hypercube: {low, high, n}}.")
+
+
+class Metric(_Model):
+    """A named scalar computed from each case's result."""
+
+    name: str = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$", max_length=64,
+                      description="Column name in the summary table.")
+    quantity: str = Field(
+        pattern=r"^(first_frequency|bodies\.[A-Za-z_][A-Za-z0-9_\-]*\.(lateral|axial)\.[a-z_]+"
+        r"|components\.[A-Za-z_][A-Za-z0-9_\-]*\.[a-z_]+)$",
+        description="What to reduce: bodies.<id>.<lateral|axial>.<displacement|velocity|"
+        "acceleration|nominal_*> (m, m/s, m/s^2), components.<id>.<displacement|velocity|slope|"
+        "tension|length|...> (m, m/s, 1, N, ...: the units of the HDF5 dataset), or "
+        "first_frequency: the lowest natural frequency [Hz] of the system frozen at `time`.")
+    at: Optional[float] = Field(
+        None, ge=0.0, le=1.0,
+        description="Position xi = x / l(t) [-] (0..1) along a component for its grid fields "
+        "(linear interpolation between grid points); null: every grid point. Null for bodies.")
+    reduce: Optional[Literal["max", "min", "max_abs", "rms", "value_at"]] = Field(
+        None,
+        description="Reduction over time (and over the grid when `at` is null): max, min, "
+        "max_abs (largest |value|), rms (root mean square over the output samples) or value_at "
+        "(linear interpolation at `time`). Required except for first_frequency (null).")
+    time: Optional[float] = Field(
+        None,
+        description="Time [s]: the instant of value_at, or the frozen instant of first_frequency "
+        "(default: the solver start time). Null otherwise.")
+
+
+class Study(_Model):
+    """A parameter study of one base case."""
+
+    name: Optional[str] = Field(
+        None, pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$", max_length=64,
+        description="Study name (default: the study file name without .yaml).")
+    description: str = Field("", description="What the study is for.")
+    base: str = Field(min_length=1, description="The base case file, relative to the study file.")
+    seed: int = Field(0, ge=0, description="Seed of random and latin_hypercube values [-].")
+    combine: Literal["grid", "zip"] = Field(
+        "grid", description="grid: every combination of the parameters' values (the first "
+        "parameter varies slowest); zip: the i-th values of all parameters together (equal "
+        "lengths).")
+    parameters: tuple[Parameter, ...] = Field(
+        (), description="The varied values (none: the base case alone).")
+    metrics: tuple[Metric, ...] = Field((), description="Scalar metrics of each case's result.")
+
+    @model_validator(mode="after")
+    def _check(self) -> "Study":
+        seen: dict[str, int] = {}
+        for i, p in enumerate(self.parameters):
+            if p.path in seen:
+                raise PydanticCustomError(
+                    "reference", "'{p}' is already varied by parameters[{j}]",
+                    {"path": ("parameters", i, "path"), "p": p.path, "j": seen[p.path]})
+            seen[p.path] = i
+            for msg, where in _values_problems(p.values):
+                raise PydanticCustomError("reference", msg,
+                                          {"path": ("parameters", i, "values") + where})
+        if self.combine == "zip" and self.parameters:
+            counts = [len(_sample_count(p.values)) for p in self.parameters]
+            if len(set(counts)) > 1:
+                i = next(k for k, c in enumerate(counts) if c != counts[0])
+                raise PydanticCustomError(
+                    "reference",
+                    "combine: zip needs the same number of values for every parameter: "
+                    "parameters[0] has {a}, parameters[{i}] has {b}",
+                    {"path": ("parameters", i, "values"), "a": counts[0], "i": i, "b": counts[i]})
+        names: dict[str, int] = {}
+        modal_times = set()
+        for i, m in enumerate(self.metrics):
+            where = ("metrics", i)
+            if m.name in names:
+                raise PydanticCustomError("reference", "metric name '{n}' is already used by "
+                                          "metrics[{j}]",
+                                          {"path": where + ("name",), "n": m.name,
+                                           "j": names[m.name]})
+            if m.name in RESERVED_COLUMNS or m.name in seen:
+                raise PydanticCustomError("reference", "metric name '{n}' is a column of the "
+                                          "summary already (index, status, exit_code, error, "
+                                          "parameter paths)",
+                                          {"path": where + ("name",), "n": m.name})
+            names[m.name] = i
+            if m.quantity == "first_frequency":
+                if m.reduce is not None:
+                    raise PydanticCustomError("reference", "must be null for first_frequency "
+                                              "(a single number)", {"path": where + ("reduce",)})
+                if m.at is not None:
+                    raise PydanticCustomError("reference", "must be null for first_frequency",
+                                              {"path": where + ("at",)})
+                modal_times.add(m.time)
+                continue
+            if m.reduce is None:
+                raise PydanticCustomError(
+                    "reference", "required for {q}: one of max, min, max_abs, rms, value_at",
+                    {"path": where + ("reduce",), "q": m.quantity})
+            if m.reduce == "value_at" and m.time is None:
+                raise PydanticCustomError("reference", "reduce: value_at needs a time [s]",
+                                          {"path": where + ("time",)})
+            if m.reduce != "value_at" and m.time is not None:
+                raise PydanticCustomError("reference", "only used with reduce: value_at (and "
+                                          "first_frequency); remove it",
+                                          {"path": where + ("time",)})
+            parts = m.quantity.split(".")
+            if parts[0] == "bodies":
+                if parts[3] not in BODY_FIELDS:
+                    raise PydanticCustomError(
+                        "reference", "unknown body quantity '{f}' (one of: {k})",
+                        {"path": where + ("quantity",), "f": parts[3],
+                         "k": ", ".join(BODY_FIELDS)})
+                if m.at is not None:
+                    raise PydanticCustomError("reference", "must be null for a body quantity",
+                                              {"path": where + ("at",)})
+            else:
+                if parts[2] not in COMPONENT_FIELDS:
+                    raise PydanticCustomError(
+                        "reference", "unknown component quantity '{f}' (one of: {k})",
+                        {"path": where + ("quantity",), "f": parts[2],
+                         "k": ", ".join(COMPONENT_FIELDS)})
+                if parts[2] not in SERIES_FIELDS and m.reduce == "value_at" and m.at is None:
+                    raise PydanticCustomError("reference", "reduce: value_at of a field on the "
+                                              "grid needs a position at (0..1)",
+                                              {"path": where + ("at",)})
+                if parts[2] in SERIES_FIELDS and m.at is not None:
+                    raise PydanticCustomError("reference", "must be null for {f} (one value per "
+                                              "time, no grid)",
+                                              {"path": where + ("at",), "f": parts[2]})
+        if len(modal_times) > 1:
+            raise PydanticCustomError("reference", "all first_frequency metrics must use the "
+                                      "same time (one modal analysis per case)",
+                                      {"path": ("metrics",)})
+        n = 1
+        counts = [len(_sample_count(p.values)) for p in self.parameters]
+        if self.combine == "grid":
+            for c in counts:
+                n *= c
+        else:
+            n = counts[0] if counts else 1
+        if n > MAX_CASES:
+            raise PydanticCustomError("reference", "the study expands to {n} cases, more than "
+                                      "{m}", {"path": ("parameters",), "n": n, "m": MAX_CASES})
+        return self
+
+    @property
+    def modal_time(self) -> tuple[bool, float | None]:
+        """(whether a modal metric exists, its frozen time or None for the start time)."""
+        for m in self.metrics:
+            if m.quantity == "first_frequency":
+                return True, m.time
+        return False, None
+
+
+def _values_problems(values) -> list[tuple[str, tuple]]:
+    if isinstance(values, tuple):
+        if not values:
+            return [("must have at least 1 item", ())]
+        for k, v in enumerate(values):
+            if isinstance(v, float) and not math.isfinite(v):
+                return [("must be a finite number", (k,))]
+        return []
+    if isinstance(values, (Linspace, Logspace)):
+        key = "linspace" if isinstance(values, Linspace) else "logspace"
+        a, b, n = getattr(values, key)
+        if not (math.isfinite(a) and math.isfinite(b)):
+            return [("a and b must be finite numbers", (key,))]
+        if n < 1 or n > MAX_CASES:
+            return [(f"n must be from 1 to {MAX_CASES}, got {n}", (key, 2))]
+        if key == "logspace" and (a <= 0 or b <= 0):
+            return [("a and b must be > 0 (the values, not exponents)", (key,))]
+        return []
+    spec = values.random if isinstance(values, RandomValues) else values.latin_hypercube
+    key = "random" if isinstance(values, RandomValues) else "latin_hypercube"
+    if not (math.isfinite(spec.low) and math.isfinite(spec.high)) or spec.high <= spec.low:
+        return [(f"high must exceed low (finite numbers), got low {spec.low!r}, "
+                 f"high {spec.high!r}", (key,))]
+    return []
+
+
+def _sample_count(values) -> range:
+    if isinstance(values, tuple):
+        return range(len(values))
+    if isinstance(values, Linspace):
+        return range(values.linspace[2])
+    if isinstance(values, Logspace):
+        return range(values.logspace[2])
+    spec = values.random if isinstance(values, RandomValues) else values.latin_hypercube
+    return range(spec.n)
+
+
+def parameter_values(study: Study, i: int) -> list:
+    """The concrete values of ``study.parameters[i]`` (plain Python numbers or YAML values)."""
+    values = study.parameters[i].values
+    if isinstance(values, tuple):
+        return list(values)
+    if isinstance(values, Linspace):
+        a, b, n = values.linspace
+        return [float(v) for v in np.linspace(a, b, n)]
+    if isinstance(values, Logspace):
+        a, b, n = values.logspace
+        return [float(v) for v in np.geomspace(a, b, n)]
+    rng = np.random.default_rng([study.seed, i])
+    if isinstance(values, RandomValues):
+        s = values.random
+        return [float(v) for v in rng.uniform(s.low, s.high, s.n)]
+    s = values.latin_hypercube
+    u = (rng.permutation(s.n) + rng.uniform(size=s.n)) / s.n
+    return [float(v) for v in s.low + (s.high - s.low) * u]
+
+
+# --------------------------------------------------------------------------- loading
+@dataclass(frozen=True)
+class StudyDocument:
+    """A validated study with its text, file and base case."""
+
+    study: Study
+    text: str
+    path: Path
+    sha256: str
+    base_path: Path
+    base_text: str
+    name: str
+    lines: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def base_sha256(self) -> str:
+        return hashlib.sha256(self.base_text.encode("utf-8")).hexdigest()
+
+
+def load_study(path: str | Path) -> StudyDocument:
+    """Read and validate a study file and read its base case text.
+
+    Raises
+    ------
+    StudyError
+        ``<file>:<line>: <key.path>: <problem>`` (all problems in :attr:`StudyError.errors`).
+    """
+    path = Path(path)
+    name = str(path)
+    try:
+        if path.is_dir():
+            raise _error([f"{name}: is a directory, not a study file"])
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise _error([f"{name}: no such study file"]) from None
+    except OSError as exc:
+        raise _error([f"{name}: cannot read the study file ({exc.strerror or exc})"]) from None
+    if len(raw) > MAX_CASE_BYTES:
+        raise _error([f"{name}: study file is larger than {MAX_CASE_BYTES // 2**20} MB"])
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise _error([f"{name}: not UTF-8 text; save the study file as UTF-8"]) from None
+    return study_from_text(text, path=path)
+
+
+def study_from_text(text: str, *, path: Path) -> StudyDocument:
+    """Validate a study given as text; ``path`` names it and anchors its ``base``."""
+    name = str(path)
+    try:
+        data, lines = parse_yaml(text.removeprefix("\ufeff"), name)
+    except CaseError as exc:
+        raise _error([str(exc)]) from None
+    if data is None:
+        raise _error([f"{name}: the study file is empty"])
+    if not isinstance(data, dict):
+        raise _error([f"{name}:{lines.get((), 1)}: a study must be a mapping of keys (base, "
+                      "parameters, metrics, ...)"])
+    try:
+        study = Study.model_validate(data)
+    except ValidationError as exc:
+        raise _error(validation_messages(exc, data, name=name, lines=lines, model=Study)) from None
+    base_path = path.parent / study.base
+    line = lines.get(("base",), 1)
+    try:
+        base_text = base_path.read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise _error([f"{name}:{line}: base: no such case file {base_path}"]) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise _error([f"{name}:{line}: base: cannot read {base_path} "
+                      f"({getattr(exc, 'strerror', None) or exc})"]) from None
+    return StudyDocument(study=study, text=text, path=path,
+                         sha256=hashlib.sha256(text.encode("utf-8")).hexdigest(),
+                         base_path=base_path, base_text=base_text,
+                         name=study.name or path.stem, lines=lines)
+
+
+# --------------------------------------------------------------------------- expansion
+def override_text(path: str, value: Any) -> str:
+    """``path=value`` with the value as YAML (JSON flow; floats round-trip exactly)."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    return f"{path}={json.dumps(value)}"
+
+
+def expand(study: Study | StudyDocument) -> list[tuple[int, tuple[str, ...]]]:
+    """The cases of a study: ``(index, overrides)``, index from 0, in grid or zip order."""
+    if isinstance(study, StudyDocument):
+        study = study.study
+    return [(i, tuple(override_text(p, v) for p, v in zip(paths, row)))
+            for i, (paths, row) in enumerate(_rows(study))]
+
+
+def _rows(study: Study):
+    paths = [p.path for p in study.parameters]
+    columns = [parameter_values(study, i) for i in range(len(paths))]
+    if not columns:
+        yield paths, ()
+        return
+    rows = itertools.product(*columns) if study.combine == "grid" else zip(*columns)
+    for row in rows:
+        yield paths, tuple(row)
+
+
+@dataclass(frozen=True)
+class PlannedCase:
+    """One validated case of a study."""
+
+    index: int
+    overrides: tuple[str, ...]
+    values: tuple
+    doc: CaseDocument
+
+    @property
+    def sha256(self) -> str:
+        return self.doc.sha256
+
+
+@dataclass(frozen=True)
+class StudyPlan:
+    """Every case of a study, each validated."""
+
+    study: StudyDocument
+    cases: tuple[PlannedCase, ...]
+
+    @property
+    def parameter_paths(self) -> tuple[str, ...]:
+        return tuple(p.path for p in self.study.study.parameters)
+
+
+def check_paths(doc: StudyDocument) -> None:
+    """Every parameter path must exist in the base case (else a :class:`StudyError` naming it)."""
+    data, _ = parse_yaml(doc.base_text.removeprefix("\ufeff"), str(doc.base_path))
+    problems = []
+    for i, p in enumerate(doc.study.parameters):
+        problem = _missing(data, p.path)
+        if problem:
+            line = doc.lines.get(("parameters", i, "path"), doc.lines.get(("parameters", i), 1))
+            problems.append(f"{doc.path}:{line}: parameters[{i}].path: '{p.path}' does not exist "
+                            f"in the base case {doc.base_path} ({problem})")
+    if problems:
+        raise _error(problems)
+
+
+def _missing(data: Any, path: str) -> str | None:
+    node = data
+    done: list = []
+    for seg in path.split("."):
+        where = format_key_path(data, tuple(done)) or "the case"
+        if isinstance(node, dict):
+            if seg not in node:
+                keys = ", ".join(str(k) for k in node) or "none"
+                return f"no key '{seg}' in {where}; keys: {keys}"
+            done.append(seg)
+            node = node[seg]
+        elif isinstance(node, list):
+            index = next((k for k, item in enumerate(node) if item_id(item) == seg), None)
+            if index is None and seg.isdigit() and int(seg) < len(node):
+                index = int(seg)
+            if index is None:
+                ids = [i for i in map(item_id, node) if i]
+                known = f"known ids: {', '.join(ids)}" if ids else f"{len(node)} items"
+                return f"no item '{seg}' in {where}; {known}"
+            done.append(index)
+            node = node[index]
+        else:
+            return f"{where} is a single value, not a mapping or a list"
+    return None
+
+
+def plan_study(doc: StudyDocument, *, check: bool = True) -> StudyPlan:
+    """Expand the study and validate every case (load, build and configuration check).
+
+    Raises
+    ------
+    StudyError
+        For a parameter path missing in the base case, a metric naming an unknown component or
+        body, or invalid cases: one message per case, ``case <index> (<overrides>): <message>``;
+        nothing is run.
+    """
+    from sdsm.api import build
+    from sdsm.solve.integrate import check_configuration, output_times
+
+    check_paths(doc)
+    problems: list[str] = []
+    cases: list[PlannedCase] = []
+    rows = list(_rows(doc.study))
+    first_model = None
+    for index, (paths, row) in enumerate(rows):
+        overrides = tuple(override_text(p, v) for p, v in zip(paths, row))
+        shown = ", ".join(overrides) if overrides else "the base case"
+        try:
+            case = case_from_text(doc.base_text, name=str(doc.base_path),
+                                  base_dir=doc.base_path.parent, overrides=overrides)
+            if check:
+                model = build(case)
+                s = model.meta["solver"]
+                check_configuration(model, output_times(s.start_time, s.end_time, s.output_step))
+                if first_model is None:
+                    first_model = model
+            modal, at = doc.study.modal_time
+            s = case.case.solver
+            if modal and at is not None and not s.start_time <= at <= s.end_time:
+                raise CaseError(f"first_frequency time {at:g} s is outside the run "
+                                f"[{s.start_time:g}, {s.end_time:g}] s")
+        except SdsmError as exc:
+            messages = getattr(exc, "errors", None) or [str(exc)]
+            for message in messages:
+                problems.append(f"case {index} ({shown}): {' '.join(str(message).split())}")
+            continue
+        cases.append(PlannedCase(index=index, overrides=overrides, values=tuple(row), doc=case))
+    if problems:
+        raise _error(problems)
+    if first_model is not None:
+        _check_metric_targets(doc, first_model)
+    return StudyPlan(study=doc, cases=tuple(cases))
+
+
+def _check_metric_targets(doc: StudyDocument, model) -> None:
+    components = {comp.id: comp for comp, _ in model.components}
+    bodies = {name: dofs for name, dofs, _ in model.bodies}
+    problems = []
+    for i, m in enumerate(doc.study.metrics):
+        parts = m.quantity.split(".")
+        line = doc.lines.get(("metrics", i, "quantity"), doc.lines.get(("metrics", i), 1))
+        where = f"{doc.path}:{line}: metrics[{i}].quantity: "
+        if parts[0] == "components" and parts[1] not in components:
+            problems.append(f"{where}no distributed component '{parts[1]}' in the base case "
+                            f"(components: {', '.join(components) or 'none'})")
+        elif parts[0] == "bodies":
+            if parts[1] not in bodies:
+                problems.append(f"{where}no body '{parts[1]}' in the base case (bodies: "
+                                f"{', '.join(bodies) or 'none'})")
+            elif parts[2] not in bodies[parts[1]]:
+                problems.append(f"{where}body '{parts[1]}' has no {parts[2]} motion (it has: "
+                                f"{', '.join(bodies[parts[1]])})")
+            elif parts[3].startswith("nominal_") and parts[2] != "axial":
+                problems.append(f"{where}{parts[3]} exists only for the axial direction")
+    if problems:
+        raise _error(problems)
+
+
+# --------------------------------------------------------------------------- JSON Schema
+def study_json_schema() -> dict[str, Any]:
+    """The JSON Schema (draft 2020-12) of a study file."""
+    schema = Study.model_json_schema()
+    schema.pop("title", None)
+    return {"$schema": JSON_SCHEMA_DIALECT, "$id": STUDY_SCHEMA_ID,
+            "title": "sdsm study file", **schema}
+
+
+def study_schema_text() -> str:
+    """:func:`study_json_schema` as written to ``schemas/study.schema.json``."""
+    return json.dumps(study_json_schema(), indent=2) + "\n"
+
+
+def write_study_schema(path: str | Path) -> Path:
+    path = Path(path)
+    path.write_text(study_schema_text(), encoding="utf-8")
+    return path

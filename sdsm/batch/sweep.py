@@ -1,0 +1,193 @@
+"""Running a study: plan it into a batch directory, run the pending tasks on a local process
+pool or a Dask cluster, and build the summary.
+
+Every task runs :func:`sdsm.batch.tasks.run_task` in a worker process and writes only its own
+files; metrics come from the written files, so the executor does not change a number.
+"""
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+from sdsm.batch.manifest import Manifest, check_same_study, write_manifest
+from sdsm.batch.study import StudyDocument, plan_study
+from sdsm.batch.summary import batch_status, summary_rows, write_summary
+from sdsm.batch.tasks import (DONE, EXIT_INTERNAL, FAILED, TaskOutcome, TaskSpec, run_task,
+                              task_state)
+
+EXECUTORS = ("process", "dask")
+
+
+@dataclass
+class SweepReport:
+    """What a sweep did."""
+
+    directory: Path
+    total: int
+    ran: list[int] = field(default_factory=list)
+    skipped: list[int] = field(default_factory=list)
+    failed: dict[int, TaskOutcome] = field(default_factory=dict)
+    outcomes: list[TaskOutcome] = field(default_factory=list)
+    elapsed: float = 0.0
+    summary: tuple[Path, Path] | None = None
+
+    def line(self) -> str:
+        return (f"{self.total} cases: {len(self.ran)} ran, {len(self.skipped)} skipped, "
+                f"{len(self.failed)} failed")
+
+
+def prepare(doc: StudyDocument, directory: str | Path) -> Manifest:
+    """Validate every case and write the manifest into ``directory``."""
+    check_same_study(directory, doc)
+    plan = plan_study(doc)
+    return write_manifest(plan, directory)
+
+
+def sweep(doc: StudyDocument, directory: str | Path, *, workers: int = 1,
+          executor: str = "process", scheduler: Optional[str] = None,
+          progress: Optional[Callable[[TaskOutcome], None]] = None,
+          on_start: Optional[Callable[[int], None]] = None) -> SweepReport:
+    """Run every case of the study not already done in ``directory`` and write the summary.
+
+    Parameters
+    ----------
+    workers : int
+        Worker processes of the local pool (1: in this process), or of a local Dask cluster
+        when ``executor='dask'`` and no scheduler is given.
+    executor : {'process', 'dask'}
+    scheduler : str, optional
+        Address of a Dask scheduler (``tcp://host:8786``).
+    progress : callable, optional
+        Called with each finished task's outcome.
+    on_start : callable, optional
+        Called with the number of tasks to run, before the first starts.
+    """
+    if executor not in EXECUTORS:
+        from sdsm.errors import CaseError
+
+        raise CaseError(f"--executor {executor}: expected one of {', '.join(EXECUTORS)}")
+    start = time.perf_counter()
+    manifest = prepare(doc, directory)
+    specs = manifest.specs()
+    report = SweepReport(directory=Path(directory), total=len(specs))
+    pending = []
+    for spec in specs:
+        state, _ = task_state(spec)
+        if state == DONE:
+            report.skipped.append(spec.index)
+        else:
+            pending.append(spec)
+    if on_start is not None:
+        on_start(len(pending))
+    for outcome in run_specs(pending, workers=workers, executor=executor, scheduler=scheduler):
+        report.outcomes.append(outcome)
+        if outcome.status == DONE:
+            report.ran.append(outcome.index)
+        else:
+            report.failed[outcome.index] = outcome
+        if progress is not None:
+            progress(outcome)
+    report.ran.sort()
+    rows = summary_rows(manifest, batch_status(manifest))
+    for row in rows:  # a metric that cannot be computed fails its case too
+        if row["status"] == FAILED and row["index"] not in report.failed:
+            index = row["index"]
+            report.failed[index] = TaskOutcome(index, FAILED, row["error"], row["exit_code"])
+            for group in (report.ran, report.skipped):
+                if index in group:
+                    group.remove(index)
+    report.summary = write_summary(manifest, rows)
+    report.elapsed = time.perf_counter() - start
+    return report
+
+
+def run_specs(specs: list[TaskSpec], *, workers: int = 1, executor: str = "process",
+              scheduler: Optional[str] = None):
+    """Yield the outcome of every task as it finishes (in completion order)."""
+    if not specs:
+        return
+    if executor == "dask":
+        yield from _run_dask(specs, workers=workers, scheduler=scheduler)
+        return
+    if workers <= 1:
+        for spec in specs:
+            yield run_task(spec)
+        return
+    yield from _run_pool(specs, workers)
+
+
+def _run_pool(specs: list[TaskSpec], workers: int):
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    # forkserver: workers fork from a clean server process that has the solver imported
+    # (fast start, no threads inherited from this process); spawn where it is not available
+    try:
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(["sdsm.batch.tasks", "sdsm.api", "sdsm.output.hdf5"])
+    except ValueError:
+        context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=min(workers, len(specs)), mp_context=context) as pool:
+        futures = {pool.submit(run_task, spec): spec for spec in specs}
+        try:
+            for future in as_completed(futures):
+                spec = futures[future]
+                try:
+                    yield future.result()
+                except BrokenProcessPool as exc:
+                    yield _lost(spec, f"worker process died ({exc})")
+                except Exception as exc:  # noqa: BLE001
+                    yield _lost(spec, f"{type(exc).__name__}: {exc}")
+        except BaseException:
+            for future in futures:
+                future.cancel()
+            raise
+
+
+def _lost(spec: TaskSpec, message: str) -> TaskOutcome:
+    """Record a task whose worker was lost (the task itself could not record its error)."""
+    from sdsm.batch.tasks import _write_json
+
+    text = f"internal error: {' '.join(message.split())}"
+    try:
+        _write_json(Path(spec.error_path), {"index": spec.index, "case_sha256": spec.case_sha256,
+                                            "overrides": list(spec.overrides), "message": text,
+                                            "exit_code": EXIT_INTERNAL})
+    except OSError:
+        pass
+    return TaskOutcome(spec.index, FAILED, text, EXIT_INTERNAL)
+
+
+def _run_dask(specs: list[TaskSpec], *, workers: int, scheduler: Optional[str]):
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        from sdsm.errors import SdsmError
+
+        raise SdsmError("--executor dask needs dask.distributed: pip install 'sdsm[dask]'") \
+            from None
+    cluster = None
+    if scheduler:
+        client = Client(scheduler, timeout="30s")
+    else:
+        cluster = LocalCluster(n_workers=max(1, workers), threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+    try:
+        futures = client.map(run_task, specs, pure=False, key=[
+            f"sdsm-task-{spec.study_sha256[:8]}-{spec.index}-{time.time_ns()}" for spec in specs])
+        by_key = {f.key: s for f, s in zip(futures, specs)}
+        for future in as_completed(futures):
+            spec = by_key[future.key]
+            try:
+                yield future.result()
+            except Exception as exc:  # noqa: BLE001 - a lost worker
+                yield _lost(spec, f"dask: {type(exc).__name__}: {exc}")
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
