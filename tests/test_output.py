@@ -148,8 +148,9 @@ def test_cli_file_matches_readme_layout(demo_run):
             assert isinstance(ds.attrs["description"], str) and ds.attrs["description"], path
         assert "/modes" not in f
         _, attrs = readme_layout()
-        for name, _ in attrs:
-            assert name in f.attrs, name
+        for name, contents in attrs:
+            if "[studies only]" not in contents:
+                assert name in f.attrs, name
 
 
 def test_cli_file_time_axis_and_storage(demo_run):
