@@ -418,15 +418,30 @@ class Solver(_Model):
     start_time: Finite = Field(0.0, description="Start time [s].")
     end_time: Finite = Field(description="End time [s]; must exceed start_time.")
     output_step: Positive = Field(description="Time between output samples [s].")
-    method: Literal["RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"] = Field(
+    method: Literal[
+        "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA", "generalized_alpha"
+    ] = Field(
         "DOP853",
-        description="Integrator; Radau, BDF and LSODA are implicit and get the analytic Jacobian.",
+        description="Integrator; Radau, BDF and LSODA are implicit and get the analytic Jacobian; "
+        "generalized_alpha is the fixed-step structural integrator of Chung and Hulbert (1993) "
+        "(second order, high-mode damping set by spectral_radius; rtol and atol unused).",
     )
     rtol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-8, description="Relative tolerance [-].")
     atol: Annotated[float, Field(gt=0)] = Field(
         1e-10, description="Absolute tolerance [m, m/s] on the independent coordinates."
     )
-    max_step: Positive | None = Field(None, description="Largest step [s]; default unlimited.")
+    max_step: Positive | None = Field(
+        None,
+        description="Largest step [s]; default unlimited. For generalized_alpha it sets the "
+        "fixed step: each output interval is divided into the fewest equal steps not larger "
+        "than max_step (default: one step per output_step).",
+    )
+    spectral_radius: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] = Field(
+        0.9,
+        description="generalized_alpha only: spectral radius at infinity rho_inf [-]; 1 = no "
+        "numerical dissipation (trapezoidal rule), 0 = the highest modes are annihilated in a "
+        "few steps. Low modes stay second-order accurate for any value.",
+    )
 
 
 FieldName = Literal["displacement", "velocity", "slope", "tension", "bending_moment",

@@ -21,6 +21,8 @@ from sdsm.solve.result import Result
 METHODS = {"RK45": RK45, "RK23": RK23, "DOP853": DOP853, "Radau": Radau, "BDF": BDF,
            "LSODA": LSODA}
 IMPLICIT = {"Radau", "BDF", "LSODA"}
+# Fixed-step structural integrators on M z'' + G z' + K z = f (not scipy OdeSolver classes).
+STRUCTURAL = {"generalized_alpha"}
 
 
 def output_times(t0: float, t1: float, step: float) -> np.ndarray:
@@ -78,6 +80,8 @@ def run(model: Model, solver=None, *, progress: Callable[[float], None] | None =
     times = output_times(t0, t1, settings.output_step)
     check_configuration(model, times)
     z0, zd0 = initial_state(model)
+    if settings.method in STRUCTURAL:
+        return _run_structural(model, settings, times, z0, zd0, progress)
     fun, jac = first_order(model)
     options = dict(rtol=settings.rtol, atol=settings.atol)
     if settings.max_step is not None:
@@ -129,3 +133,17 @@ def _advance(integrator, times, y, k, method, progress, counts) -> int:
     for name in ("nfev", "njev", "nlu"):
         counts[name] += int(getattr(integrator, name))
     return k
+
+
+def _run_structural(model: Model, settings, times, z0, zd0, progress) -> Result:
+    """The generalized-alpha path (:mod:`sdsm.solve.generalized_alpha`): fixed steps that divide
+    each output interval, the same :class:`Result` and statistics (``nfev`` = matrix
+    evaluations, ``nlu`` = LU solves, ``steps``)."""
+    from sdsm.solve import generalized_alpha
+
+    start = _time.perf_counter()
+    z, zdot, counts = generalized_alpha.run(model, settings, times, z0, zd0, progress=progress)
+    stats = dict(method=settings.method, rtol=settings.rtol, atol=settings.atol,
+                 **counts, wall_time=_time.perf_counter() - start, n_coordinates=model.n,
+                 status=0, message="completed")
+    return Result(model=model, time=times, z=z, zdot=zdot, stats=stats)

@@ -1,0 +1,159 @@
+"""Generalized-alpha fixed-step integrator (Chung & Hulbert 1993) for the reduced model
+
+    M(t) z'' + G(t) z' + K(t) z = f(t).
+
+Parameters from the spectral radius at infinite ``omega h``, ``rho_inf`` in ``[0, 1]``:
+
+    alpha_m = (2 rho_inf - 1) / (rho_inf + 1),   alpha_f = rho_inf / (rho_inf + 1),
+    gamma   = 1/2 - alpha_m + alpha_f,           beta    = (1 - alpha_m + alpha_f)^2 / 4.
+
+Newmark updates with the acceleration-like variable ``a``:
+
+    z_{n+1}  = z_n + h z'_n + h^2 [(1/2 - beta) a_n + beta a_{n+1}]
+    z'_{n+1} = z'_n + h [(1 - gamma) a_n + gamma a_{n+1}]
+
+and the balance enforced at the intermediate time ``t_{n+1-alpha_f} = t_n + (1 - alpha_f) h``:
+
+    M(t*) [(1 - alpha_m) a_{n+1} + alpha_m a_n]
+      + G(t*) [(1 - alpha_f) z'_{n+1} + alpha_f z'_n]
+      + K(t*) [(1 - alpha_f) z_{n+1} + alpha_f z_n] = f(t*),      t* = t_{n+1-alpha_f}.
+
+All four matrices are evaluated at ``t*``: with ``gamma = 1/2 - alpha_m + alpha_f`` the weighted
+acceleration ``a_{n+1-alpha_m}`` is a second-order approximation of ``z''(t*)`` (not of
+``z''(t_{n+1-alpha_m})``), so this is the choice that keeps the method second-order accurate
+when ``M`` depends on time (evaluating ``M`` at ``t_{n+1-alpha_m}`` would leave an ``O(h)``
+residual ``(alpha_f - alpha_m) h M' z''``). One matrix evaluation and one dense LU solve per
+step; ``a_0`` is the true initial acceleration (one extra evaluation at ``t0``).
+
+``rho_inf = 1`` is the trapezoidal (average-acceleration) rule: no numerical dissipation.
+``rho_inf = 0`` annihilates the highest modes in a few steps (asymptotic annihilation) while the
+low modes keep second-order accurate, barely damped amplitudes.
+
+Step size: the integrator steps on the output grid; each output interval is divided into the
+fewest equal sub-steps not larger than ``solver.max_step`` (default: one step per output
+interval), so outputs are step values, never interpolated.
+"""
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+import scipy.linalg
+
+from sdsm.errors import PhysicsError
+
+
+def parameters(rho_inf: float) -> tuple[float, float, float, float]:
+    """``(alpha_m, alpha_f, gamma, beta)`` for the spectral radius at infinity ``rho_inf``."""
+    rho = float(rho_inf)
+    if not 0.0 <= rho <= 1.0:
+        raise ValueError(f"spectral radius must lie in [0, 1], got {rho_inf!r}")
+    am = (2.0 * rho - 1.0) / (rho + 1.0)
+    af = rho / (rho + 1.0)
+    gamma = 0.5 - am + af
+    beta = 0.25 * (1.0 - am + af) ** 2
+    return am, af, gamma, beta
+
+
+def step_counts(times: np.ndarray, max_step: float | None) -> np.ndarray:
+    """Sub-steps per output interval: the fewest equal steps not larger than ``max_step``."""
+    dt = np.diff(times)
+    if max_step is None:
+        return np.ones(dt.size, dtype=int)
+    return np.maximum(1, np.ceil(dt / max_step - 1e-9).astype(int))
+
+
+def integrate(matrices: Callable, times: np.ndarray, z0: np.ndarray, zd0: np.ndarray,
+              rho_inf: float = 0.9, max_step: float | None = None, *,
+              progress: Callable[[float], None] | None = None, label: str = "generalized_alpha",
+              matvec: Callable | None = None, solve: Callable | None = None):
+    """Integrate ``M z'' + G z' + K z = f`` from ``times[0]`` and return ``(z, z', stats)`` at
+    ``times``; ``matrices(t) -> (M, G, K, f)``.
+
+    ``matvec(A, x)`` and ``solve(A, b)`` default to dense products and LU solves; structured
+    matrices (banded, sparse) pass their own (the matrices are only ever scaled, added,
+    multiplied with vectors and solved with).
+    ``stats``: ``nfev`` matrix evaluations, ``nlu`` LU decompositions, ``steps``.
+    """
+    if matvec is None:
+        matvec = np.dot
+    if solve is None:
+        solve = np.linalg.solve
+    am, af, gamma, beta = parameters(rho_inf)
+    times = np.asarray(times, dtype=float)
+    counts = step_counts(times, max_step)
+    n = z0.size
+    z_out = np.empty((times.size, n))
+    zd_out = np.empty((times.size, n))
+    d = np.array(z0, dtype=float)
+    v = np.array(zd0, dtype=float)
+    t = float(times[0])
+    M, G, K, f = matrices(t)
+    nfev = 1
+    try:
+        a = solve(M, f - matvec(G, v) - matvec(K, d))
+    except (np.linalg.LinAlgError, scipy.linalg.LinAlgError, ValueError) as exc:
+        raise PhysicsError(f"{label}: singular mass matrix at t = {t:.6g} s ({exc})", time=t)
+    z_out[0], zd_out[0] = d, v
+    steps = 0
+    for k in range(1, times.size):
+        m = int(counts[k - 1])
+        h = (times[k] - times[k - 1]) / m
+        for j in range(m):
+            t_n = times[k - 1] + j * h
+            ts = t_n + (1.0 - af) * h
+            M, G, K, f = matrices(ts)
+            nfev += 1
+            dp = d + h * v + (h * h * (0.5 - beta)) * a
+            vp = v + (h * (1.0 - gamma)) * a
+            lhs = (1.0 - am) * M + ((1.0 - af) * h * gamma) * G + ((1.0 - af) * h * h * beta) * K
+            rhs = (f - am * matvec(M, a) - matvec(G, (1.0 - af) * vp + af * v)
+                   - matvec(K, (1.0 - af) * dp + af * d))
+            try:
+                a_new = solve(lhs, rhs)
+            except (np.linalg.LinAlgError, scipy.linalg.LinAlgError, ValueError) as exc:
+                raise PhysicsError(f"{label}: singular iteration matrix at t = {ts:.6g} s "
+                                   f"({exc})", time=ts)
+            d = dp + (h * h * beta) * a_new
+            v = vp + (h * gamma) * a_new
+            a = a_new
+            steps += 1
+        if not (np.all(np.isfinite(d)) and np.all(np.isfinite(v))):
+            raise PhysicsError(f"state became non-finite at t = {times[k]:.6g} s ({label})",
+                               time=float(times[k]))
+        z_out[k], zd_out[k] = d, v
+        if progress is not None:
+            progress(float(times[k]))
+    return z_out, zd_out, dict(nfev=nfev, njev=0, nlu=steps, steps=steps)
+
+
+def run(model, settings, times: np.ndarray, z0: np.ndarray, zd0: np.ndarray, *,
+        progress: Callable[[float], None] | None = None):
+    """Integrate an assembled :class:`~sdsm.assembly.model.Model` on the output ``times`` with
+    the case's ``settings`` (``spectral_radius``, ``max_step``); returns ``(z, z', stats)``."""
+    rho = getattr(settings, "spectral_radius", 0.9)
+    return integrate(model.matrices, times, z0, zd0, rho, settings.max_step, progress=progress)
+
+
+def amplification_matrix(omega_h: float, xi_h: float, rho_inf: float) -> np.ndarray:
+    """The one-step amplification matrix of ``(h^2 a, h v, d)`` for ``d'' + 2 zeta omega d' +
+    omega^2 d = 0`` (``xi_h = 2 zeta omega h``), for checks of the spectral radius."""
+    am, af, gamma, beta = parameters(rho_inf)
+    w2 = omega_h ** 2
+    # unknowns x = (A1, V1, D1) with A = h^2 a, V = h v, D = d
+    lhs = np.array([[1.0 - am, (1.0 - af) * xi_h, (1.0 - af) * w2],
+                    [-gamma, 1.0, 0.0],
+                    [-beta, 0.0, 1.0]])
+    rhs = np.array([[-am, -af * xi_h, -af * w2],
+                    [1.0 - gamma, 1.0, 0.0],
+                    [0.5 - beta, 1.0, 1.0]])
+    return np.linalg.solve(lhs, rhs)
+
+
+def spectral_radius(omega_h: float, rho_inf: float, xi_h: float = 0.0) -> float:
+    """Spectral radius of :func:`amplification_matrix`."""
+    return float(np.max(np.abs(np.linalg.eigvals(amplification_matrix(omega_h, xi_h, rho_inf)))))
+
+
+__all__ = ["amplification_matrix", "integrate", "parameters", "run", "spectral_radius",
+           "step_counts"]
