@@ -73,6 +73,7 @@ from functools import lru_cache
 
 import numpy as np
 from numpy.polynomial import Polynomial
+from sdsm.basis.quadrature import SINE_DERIVATIVE, QuadratureBasis
 
 MAX_DERIVATIVE = 6
 
@@ -86,7 +87,7 @@ def _even_polynomials(levels: int) -> list[Polynomial]:
     return out
 
 
-class BeamBasis:
+class BeamBasis(QuadratureBasis):
     """Hermite-type boundary-induced terms plus ``n`` internal functions (see module docstring).
 
     Parameters
@@ -152,7 +153,6 @@ class BeamBasis:
             self.coordinate_scale[col] = norm
         self._A = A
         self._table = np.stack([self.evaluate(self.nodes, d) for d in range(3)])
-        self._integrals: dict[tuple[int, int, int], np.ndarray] = {}
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -172,8 +172,8 @@ class BeamBasis:
         # even derivatives vanish to round-off at the end too (sin(j pi) is not 0 in floating
         # point, and the fourth derivative multiplies it by (j pi)^4)
         far = (xi > 0.5)[:, None]
-        near = _SINE_DERIVATIVE[d % 4](np.outer(xi, k))
-        reflected = _SINE_DERIVATIVE[d % 4](np.outer(1.0 - xi, k)) * (
+        near = SINE_DERIVATIVE[d % 4](np.outer(xi, k))
+        reflected = SINE_DERIVATIVE[d % 4](np.outer(1.0 - xi, k)) * (
             (-1.0) ** (j + 1 + d))[None, :]
         sines = (k**d) * np.where(far, reflected, near)
         polys = np.stack([p.deriv(d)(xi) if d else p(xi) for p in self._polys], axis=1)
@@ -187,20 +187,8 @@ class BeamBasis:
             raise ValueError(f"derivatives up to order {MAX_DERIVATIVE} are available")
         return self._raw(xi, derivative) @ self._A
 
-    def integral(self, power: int, da: int, db: int) -> np.ndarray:
-        """``I[i, k] = int_0^1 xi^power N_i^(da) N_k^(db) dxi`` (memoised)."""
-        key = (power, da, db)
-        if key not in self._integrals:
-            wp = self.weights * self.nodes**power
-            self._integrals[key] = np.einsum("q,qi,qk->ik", wp, self._table[da], self._table[db])
-        return self._integrals[key]
-
-    def load(self, power: int = 0, derivative: int = 0) -> np.ndarray:
-        """``f[i] = int_0^1 xi^power N_i^(derivative) dxi``."""
-        return (self.weights * self.nodes**power) @ self._table[derivative]
 
 
-_SINE_DERIVATIVE = (np.sin, np.cos, lambda a: -np.sin(a), lambda a: -np.cos(a))
 
 
 @lru_cache(maxsize=64)

@@ -33,9 +33,10 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
+from sdsm.basis.quadrature import SINE_DERIVATIVE, QuadratureBasis
 
 
-class SineBasis:
+class SineBasis(QuadratureBasis):
     """Linear boundary-induced terms plus ``n`` internal sines.
 
     Parameters
@@ -63,7 +64,6 @@ class SineBasis:
         self._projection = 2.0 * (sines * self.weights[:, None]).T @ _cubic(self.nodes, 0)
         # (derivative order, node, function)
         self._table = np.stack([self.evaluate(self.nodes, d) for d in range(3)])
-        self._integrals: dict[tuple[int, int, int], np.ndarray] = {}
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -77,26 +77,14 @@ class SineBasis:
         arg = np.outer(xi, k)
         if not 0 <= derivative <= 3:
             raise ValueError("derivatives up to order 3 are available")
-        internal = (k**derivative) * _SINE_DERIVATIVE[derivative](arg)
+        internal = (k**derivative) * SINE_DERIVATIVE[derivative](arg)
         columns = [_linear(xi, derivative)]
         if self.curvature:
             columns.append(_cubic(xi, derivative) - internal @ self._projection)
         return np.concatenate(columns + [internal], axis=1)
 
-    def integral(self, power: int, da: int, db: int) -> np.ndarray:
-        """``I[i, k] = int_0^1 xi^power N_i^(da) N_k^(db) dxi`` (memoised)."""
-        key = (power, da, db)
-        if key not in self._integrals:
-            wp = self.weights * self.nodes**power
-            self._integrals[key] = np.einsum("q,qi,qk->ik", wp, self._table[da], self._table[db])
-        return self._integrals[key]
-
-    def load(self, power: int = 0, derivative: int = 0) -> np.ndarray:
-        """``f[i] = int_0^1 xi^power N_i^(derivative) dxi``."""
-        return (self.weights * self.nodes**power) @ self._table[derivative]
 
 
-_SINE_DERIVATIVE = (np.sin, np.cos, lambda a: -np.sin(a), lambda a: -np.cos(a))
 
 
 def _linear(xi: np.ndarray, d: int) -> np.ndarray:

@@ -13,11 +13,12 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
+from sdsm.basis.quadrature import QuadratureBasis
 
 _DERIVATIVE = (np.sin, np.cos, lambda a: -np.sin(a), lambda a: -np.cos(a))
 
 
-class AssumedModesBasis:
+class AssumedModesBasis(QuadratureBasis):
     """``n`` trial functions ``sin((2j - 1) pi xi / 2)``, the same interface as
     :class:`sdsm.basis.sine.SineBasis` with no boundary coordinates."""
 
@@ -32,7 +33,6 @@ class AssumedModesBasis:
         x, w = np.polynomial.legendre.leggauss(quadrature or 2 * self.n + 40)
         self.nodes, self.weights = 0.5 * (x + 1.0), 0.5 * w
         self._table = np.stack([self.evaluate(self.nodes, d) for d in range(3)])
-        self._integrals: dict = {}
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -47,15 +47,6 @@ class AssumedModesBasis:
         """``(phi_j(0), phi_j(1))``."""
         return self.evaluate(0.0)[0], self.evaluate(1.0)[0]
 
-    def integral(self, power: int, da: int, db: int) -> np.ndarray:
-        key = (power, da, db)
-        if key not in self._integrals:
-            wp = self.weights * self.nodes**power
-            self._integrals[key] = np.einsum("q,qi,qk->ik", wp, self._table[da], self._table[db])
-        return self._integrals[key]
-
-    def load(self, power: int = 0, derivative: int = 0) -> np.ndarray:
-        return (self.weights * self.nodes**power) @ self._table[derivative]
 
 
 @lru_cache(maxsize=64)
