@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import sys
 import traceback
 from pathlib import Path
@@ -224,14 +225,17 @@ def modes(
         None, "--at", metavar="T", help="Time [s] of the frozen system (default: start time)."),
     count: Optional[int] = typer.Option(
         None, "--count", "-n", min=1, help="Number of modes (default: modes.count of the case)."),
+    along: Optional[str] = typer.Option(
+        None, "--along", metavar="T0:T1:N",
+        help="Frequencies at N times from T0 to T1 [s] (a frequency map along the trip)."),
     as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
     overrides: Optional[List[str]] = SetOpt,
     output: Optional[Path] = typer.Option(
         None, "-o", "--output", metavar="OUT.h5",
-        help="Also write an HDF5 file with the root attributes and /modes."),
+        help="Also write an HDF5 file with the root attributes and /modes (or /frequency_map)."),
     debug: bool = DebugOpt,
 ) -> None:
-    """Natural frequencies of the system frozen at one instant."""
+    """Natural frequencies of the system frozen at one instant, or along the trip."""
     with _guard(_debug(ctx, debug)):
         import sdsm.api as api
         from sdsm.errors import CaseError
@@ -240,6 +244,9 @@ def modes(
         doc = api.load_case(case, overrides or ())
         model = api.build(doc)
         t0, t1 = model.t_span
+        if along is not None:
+            _modes_along(doc, model, along, at, count, as_json, output)
+            return
         if at is not None and not t0 <= at <= t1:
             raise CaseError(f"--at {at:g}: outside the run [{t0:g}, {t1:g}] s of the case "
                             "(change it with --set solver.end_time=... or solver.start_time)")
@@ -261,6 +268,47 @@ def modes(
         if target is not None:
             write_modes(result, doc, target)
             _err(f"wrote {output}")
+
+
+def _along_times(text: str, span) -> "list[float]":
+    from sdsm.errors import CaseError
+
+    parts = text.split(":")
+    try:
+        a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
+        if len(parts) != 3:
+            raise ValueError
+    except (ValueError, IndexError):
+        raise CaseError(f"--along {text}: expected T0:T1:N, e.g. 0:60:31") from None
+    if n < 2 or not span[0] <= a < b <= span[1]:
+        raise CaseError(f"--along {text}: need N >= 2 and {span[0]:g} <= T0 < T1 <= "
+                        f"{span[1]:g} s (the run of the case)")
+    return [a + (b - a) * k / (n - 1) for k in range(n)]
+
+
+def _modes_along(doc, model, along, at, count, as_json, output) -> None:
+    from sdsm.errors import CaseError
+    from sdsm.output.hdf5 import resolve_output, write_frequency_map
+    from sdsm.solve.modal import frequency_map
+
+    if at is not None:
+        raise CaseError("--at and --along exclude each other: give one")
+    times = _along_times(along, model.t_span)
+    target = resolve_output(doc, output) if output is not None else None
+    omega = frequency_map(model, times, count)
+    hz = omega / (2.0 * math.pi)
+    if as_json:
+        typer.echo(json.dumps({"case": doc.case.name, "times": times,
+                               "frequency_hz": hz.tolist(), "omega_rad_s": omega.tolist()}))
+    else:
+        typer.echo(f"{doc.case.name}: natural frequencies [Hz] of the frozen system along the run")
+        typer.echo(f"{'t [s]':>10}  " + "  ".join(f"{'f' + str(k + 1):>12}"
+                                                  for k in range(hz.shape[1])))
+        for t, row in zip(times, hz):
+            typer.echo(f"{t:>10.4g}  " + "  ".join(f"{v:>12.6g}" for v in row))
+    if target is not None:
+        write_frequency_map(times, omega, doc, target)
+        _err(f"wrote {output}")
 
 
 # --------------------------------------------------------------------------- schema

@@ -185,7 +185,14 @@ def write_modes(modes, doc, path: str | os.PathLike | None = None) -> Path:
     return _write_file(doc, path, result=None, modes=modes)
 
 
-def _write_file(doc, path, *, result, modes, extra_attrs=None) -> Path:
+def write_frequency_map(times, omega, doc, path: str | os.PathLike | None = None) -> Path:
+    """Write a file with the root attributes and only ``/frequency_map``: the natural
+    frequencies of the frozen system at a series of times along the trip (``sdsm modes
+    --along T0:T1:N -o``)."""
+    return _write_file(doc, path, result=None, modes=None, frequency_map=(times, omega))
+
+
+def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=None) -> Path:
     import h5py
 
     target = resolve_output(doc, path)
@@ -208,6 +215,8 @@ def _write_file(doc, path, *, result, modes, extra_attrs=None) -> Path:
                 _write_run(f, result, doc.case.output)
             if modes is not None:
                 _write_modes_group(f, modes)
+            if frequency_map is not None:
+                _write_frequency_map_group(f, *frequency_map)
             f.attrs["complete"] = True
         _chmod_default(tmp)
         os.replace(tmp, target)
@@ -329,6 +338,20 @@ def _write_modes_group(f, modes) -> None:
                       "mass-normalised in the independent coordinates (scale arbitrary); "
                       "coordinate names in labels", series=False)
     shapes.attrs["labels"] = list(modes.labels)
+
+
+def _write_frequency_map_group(f, times, omega) -> None:
+    g = f.create_group("frequency_map", track_order=True)
+    ts = _dataset(g, "time", np.asarray(times, dtype=float), "s",
+                  "times of the frozen configurations (dimension scale of axis 0)", series=False)
+    ts.make_scale("time")
+    for name, values, units, text in (
+            ("omega", omega, "rad/s", "natural circular frequencies at each time, ascending"),
+            ("frequency", np.asarray(omega) / (2.0 * np.pi), "Hz",
+             "natural frequencies omega / (2 pi) at each time, ascending")):
+        ds = _dataset(g, name, np.asarray(values, dtype=float), units, text, series=False)
+        ds.dims[0].attach_scale(ts)
+        ds.dims[0].label = "time"
 
 
 def _dataset(group, name: str, data: np.ndarray, units: str, description: str, *,
