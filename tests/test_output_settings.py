@@ -29,3 +29,22 @@ def test_grid_of_an_unknown_component():
 def test_unknown_field_name():
     with pytest.raises(CaseError, match=r"output.fields\[0\]: expected one of: displacement"):
         sdsm.case_from_text(hanging_rope(6).text, overrides=["output={fields: [stress]}"])
+
+
+def test_blockwise_writing_equals_one_block(tmp_path, monkeypatch):
+    """Fields are computed and written in blocks of output times (bounded memory): many small
+    blocks give exactly the file one block gives."""
+    import sdsm.output.hdf5 as hdf5
+
+    doc = sdsm.case_from_text(hanging_rope(6).text, overrides=["solver.end_time=1.0"])
+    result = sdsm.run(sdsm.build(doc))
+    whole = sdsm.write(result, doc, tmp_path / "whole.h5")
+    monkeypatch.setattr(hdf5, "BLOCK_VALUES", 500)  # a few samples per block
+    blocks = sdsm.write(result, doc, tmp_path / "blocks.h5")
+    with h5py.File(whole) as a, h5py.File(blocks) as b:
+        names = []
+        a.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
+        assert len(names) > 10
+        for n in names:
+            assert np.array_equal(a[n][()], b[n][()]), n
+            assert dict(a[n].attrs)["units"] == dict(b[n].attrs)["units"]

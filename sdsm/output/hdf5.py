@@ -26,6 +26,7 @@ import contextlib
 import json
 import os
 import tempfile
+from dataclasses import replace
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
@@ -252,22 +253,71 @@ def _write_root(f, doc, result) -> None:
         a[STATS_PREFIX + key] = _attr_value(value)
 
 
+BLOCK_VALUES = 2_000_000
+"""About how many values (time samples x grid points) one block of output holds in memory."""
+
+
 def _write_run(f, result, output) -> None:
     """The run's datasets; ``output`` (the case's output settings) chooses the grid of each
-    component and which grid fields are written."""
+    component and which grid fields are written. Fields are computed and written in blocks of
+    output times, so memory stays bounded however long the run."""
     model = result.model
     time = np.asarray(result.time, dtype=float)
+    nt = time.size
     ts = _dataset(f, "time", time, "s", "output times (dimension scale of axis 0 of every time "
                                       "series)")
     ts.make_scale("time")
-    coords = result.coordinates()
     grids = {comp.id: np.linspace(0.0, 1.0, int(output.grid.get(comp.id, output.grid_points)))
              for comp, _ in model.components}
-    fields = result.fields(grids, coords)
     wanted = None if output.fields is None else set(output.fields)
-    series = []
+    width = sum(6 * g.size for g in grids.values()) + 3 * len(model.labels) + 1
+    block = max(1, BLOCK_VALUES // width)
+    created = {}
+    for start in range(0, nt, block):
+        stop = min(nt, start + block)
+        part = replace(result, time=result.time[start:stop], z=result.z[start:stop],
+                       zdot=result.zdot[start:stop])
+        arrays = _block_arrays(part, grids, wanted)
+        if not created:
+            created = _create_run_datasets(f, model, grids, arrays, nt)
+        for path, values in arrays.items():
+            created[path][start:stop] = values
+    for ds in created.values():
+        ds.dims[0].attach_scale(ts)
+        ds.dims[0].label = "time"
 
+
+def _block_arrays(part, grids, wanted) -> dict:
+    """``{dataset path: array for the block's times}`` of every time series."""
+    coords = part.coordinates()
+    fields = part.fields(grids, coords)
+    out = {}
+    for comp, _ in part.model.components:
+        data = dict(fields[comp.id])
+        base = f"components/{comp.id}/"
+        nt = part.time.size
+        kin = {k: np.broadcast_to(np.asarray(data.pop(k), dtype=float), (nt,))
+               for k in ("length", "length_rate", "material_speed")}
+        q = np.asarray(data.pop("q"), dtype=float)
+        out[base + "x"] = grids[comp.id][None, :] * kin["length"][:, None]
+        for name, values in kin.items():
+            out[base + name] = values
+        for name, values in data.items():
+            if wanted is None or name in wanted:
+                out[base + name] = np.asarray(values, dtype=float)
+        if wanted is None or "coordinates" in wanted:
+            out[base + "q"] = q
+    for name, per in part.bodies(coords).items():
+        for direction, values in per.items():
+            for key, arr in values.items():
+                out[f"bodies/{name}/{direction}/{key}"] = np.asarray(arr, dtype=float)
+    return out
+
+
+def _create_run_datasets(f, model, grids, arrays, nt) -> dict:
+    """Groups, attributes and the (nt, ...) datasets of the run, from the first block."""
     components = f.create_group("components", track_order=True)
+    scales = {}
     for comp, sl in model.components:
         xi = grids[comp.id]
         g = components.create_group(comp.id, track_order=True)
@@ -276,52 +326,44 @@ def _write_run(f, result, output) -> None:
                        damping=float(comp.damping))
         if comp.kind == "rod":
             g.attrs["axial_stiffness"] = float(comp.axial_stiffness)
-        data = dict(fields[comp.id])
-        xs = _dataset(g, "xi", xi, "1", "dimensionless grid xi = x / l(t), 0 at the start "
-                                         "(space-fixed end), 1 at the end", series=False)
-        xs.make_scale("xi")
-        nt = time.size
-        length = np.broadcast_to(np.asarray(data.pop("length"), dtype=float), (nt,))
-        rate = np.broadcast_to(np.asarray(data.pop("length_rate"), dtype=float), (nt,))
-        speed = np.broadcast_to(np.asarray(data.pop("material_speed"), dtype=float), (nt,))
-        q = np.asarray(data.pop("q"), dtype=float)
-        grid = []
-        grid.append(_dataset(g, "x", xi[None, :] * length[:, None], "m",
-                             "positions of the grid points x = xi l(t)"))
-        for name, values in (("length", length), ("length_rate", rate),
-                             ("material_speed", speed)):
-            series.append(_dataset(g, name, values, *KINEMATICS_INFO[name]))
-        for name, values in data.items():
-            if wanted is not None and name not in wanted:
-                continue
-            units, description = FIELD_INFO.get(
-                name, ("unknown", f"field '{name}' (units not declared by sdsm.output.hdf5)"))
-            grid.append(_dataset(g, name, np.asarray(values, dtype=float), units, description))
-        if wanted is None or "coordinates" in wanted:
-            qs = _dataset(g, "q", q, "m", "generalized coordinates of the component (boundary "
-                                          "terms, then internal trial functions); names in labels")
-            qs.attrs["labels"] = list(model.labels[sl])
-            series.append(qs)
-        for ds in grid:
-            if ds.ndim == 2 and ds.shape[1] == xi.size:
-                ds.dims[1].attach_scale(xs)
+        scales[comp.id] = _dataset(g, "xi", xi, "1", "dimensionless grid xi = x / l(t), 0 at "
+                                   "the start (space-fixed end), 1 at the end", series=False)
+        scales[comp.id].make_scale("xi")
+    f.create_group("bodies", track_order=True)
+    created = {}
+    for path, values in arrays.items():
+        parts = path.split("/")
+        name = parts[-1]
+        group = f.require_group("/".join(parts[:-1]))
+        if parts[0] == "components":
+            units, description = _component_info(name)
+        else:
+            info = ROTATION_INFO if parts[2] == "rotation" else BODY_INFO
+            units, description = info.get(name, ("unknown", name))
+            description = f"{parts[1]} {parts[2]}: {description}"
+        ds = _dataset(group, name, values, units, description, rows=nt)
+        if parts[0] == "components":
+            xi = grids[parts[1]]
+            if name == "q":
+                sl = dict((c.id, s) for c, s in model.components)[parts[1]]
+                ds.attrs["labels"] = list(model.labels[sl])
+            elif ds.ndim == 2 and ds.shape[1] == xi.size:
+                ds.dims[1].attach_scale(scales[parts[1]])
                 ds.dims[1].label = "xi"
-        series.extend(grid)
+        created[path] = ds
+    return created
 
-    bodies = f.create_group("bodies", track_order=True)
-    for name, per in result.bodies(coords).items():
-        g = bodies.create_group(name, track_order=True)
-        for direction, values in per.items():
-            d = g.create_group(direction, track_order=True)
-            for key, arr in values.items():
-                info = ROTATION_INFO if direction == "rotation" else BODY_INFO
-                units, description = info.get(key, ("unknown", key))
-                series.append(_dataset(d, key, np.asarray(arr, dtype=float), units,
-                                       f"{name} {direction}: {description}"))
 
-    for ds in series:
-        ds.dims[0].attach_scale(ts)
-        ds.dims[0].label = "time"
+def _component_info(name: str) -> tuple[str, str]:
+    if name == "x":
+        return "m", "positions of the grid points x = xi l(t)"
+    if name == "q":
+        return "m", ("generalized coordinates of the component (boundary terms, then internal "
+                     "trial functions); names in labels")
+    if name in KINEMATICS_INFO:
+        return KINEMATICS_INFO[name]
+    return FIELD_INFO.get(name, ("unknown", f"field '{name}' (units not declared by "
+                                           "sdsm.output.hdf5)"))
 
 
 def _write_modes_group(f, modes) -> None:
@@ -355,13 +397,19 @@ def _write_frequency_map_group(f, times, omega) -> None:
 
 
 def _dataset(group, name: str, data: np.ndarray, units: str, description: str, *,
-             series: bool = True):
+             series: bool = True, rows: int | None = None):
+    """A dataset with ``units`` and ``description``; with ``rows`` it is created with that many
+    rows (the first ``len(data)`` filled) for the writer to fill block by block."""
     data = np.asarray(data)
+    shape = data.shape if rows is None else (rows,) + data.shape[1:]
     options: dict[str, Any] = {}
-    if series and data.ndim >= 1 and data.size > 0 and all(n > 0 for n in data.shape):
+    if series and len(shape) >= 1 and all(n > 0 for n in shape):
         options = dict(chunks=True, compression=COMPRESSION, compression_opts=COMPRESSION_LEVEL,
                        shuffle=True)
-    ds = group.create_dataset(name, data=data, **options)
+    if rows is None:
+        ds = group.create_dataset(name, data=data, **options)
+    else:
+        ds = group.create_dataset(name, shape=shape, dtype=float, **options)
     ds.attrs["units"] = units
     ds.attrs["description"] = description
     return ds
