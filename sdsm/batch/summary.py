@@ -22,7 +22,7 @@ import numpy as np
 
 from sdsm.batch.manifest import Manifest, ranges
 from sdsm.batch.metrics import compute_metrics
-from sdsm.batch.tasks import DONE, FAILED, MISSING, PARTIAL, task_state
+from sdsm.batch.tasks import DONE, FAILED, MISSING, PARTIAL, task_state, write_text_atomic
 from sdsm.errors import OutputError, SdsmError
 
 SUMMARY_CSV = "summary.csv"
@@ -135,25 +135,12 @@ def write_summary(manifest: Manifest, rows: list[dict]) -> tuple[Path, Path]:
     csv_path = directory / SUMMARY_CSV
     h5_path = directory / SUMMARY_H5
     try:
-        _atomic_text(csv_path, buffer.getvalue())
+        write_text_atomic(csv_path, buffer.getvalue())
         _write_h5(h5_path, manifest, rows)
     except OSError as exc:
         raise OutputError(f"cannot write the summary in {directory}: "
                           f"{exc.strerror or exc}") from None
     return csv_path, h5_path
-
-
-def _atomic_text(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
 
 
 def _write_h5(path: Path, manifest: Manifest, rows: list[dict]) -> None:
