@@ -10,7 +10,7 @@
 #      [car] x = l ---- hoist.end joined to the car (point mass)
 #        |~~~ guide: lateral spring car -> ground (guide shoes on stationary rails)
 #
-# This is exact reference 7.2 of method.md (sdsm.reference.hanging_rope_frequencies): a fixed
+# This is exact reference 7.2 of the README's section The method (sdsm.reference.hanging_rope_frequencies): a fixed
 # top, the car mass at the bottom and a lateral guide spring. `sdsm modes` on this case gives
 # the lateral natural frequencies of the frozen system; the time run starts from a small
 # pluck of the first sine term (5 cm at mid-span) and is a free, undamped vibration.
@@ -27,7 +27,7 @@ name: hanging_rope_lateral
 description: >-
   Stationary hanging hoist rope (string, gravity tension from the car weight and the rope's
   own weight) with the car at its lower end restrained laterally by a guide spring; fixed top.
-  For lateral modal analysis against the exact Bessel-function solution (method.md 7.2).
+  For lateral modal analysis against the exact Bessel-function solution (README, The method §7.2).
   Parameter values are typical high-rise traction elevator data, not from one specific source:
   five 12 mm steel wire ropes of about 0.5 kg/m each lumped into one rope of 2.5 kg/m, car plus
   load 2000 kg, guide shoe stiffness 5e4 N/m, rope length 250 m; of the same kind as the

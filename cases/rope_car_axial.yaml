@@ -11,9 +11,9 @@
 # The car hangs at rest: `initial: static` puts rope and car at the static equilibrium, where
 # the axial displacement (static stretch, positive downward) is
 #     u(x) = g (m x + rho (l x - x^2 / 2)) / EA
-# and the tension EA u_x = (m + rho (l - x)) g (method.md 5, sdsm.reference.hanging_rod_static).
+# and the tension EA u_x = (m + rho (l - x)) g (README, The method §5; sdsm.reference.hanging_rod_static).
 # The run stays at that equilibrium; `sdsm modes` gives the axial frequencies, the roots of
-# (b l) tan(b l) = rho l / m (method.md 7.1, sdsm.reference.rod_end_mass_frequencies).
+# (b l) tan(b l) = rho l / m (README, The method §7.1; sdsm.reference.rod_end_mass_frequencies).
 #
 # The rope: five 12 mm steel wire hoist ropes in parallel (1:1 roping): rho = 5 x 0.5 kg/m and
 # EA = 5 x 8e6 N (metallic area about 80 mm^2 per rope, rope modulus about 1e11 Pa: typical
@@ -24,7 +24,7 @@ schema_version: 1
 name: rope_car_axial
 description: >-
   Hoist rope as a fixed-top rod (static stretch included) with the car hanging at its lower end;
-  axial modes and the static stretch and tension against the exact solutions (method.md 7.1, 5).
+  axial modes and the static stretch and tension against the exact solutions (README, The method §7.1; 5).
   Parameter values are typical high-rise traction elevator data, not from one specific source:
   five 12 mm steel wire ropes lumped into one rope with linear density 2.5 kg/m and axial
   stiffness EA = 4e7 N (5 x 8e6 N), car plus load 2000 kg, rope length 250 m; of the same kind

@@ -40,7 +40,7 @@ modes: {{count: 6}}
 """)
 
 
-# The moving string of method.md §7.4: l(t) = l0 + S(t), S(t) = A (1 - cos w t)^2, which starts
+# The moving string of README, The method §7.4: l(t) = l0 + S(t), S(t) = A (1 - cos w t)^2, which starts
 # from rest with zero acceleration (so the exact solution is smooth: S''(0) = 0 keeps the
 # corner at x = 0, t = 0 compatible with a sine initial shape).
 MOVING = dict(A=2.0, f=0.5, l0=10.0, P=1.0e4, rho=1.0, amp=0.01)

@@ -1,9 +1,9 @@
 """The same study on real engines: a SLURM job array on a one-node cluster and a Dask
 distributed cluster, each giving exactly the local sweep's numbers.
 
-The SLURM cluster is started by ``../shared/ci/slurm-up.sh`` (root; it installs the packages on
-a fresh machine and is idempotent: about 1 s when the cluster already runs). ``.ci/run`` calls
-it too; the fixture calls it again so that ``python3 -m pytest -q`` works on its own.
+The SLURM cluster is started by the CI script ``slurm-up.sh`` beside the repository (root; it
+installs the packages on a fresh machine and is idempotent: about 1 s when the cluster already
+runs). ``.ci/run`` calls it too; the fixture calls it again so that ``python3 -m pytest -q`` works on its own.
 """
 from __future__ import annotations
 
@@ -55,7 +55,7 @@ def summaries_equal(a: Path, b: Path) -> None:
 
 @pytest.fixture(scope="session")
 def slurm_cluster():
-    """A running one-node SLURM cluster (started by ../shared/ci/slurm-up.sh)."""
+    """A running one-node SLURM cluster (started by the CI script slurm-up.sh, see .ci/run)."""
     if not SLURM_UP.is_file():
         pytest.skip(f"{SLURM_UP} not found (the shared CI scripts are beside the repository)")
     if os.geteuid() != 0:

@@ -57,7 +57,7 @@ def test_basis_spans_polynomials_and_sines():
 
 # --------------------------------------------------------------------------- frequencies
 def test_tensioned_pinned_beam_frequencies_to_1e6():
-    """First 6 frequencies of the pinned tensioned beam (method.md §7.3): the sine modes lie
+    """First 6 frequencies of the pinned tensioned beam (README, The method §7.3): the sine modes lie
     in the span, so they agree to round-off."""
     exact = tensioned_pinned_beam_frequencies(L, RHO, EI, P, 6)
     got = sdsm.modes(sdsm.build(beam(10, ends="pinned"))).omega
@@ -107,7 +107,7 @@ modes: {{count: 6}}
 
 def test_vanishing_bending_stiffness_approaches_the_hanging_string():
     """A hanging rope with car and guide spring modelled as a pinned beam (slope free at both
-    ends): as EI -> 0 the frequencies tend to the string's exact ones (method.md §7.2); the
+    ends): as EI -> 0 the frequencies tend to the string's exact ones (README, The method §7.2); the
     difference falls in proportion to EI."""
     exact = hanging_rope_frequencies(120.0, 1.2, 1500.0, 2.0e4, 9.81, 6)
     errors = []

@@ -1,5 +1,5 @@
 """The beam in time: a length-variant beam with vanishing EI against the exact moving string
-(method.md §7.4), energy conservation (§7.5), a hoisting run with a car, and the HDF5 fields."""
+(README, The method §7.4), energy conservation (§7.5), a hoisting run with a car, and the HDF5 fields."""
 import math
 
 import numpy as np

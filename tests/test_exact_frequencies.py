@@ -1,4 +1,4 @@
-"""Tier 1 and 2: natural frequencies against method.md §7.1-7.2, and their convergence."""
+"""Tier 1 and 2: natural frequencies against README, The method §7.1-7.2, and their convergence."""
 import numpy as np
 import pytest
 

@@ -1,4 +1,4 @@
-"""Exact references of method.md section 7 against independent numerical solutions.
+"""Exact references of README, The method §7 against independent numerical solutions.
 
 Each reference is checked by a method that shares no code with it: linear finite elements for
 the eigenvalue problems, finite differences for the moving string and the static rod, tabulated

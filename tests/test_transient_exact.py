@@ -1,5 +1,5 @@
 """Tier 1-3 for time integration: the moving string against the exact characteristics
-solution (method.md §7.4), its convergence, and energy conservation (§7.5)."""
+solution (README, The method §7.4), its convergence, and energy conservation (§7.5)."""
 import math
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Elimination of the linear matching conditions (method.md §6).
+"""Elimination of the linear matching conditions (README, The method §6).
 
 Interfaces and supports give linear relations among the generalized coordinates,
 

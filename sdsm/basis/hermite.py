@@ -1,5 +1,5 @@
 """Boundary-induced terms for end displacements, slopes and even end derivatives, plus internal
-trial functions, on ``xi in [0, 1]``: the basis of the Euler-Bernoulli beam (method.md §3).
+trial functions, on ``xi in [0, 1]``: the basis of the Euler-Bernoulli beam (README, The method §3).
 
 The shape functions, in this order, are
 
@@ -12,7 +12,7 @@ The shape functions, in this order, are
 Every function has the value 1 in its own end quantity and 0 in all the others (end values,
 end slopes, and the even end derivatives carried, the latter up to a fixed scale, see below),
 so the boundary coordinates *are* those end quantities of ``w(xi)`` and a clamped end is simply
-"displacement coordinate = 0 and slope coordinate = 0" (method.md §3). The internal functions
+"displacement coordinate = 0 and slope coordinate = 0" (README, The method §3). The internal functions
 vanish at both ends together with their slope and every even derivative.
 
 Slope coordinates are xi-derivatives

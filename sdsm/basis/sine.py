@@ -10,12 +10,12 @@ The shape functions, in this order, are
                                           derivative, at both ends)
 
 so the first two generalized coordinates *are* the end displacements and every matching
-condition at an end is a relation between generalized coordinates (method.md §3). The two
+condition at an end is a relation between generalized coordinates (README, The method §3). The two
 curvature terms carry the end values of the second derivative, which the internal sines cannot
 represent; with them the remainder the sines expand is smooth up to its second derivative at the
 ends, its coefficients fall like ``j^-5`` and the series for the slope (and so the end force
 ``EA u_x`` or ``P w_x``) converges uniformly and fast. ``curvature=False`` keeps only the linear
-terms (the plain form of method.md §3).
+terms (the plain form of The method §3 in the README).
 
 Here ``C_0 = ((1 - xi)^3 - (1 - xi)) / 6`` and ``C_1 = (xi^3 - xi) / 6`` are the cubics with zero
 end values and unit second derivative at one end, and ``P_n C`` their L2 projection onto the

@@ -438,7 +438,7 @@ def verify(
     markdown: bool = typer.Option(False, "--markdown", help="Print a markdown table."),
     debug: bool = DebugOpt,
 ) -> None:
-    """Print the verification table: sdsm against the exact solutions (method.md §7)."""
+    """Print the verification table: sdsm against the exact solutions (README, The method §7)."""
     with _guard(_debug(ctx, debug)):
         from sdsm.reference.verification import table
 

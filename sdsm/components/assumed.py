@@ -1,4 +1,4 @@
-"""The assumed-modes basis (for comparison with SDSM, method.md §3).
+"""The assumed-modes basis (for comparison with SDSM, README, The method §3).
 
 Trial functions alone, no boundary-induced terms: ``phi_j(xi) = sin((2j - 1) pi xi / 2)``, the
 modes of a fixed-start / free-end string or rod of a reference configuration. Every trial

@@ -1,4 +1,4 @@
-"""The assumed-modes basis of a beam (for comparison with SDSM, method.md §3).
+"""The assumed-modes basis of a beam (for comparison with SDSM, README, The method §3).
 
 Trial functions alone, no boundary-induced terms: the modes of the untensioned clamped-free
 beam of a reference configuration (``cos(b) cosh(b) = -1``),

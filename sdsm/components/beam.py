@@ -1,6 +1,6 @@
 """The length-variant, tensioned Euler-Bernoulli beam (lateral motion).
 
-Field equation on ``x in [0, l(t)]`` (method.md §4), ``w`` the lateral displacement:
+Field equation on ``x in [0, l(t)]`` (README, The method §4), ``w`` the lateral displacement:
 
     rho D2w/Dt2 - (P w_x)_x + (EI w_xx)_xx + c Dw/Dt = q,
 

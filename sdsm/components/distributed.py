@@ -1,6 +1,6 @@
 """Length-variant distributed components: strings (lateral) and rods (axial).
 
-Field equation on ``x in [0, l(t)]`` (method.md §4), for ``w`` the lateral (string) or axial
+Field equation on ``x in [0, l(t)]`` (README, The method §4), for ``w`` the lateral (string) or axial
 (rod) displacement:
 
     rho D2w/Dt2 - (P w_x)_x + c Dw/Dt = f,      D/Dt = d/dt|xi + beta d/dxi,
@@ -61,7 +61,7 @@ class Kinematics:
 
 @dataclass(frozen=True)
 class Tension:
-    """``P(xi, t) = P0 + P1 xi`` from the quasi-static rope equilibrium (method.md §5).
+    """``P(xi, t) = P0 + P1 xi`` from the quasi-static rope equilibrium (README, The method §5).
 
     ``kind``: ``constant`` (``P = value``), ``end`` (``(m + rho l (1 - xi)) (g_x - a) + F``) or
     ``start`` (``F - rho l xi (g_x - a)``), ``a`` the material acceleration.

@@ -22,7 +22,7 @@ slopes, ``E_R = I - E_P``), ``A' = l' E_P``, ``A'' = l'' E_P``. With ``Q' = A S'
 Every product is a constant block times a power of ``l`` times ``l'`` or ``l''``:
 ``A X A = X_RR + l (X_RP + X_PR) + l^2 X_PP`` and ``A X A' = l' (X_RP + l X_PP)`` with
 ``X_RP = E_R X E_P`` etc., so each block of the beam becomes a few constant blocks with scalar
-factors, and the Eulerian Galerkin form of method.md §4 keeps its structure (short linear
+factors, and the Eulerian Galerkin form of The method §4 (README) keeps its structure (short linear
 combinations of cached integrals). This is an exact change of coordinates of the same Galerkin
 approximation: with the slopes free, the solution ``w(xi, t)`` is the same with either choice
 (``tests/test_beam_slope_join.py`` checks it on a moving beam). The end moment and shear of

@@ -1,4 +1,4 @@
-"""Exact reference solutions (method.md section 7) for tests, benchmarks and the README."""
+"""Exact reference solutions (README, The method §7) for tests, benchmarks and the README."""
 from sdsm.reference.characteristics import (
     moving_string_displacement,
     moving_string_slope,

@@ -1,4 +1,4 @@
-"""Exact lateral motion of an axially moving string of varying length (method.md section 7.4).
+"""Exact lateral motion of an axially moving string of varying length (README, The method §7.4).
 
 Problem: a string of constant tension ``P`` and linear density ``rho`` (wave speed
 ``c = sqrt(P / rho)``) spans ``0 <= x <= l(t) = l0 + S(t)``. The entry ``x = 0`` is fixed in space

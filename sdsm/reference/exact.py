@@ -1,6 +1,6 @@
 """Exact natural frequencies and static solutions of fixed-length structures.
 
-These are the closed-form (or characteristic-equation) references of method.md section 7 that
+These are the closed-form (or characteristic-equation) references of The method §7 (README) that
 the tests, the benchmarks and the README's verification table compare the discretised models
 against. All quantities are SI: lengths [m], linear densities [kg/m], stiffnesses EA [N] and
 EI [N m^2], tensions [N], masses [kg], springs [N/m], gravity [m/s^2], angular frequencies

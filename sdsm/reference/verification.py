@@ -1,4 +1,4 @@
-"""The verification table: sdsm against the exact solutions of method.md §7.
+"""The verification table: sdsm against the exact solutions of README, The method §7.
 
 ``sdsm verify`` prints it (``--markdown`` for the README). Each row is one quantity computed
 through the public API from a case written as a user would write it.
