@@ -14,7 +14,7 @@ import numpy as np
 from sdsm.assembly.actuators import control
 from sdsm.assembly.constraints import check_conditions, eliminate
 from sdsm.assembly.dofs import (
-    DIRECTIONS, body_points, check_forces_targets, conditions, difference, number, point_directions,
+    DIRECTIONS, check_forces_targets, conditions, difference, number, point_directions,
 )
 from sdsm.assembly.guides import check_guides
 from sdsm.assembly.model import Model, Stack
@@ -24,6 +24,7 @@ from sdsm.assembly.reactions import drives, nominal_inertia, torque_drives
 from sdsm.assembly.slopes import pinned_beam_ends, with_physical_slopes
 from sdsm.basis.hermite import beam_basis
 from sdsm.basis.sine import sine_basis
+from sdsm.case.kinds import body_points
 from sdsm.case.locate import located
 from sdsm.case.results import tangent_rope_ends
 from sdsm.case.schema import (

@@ -36,6 +36,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from sdsm.assembly.slopes import rotating_bodies, slope_rows
+from sdsm.case.kinds import body_points
 from sdsm.case.schema import (
     SHEAVE_POINTS, Damper, Fixed, FixedSlope, ForceExcitation, Join, MotionExcitation, PointMass,
     RailExcitation, RigidBody, RotationExcitation, Sheave, Spring, Support, TorqueExcitation,
@@ -82,18 +83,6 @@ def difference(a: dict, b: dict | None = None) -> dict:
     out = dict(a)
     for i, c in (b or {}).items():
         out[i] = out.get(i, 0.0) - c
-    return out
-
-
-def body_points(case) -> dict:
-    """``{point: (rigid body id, e_lat, e_ax)}`` for every rigid body point, the bare id being
-    the centre of mass."""
-    out = {}
-    for comp in case.components:
-        if isinstance(comp, RigidBody):
-            out[comp.id] = (comp.id, 0.0, 0.0)
-            for name, (e_lat, e_ax) in comp.points.items():
-                out[f"{comp.id}.{name}"] = (comp.id, float(e_lat), float(e_ax))
     return out
 
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sdsm.assembly.dofs import body_points
+from sdsm.case.kinds import body_points
 from sdsm.case.schema import Damper, Join, PointMass, RigidBody, Spring, split_point
 from sdsm.errors import BuildError
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sdsm.assembly.dofs import body_points
+from sdsm.case.kinds import body_points
 from sdsm.case.schema import Damper, Join, Spring, Support
 from sdsm.errors import BuildError
 from sdsm.laws import Affine

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from sdsm.case.kinds import body_points
 from sdsm.case.schema import SlopeJoin, split_point
 from sdsm.errors import BuildError
 
@@ -78,7 +79,6 @@ def pinned_beam_ends(case) -> tuple:
     """``((body id, body point, beam end, |e_ax|), ...)``: beam ends joined laterally to a
     rigid body point with their slope free (no ``slope_join``), for the modal analysis to name
     when such a pin leaves the body's rotation unrestrained."""
-    from sdsm.assembly.dofs import body_points
     from sdsm.case.schema import BeamComponent, Join
 
     bodies = body_points(case)

@@ -24,6 +24,11 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from sdsm.case.kinds import is_body, is_distributed, kind, split_point
+from sdsm.case.rope_graph import (axial_neighbours, leaves_downward, reached_rope_ends,
+                                  ropes_by_id)
+from sdsm.case.stalled import StalledError, stalled_tensions
+
 _Id = Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$", max_length=64)]
 _Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 
@@ -50,7 +55,7 @@ class StalledSpec(_Model):
     """EN 81-50 car stalled: the counterweight rests on its buffers and the machine turns in
     the lifting direction; traction must not hold (``T1 / T2 >= exp(f alpha)``, ``f`` from the
     groove with ``mu = 0.2``). Static, at the output time where the counterweight is lowest
-    (see `sdsm.post.stalled`)."""
+    (see `sdsm.case.stalled`)."""
 
     counterweight: _Id = Field(description="Id of the counterweight (point mass or rigid body) "
                                "that rests on its buffers; its side carries only its ropes.")
@@ -144,17 +149,15 @@ class Results(_Model):
 def tangent_rope_ends(case, sheave_id: str):
     """Yield ``(side, rope id, "start"|"end")`` for every rope end joined to a tangent point
     (``left``, ``right``) of the sheave ``sheave_id``, in the order of the case's joins."""
-    from sdsm.case.schema import DISTRIBUTED, Join, split_point
-
     kinds = {c.id: c for c in case.components}
     for itf in case.interfaces:
-        if not isinstance(itf, Join):
+        if kind(itf) != "join":
             continue
         for a, b in (itf.points, itf.points[::-1]):
             name, side = split_point(a)
             rope, end = split_point(b)
             if name == sheave_id and side in ("left", "right") \
-                    and isinstance(kinds.get(rope), DISTRIBUTED) and end in ("start", "end"):
+                    and is_distributed(kinds.get(rope)) and end in ("start", "end"):
                 yield side, rope, end
 
 
@@ -162,8 +165,6 @@ def sheave_ropes(case, sheave_id: str) -> dict[str, list[tuple[str, str]]]:
     """``{"left": [(rope id, "start"|"end"), ...], "right": [...]}``: the rope ends that reach
     the sheave's two tangent points through joins, directly or through other rope ends
     (:func:`sdsm.case.rope_graph.reached_rope_ends`)."""
-    from sdsm.case.rope_graph import axial_neighbours, reached_rope_ends, ropes_by_id
-
     neighbours, ropes = axial_neighbours(case), ropes_by_id(case)
     return {side: reached_rope_ends(case, f"{sheave_id}.{side}", neighbours, ropes)[0]
             for side in ("left", "right")}
@@ -171,8 +172,6 @@ def sheave_ropes(case, sheave_id: str) -> dict[str, list[tuple[str, str]]]:
 
 def _side_errors(case, sheave_id: str):
     """Messages on the ropes reaching each tangent point of a traction sheave."""
-    from sdsm.case.rope_graph import leaves_downward, reached_rope_ends, ropes_by_id
-
     ropes = ropes_by_id(case)
     for side in ("left", "right"):
         point = f"{sheave_id}.{side}"
@@ -193,23 +192,20 @@ def _side_errors(case, sheave_id: str):
 
 def _stalled_errors(case, by_id: dict, spec, where):
     """Messages on the car-stalled check of a traction entry (structure only: the walk of
-    :mod:`sdsm.post.stalled` with every rope 1 m long)."""
+    :mod:`sdsm.case.stalled` with every rope 1 m long)."""
     from collections import defaultdict
 
-    from sdsm.case.schema import PointMass, RigidBody
-    from sdsm.post.stalled import StalledError, stalled_tensions
 
     st = spec.stalled
-    bodies = (PointMass, RigidBody)
     if spec.groove is None:
         yield where, ("needs groove: the stalled friction factor follows from the groove with "
                       f"mu = {st.friction_coefficient:g}")
-    if not isinstance(by_id.get(st.counterweight), bodies):
+    if not is_body(by_id.get(st.counterweight)):
         yield where + ("counterweight",), (f"'{st.counterweight}' is not a point mass or rigid "
                                            "body id")
         return
     for body in st.masses:
-        if not isinstance(by_id.get(body), bodies):
+        if not is_body(by_id.get(body)):
             yield where + ("masses", body), f"'{body}' is not a point mass or rigid body id"
             return
     try:
@@ -221,10 +217,8 @@ def _stalled_errors(case, by_id: dict, spec, where):
 
 def results_errors(case, by_id: dict):
     """Yield ``(key_path, message)`` for each reference of ``case.results`` that fails."""
-    from sdsm.case.schema import DISTRIBUTED, PointMass, RigidBody, Sheave
-
     res = case.results
-    sheaves = sorted(c.id for c in case.components if isinstance(c, Sheave))
+    sheaves = sorted(c.id for c in case.components if kind(c) == "sheave")
     seen: dict[str, int] = {}
     for i, spec in enumerate(res.traction):
         if (spec.friction_factor is None) == (spec.groove is None):
@@ -234,7 +228,7 @@ def results_errors(case, by_id: dict):
             yield ("results", "traction", i, "friction_coefficient"), (
                 "only used with groove (friction_factor is f itself)")
         where = ("results", "traction", i, "sheave")
-        if not isinstance(by_id.get(spec.sheave), Sheave):
+        if kind(by_id.get(spec.sheave)) != "sheave":
             if not sheaves:
                 yield where, (f"'{spec.sheave}' is not a sheave: the case has no sheave, so "
                               "there is no traction to check (a traction check needs a "
@@ -253,15 +247,15 @@ def results_errors(case, by_id: dict):
             yield from _stalled_errors(case, by_id, spec, ("results", "traction", i, "stalled"))
     for rope in res.safety:
         comp = by_id.get(rope)
-        if not isinstance(comp, DISTRIBUTED) or (comp.type == "beam" and comp.tension is None):
-            ropes = sorted(c.id for c in case.components if isinstance(c, DISTRIBUTED))
+        if not is_distributed(comp) or (comp.type == "beam" and comp.tension is None):
+            ropes = sorted(c.id for c in case.components if is_distributed(c))
             yield ("results", "safety", rope), (f"'{rope}' is not a rope (ropes: "
                                                 f"{', '.join(ropes) or 'none'})")
     if res.ride is not None:
-        if not isinstance(by_id.get(res.ride.car), (PointMass, RigidBody)):
+        if not is_body(by_id.get(res.ride.car)):
             yield ("results", "ride", "car"), f"'{res.ride.car}' is not a point mass or rigid body id"
-        if res.ride.speed_from is not None and not isinstance(by_id.get(res.ride.speed_from),
-                                                              DISTRIBUTED):
+        if res.ride.speed_from is not None and not is_distributed(
+                by_id.get(res.ride.speed_from)):
             yield ("results", "ride", "speed_from"), (f"'{res.ride.speed_from}' is not a "
                                                        "distributed component id")
     fields = case.output.fields

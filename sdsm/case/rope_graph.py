@@ -13,14 +13,14 @@ Each rope end leaves its point either downward or upward: a rope whose ``x`` run
 """
 from __future__ import annotations
 
-from sdsm.case.schema import DISTRIBUTED, Join
+from sdsm.case.kinds import is_distributed, kind
 
 
 def axial_neighbours(case) -> dict[str, list[str]]:
     """``{point: [points joined to it axially]}`` over the case's joins."""
     out: dict[str, list[str]] = {}
     for itf in case.interfaces:
-        if isinstance(itf, Join) and (itf.directions is None or "axial" in itf.directions):
+        if kind(itf) == "join" and (itf.directions is None or "axial" in itf.directions):
             a, b = itf.points
             out.setdefault(a, []).append(b)
             out.setdefault(b, []).append(a)
@@ -29,7 +29,7 @@ def axial_neighbours(case) -> dict[str, list[str]]:
 
 def ropes_by_id(case) -> dict:
     """The components that carry a tension (strings, rods, beams with a tension), by id."""
-    return {c.id: c for c in case.components if isinstance(c, DISTRIBUTED)
+    return {c.id: c for c in case.components if is_distributed(c)
             and not (c.type == "beam" and c.tension is None)}
 
 

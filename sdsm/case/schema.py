@@ -19,6 +19,7 @@ from typing import Annotated, Literal, Union
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 from pydantic_core import PydanticCustomError
 
+from sdsm.case.kinds import split_point
 from sdsm.case.results import Results, results_errors
 from sdsm.laws.specs import LawSpec
 
@@ -784,10 +785,3 @@ def _actuator_point_error(by_id: dict, ref: str, direction: str, key: str) -> st
 def _known(by_id: dict) -> str:
     names = sorted(by_id)
     return ", ".join(names[:12]) + (", ..." if len(names) > 12 else "")
-
-
-def split_point(ref: str) -> tuple[str, str | None]:
-    """``'hoist.end' -> ('hoist', 'end')``, ``'car.top' -> ('car', 'top')``,
-    ``'car' -> ('car', None)``."""
-    name, dot, end = ref.partition(".")
-    return name, (end if dot else None)

@@ -3,7 +3,7 @@
 The tensions on each side are the sums over the rope ends that reach the sheave's tangent
 point through joins (:func:`sdsm.case.results.sheave_ropes`), taken from the end histories the
 one-pass tension evaluation already read (:func:`sdsm.post.evaluate._rope_results`); the
-car-stalled condition (``stalled``) is static (:mod:`sdsm.post.stalled`).
+car-stalled condition (``stalled``) is static (:mod:`sdsm.case.stalled`).
 """
 from __future__ import annotations
 
@@ -67,7 +67,7 @@ def stalled_check(case, spec, lengths_at):
     """``(index, StalledTensions, friction factor, limit)`` of the car-stalled check of
     ``spec`` over a run whose rope lengths at output time ``k`` are ``lengths_at(k)`` (a dict
     by rope id): at the time where the counterweight's ropes are longest."""
-    from sdsm.post.stalled import stalled_tensions
+    from sdsm.case.stalled import stalled_tensions
     from sdsm.post.traction import friction_from_groove, traction_limit
 
     st = spec.stalled

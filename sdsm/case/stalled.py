@@ -27,6 +27,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from sdsm.case.kinds import body_points
 from sdsm.case.rope_graph import axial_neighbours, leaves_downward, rope_end, ropes_by_id
 
 
@@ -48,8 +49,6 @@ class _Walk:
     """Weights hanging from points of the axial interface graph (module doc)."""
 
     def __init__(self, case, lengths, masses, resting, gravity):
-        from sdsm.assembly.dofs import body_points
-
         self.case, self.lengths, self.g, self.resting = case, lengths, gravity, resting
         self.by_id = {c.id: c for c in case.components}
         self.masses = {cid: float(m) for cid, m in masses.items()}
