@@ -209,21 +209,48 @@ def test_a_non_finite_step_map_takes_the_step_loop(monkeypatch):
     assert info.value.time == pytest.approx(times[1])
 
 
-def test_one_step_an_output_takes_the_step_loop_without_scipy_signal():
-    """With one step an output the filter saves nothing: a fresh process integrating a constant
-    length that way never imports ``scipy.signal`` (about 47 MB resident, which the 10^6-sample
-    memory benchmark felt), while several steps an output do filter."""
+def test_the_filter_runs_without_scipy_signal():
+    """The recurrence is :func:`sdsm.solve.lti.recurrence`, not a compiled filter: a fresh
+    process integrating a constant length never imports ``scipy.signal`` (about 47 MB resident
+    and most of a second), with one step an output (the step loop) and with several (the
+    filter, which runs then: its calls are counted)."""
     script = (
         "import sys, sdsm\n"
+        "from sdsm.solve import lti\n"
         "from sdsm.solve.generalized_alpha import integrate_model\n"
         "from sdsm.solve.integrate import initial_state, output_times\n"
+        "calls, run = [], lti.StepFilter.run\n"
+        "lti.StepFilter.run = lambda self, *a: calls.append(1) or run(self, *a)\n"
         f"model = sdsm.build(sdsm.case_from_text({SWAY.format(trials=3, end=2.0, damper='')!r}))\n"
         "times = output_times(model.t_span[0], 2.0, 0.05)\n"
         "z0, zd0 = initial_state(model)\n"
         "integrate_model(model.kernel, times, z0, zd0, 0.8, 0.05)\n"
-        "print('scipy.signal' in sys.modules)\n"
+        "print(len(calls) > 0, 'scipy.signal' in sys.modules)\n"
         "integrate_model(model.kernel, times, z0, zd0, 0.8, 0.005)\n"
-        "print('scipy.signal' in sys.modules)\n")
+        "print(len(calls) > 0, 'scipy.signal' in sys.modules)\n")
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          check=True).stdout.split()
-    assert out == ["False", "True"]
+    assert out == ["False", "False", "True", "False"]
+
+
+@pytest.mark.parametrize("N", [1, 63, 64, 65, 4097, 300_001])
+def test_recurrence_is_the_plain_recurrence(N):
+    """:func:`sdsm.solve.lti.recurrence` against the plain loop, to 1e-12 of the largest state
+    per 4096 steps, for moduli 1 (no dissipation: the trapezoidal rule's modes), just below 1
+    and 0, at lengths that cross one, two and three levels of blocks and end inside a block.
+    The bound grows with ``N`` because at modulus 1 the plain loop's own round-off does (a phase
+    error of about ``N eps``)."""
+    from sdsm.solve.lti import recurrence
+
+    rng = np.random.default_rng(N)
+    lam = np.array([np.exp(0.3j), 0.999 * np.exp(-1.1j), 0.0, -1.0 + 0j])
+    x = rng.standard_normal((lam.size, N)) + 1j * rng.standard_normal((lam.size, N))
+    y0 = rng.standard_normal(lam.size) + 0j
+    plain, y = np.empty_like(x), y0.copy()
+    for k in range(N):
+        y = lam * y + x[:, k]
+        plain[:, k] = y
+    got = recurrence(lam, x, y0)
+    assert got.shape == (lam.size, N)
+    scale = np.max(np.abs(plain), axis=1, keepdims=True)
+    assert np.max(np.abs(got - plain) / scale) < 1e-12 * max(1.0, N / 4096)

@@ -10,15 +10,16 @@ is balanced, ``A = D A_b D^-1`` (``D`` diagonal, powers of two: exact). Then:
   with ``c_k = V^-1 D^-1 W g_k``, independent components. ``A`` is real, so only one eigenvalue
   of each complex-conjugate pair is kept (the other component is its conjugate). The steps are
   cut into blocks (the output spacing): one real product of all loads with the blocks'
-  weights ``lam^(b-1-j)`` gives every block's sum, and a recursive filter over the blocks
-  (:func:`scipy.signal.lfilter`, complex coefficient ``lam^b``) the states at the outputs, so
-  no per-step work is left in Python or in a filter. Round-off relative to the state's size is
-  amplified by at most about ``cond(V)``;
+  weights ``lam^(b-1-j)`` gives every block's sum, and a first-order recurrence over the
+  blocks (:func:`recurrence`, coefficient ``lam^b``) the states at the outputs, so no per-step
+  work is left in Python. Round-off relative to the state's size is amplified by at most
+  about ``cond(V)``;
 - **Schur** (``V`` ill-conditioned or defective, as at ``rho_inf = 1`` or, for high modes,
   ``rho_inf = 0``): ``A_b = Q R Q^H`` (complex Schur form, ``Q`` unitary, ``R`` upper
   triangular); ``y = Q^H D^-1 s`` obeys ``y_{k+1, j} = R_jj y_{k, j} + (sum_{l > j} R_jl y_{k, l}
   + c_{k, j})``, so the components are found from the last to the first, each a first-order
-  recursive filter over all steps whose input is known once the components after it are.
+  recurrence over all steps (:func:`recurrence`) whose input is known once the components
+  after it are.
   Every transformation is unitary or exact, so round-off is amplified only as the recurrence
   itself amplifies it.
 
@@ -41,15 +42,52 @@ MAX_CONDITION = 1e3
 """Largest condition number of the (balanced) eigenvector matrix for the modal path."""
 BLOCK = 32
 """Steps per block of the modal path (:func:`_blocked`)."""
+SCAN = 64
+"""Values per block of :func:`recurrence` (its Python iterations per level)."""
 
 
-def lfilter(b, a, x, zi):
-    """:func:`scipy.signal.lfilter`, imported on first use: ``scipy.signal`` costs about 47 MB
-    of resident memory and most of a second to import, which a run that never filters (a length
-    that changes, or one step per output) should not pay."""
-    from scipy.signal import lfilter as compiled
+def recurrence(lam: np.ndarray, x: np.ndarray, y0: np.ndarray) -> np.ndarray:
+    """``y_1 .. y_N`` (shape ``(q, N)``) of the independent first-order recurrences
+    ``y_{k+1} = lam y_k + x_k`` (``lam``, ``y0`` of shape ``(q,)``, ``x`` of shape ``(q, N)``).
 
-    return compiled(b, a, x, zi=zi)
+    Blocked so that no Python loop runs over the steps: the steps are cut into blocks of
+    :data:`SCAN` (zero-padded at the end); ``SCAN`` vectorized updates over all blocks at once
+    give each block's response from a zero start, the states entering the blocks obey the same
+    kind of recurrence with ``lam^SCAN`` over the blocks (solved the same way, recursively), and
+    each block adds its entering state times ``lam^(j+1)``. The work is two complex
+    multiply-adds and two copies a value (about twice a compiled filter's time, without
+    importing ``scipy.signal``), with ``SCAN`` Python iterations per level and ``log_SCAN(N)``
+    levels. Every term is a product of powers of ``lam`` with the inputs, as in the plain
+    recurrence, so no power of ``lam`` is ever inverted (no growth for ``|lam| <= 1``).
+
+    >>> import numpy as np
+    >>> lam, x = np.array([0.5 + 0.5j]), np.arange(1.0, 301.0)[None, :] * (1 + 0j)
+    >>> y, plain = recurrence(lam, x, np.array([2.0 + 0j])), [2.0 + 0j]
+    >>> for v in x[0]: plain.append(lam[0] * plain[-1] + v)
+    >>> bool(np.allclose(y[0], plain[1:], rtol=1e-14, atol=0))
+    True
+    """
+    q, N = x.shape
+    lam = np.asarray(lam, dtype=complex)
+    if N <= SCAN:
+        out, y = np.empty((q, N), dtype=complex), np.asarray(y0, dtype=complex)
+        for k in range(N):
+            y = lam * y + x[:, k]
+            out[:, k] = y
+        return out
+    blocks = -(-N // SCAN)
+    # (SCAN, q, blocks): the j-th value of every block is one contiguous slab
+    flat = np.zeros((q, blocks * SCAN), dtype=complex)
+    flat[:, :N] = x
+    local = np.ascontiguousarray(flat.reshape(q, blocks, SCAN).transpose(2, 0, 1))
+    column = lam[:, None]
+    for j in range(1, SCAN):
+        local[j] += column * local[j - 1]
+    powers = _powers(lam, SCAN)                                  # lam^0 .. lam^SCAN
+    after = recurrence(powers[:, SCAN], local[-1], y0)           # states leaving the blocks
+    entering = np.concatenate([np.asarray(y0, dtype=complex)[:, None], after[:, :-1]], axis=1)
+    local += powers.T[1:, :, None] * entering[None, :, :]
+    return local.transpose(1, 2, 0).reshape(q, blocks * SCAN)[:, :N]
 
 
 def _times(P: np.ndarray, X: np.ndarray) -> np.ndarray:
@@ -90,9 +128,9 @@ def _blocked(lam, P, g, y0, rows):
     ``rows``. From the first row on, the steps are cut into blocks of ``b`` steps (the rows'
     spacing when it is regular, as for output rows, else :data:`BLOCK`): the blocks' sums
     ``sum_j lam^(b-1-j) P g_(kb+j)`` are one real product of the loads with the ``(q, b p)``
-    weights, the recurrence over blocks (``y <- lam^b y + block sum``) one filter call per
-    component on ``N / b`` values; the first row and rows inside a block add partial sums.
-    No per-step filter, about ``4 q p`` flops a step."""
+    weights, the recurrence over blocks (``y <- lam^b y + block sum``) one vectorized
+    :func:`recurrence` on ``N / b`` values; the first row and rows inside a block add partial
+    sums. No per-step work in Python, about ``4 q p`` flops a step."""
     (q, p), N = P.shape, g.shape[0]
     o = int(rows[0])
     gaps = np.diff(rows[:-1])
@@ -106,8 +144,7 @@ def _blocked(lam, P, g, y0, rows):
         F = powers[:, b - 1 - np.arange(b), None] * P[:, None, :]    # (q, b, p)
         sums = _times(F.reshape(q, b * p), g[o: o + K * b].reshape(K, b * p).T)
         step = powers[:, b]
-        for i in range(q):
-            Y[i, 1:] = lfilter([1.0], [1.0, -step[i]], sums[i], zi=[step[i] * first[i]])[0]
+        Y[:, 1:] = recurrence(step, sums, first)
     block = (rows - o) // b
     off = rows - o - block * b                                        # 0 <= off < b
     out = Y[:, block]
@@ -173,8 +210,8 @@ class StepFilter:
             x = c[j] if j == m - 1 else c[j] + np.einsum("l,lk->k", R[j, j + 1:],
                                                          Y[j + 1:, :N])
             lam = R[j, j]
-            Y[j, 1:] = lfilter([1.0], [1.0, -lam], x, zi=[lam * y0[j]])[0]
+            Y[j, 1:] = recurrence(np.array([lam]), x[None, :], y0[j:j + 1])[0]
         return Y
 
 
-__all__ = ["MAX_CONDITION", "StepFilter"]
+__all__ = ["MAX_CONDITION", "StepFilter", "recurrence"]
