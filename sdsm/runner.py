@@ -30,7 +30,8 @@ AUTO = "auto"
 
 def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str = False,
              progress: Optional[Callable[[float], None]] = None, modes_at: Optional[float] = None,
-             extra_attrs: Optional[dict] = None, handle_signals: bool = True):
+             extra_attrs: Optional[dict] = None, handle_signals: bool = True,
+             strict: bool = False, warn: Optional[Callable[[str], None]] = None):
     """Build, integrate and write the case ``doc``; returns ``(path written, result)``.
 
     Parameters
@@ -49,6 +50,13 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
         :func:`sdsm.output.hdf5.write_result`.
     handle_signals : bool
         Catch ``SIGTERM`` during the run (main thread only) to stop with a checkpoint.
+    strict : bool
+        Refuse a case with plausibility warnings (``model.warnings``): a
+        :class:`~sdsm.errors.CaseError` listing them, before anything is written.
+    warn : callable, optional
+        Called with each warning as ``file:line: key.path: message`` before the integration
+        starts (``sdsm run`` prints them on stderr). The result file records them either way
+        (root attribute ``warnings``).
     """
     import sdsm.api as api  # looked up at call time: tests may stand in for api.run
     from sdsm.output.hdf5 import resolve_output, write_result
@@ -56,6 +64,12 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
     armed = _stop.armed() if handle_signals else contextlib.nullcontext()
     with armed:
         model = api.build(doc)
+        if strict and model.warnings:
+            from sdsm.case.plausibility import strict_error
+
+            raise strict_error(doc, model.warnings)
+        for warning in model.warnings if warn is not None else ():
+            warn(warning.located(doc))
         target = resolve_output(doc, path)
         ckpt_path = _checkpoint.path_for(target)
         start = _start(doc, ckpt_path, resume)

@@ -10,11 +10,16 @@ from sdsm.case.locate import located
 from sdsm.solve.timeline import check_configuration, output_times
 
 
-def validate(doc) -> None:
+def validate(doc) -> tuple:
     """What ``sdsm validate`` checks: the errors of :func:`sdsm.api.check` (building and the
-    configuration over the run) without assembling the reduced matrices, so without scipy."""
+    configuration over the run) without assembling the reduced matrices, so without scipy.
+
+    Returns the case's plausibility warnings (:class:`sdsm.case.plausibility.CaseWarning`,
+    the same as ``sdsm.build(doc).warnings``; ``w.located(doc)`` gives ``file:line: ...``)."""
     checked = check_build(doc)
     settings = checked.meta["solver"]
     with located(doc):
         check_configuration(checked, output_times(settings.start_time, settings.end_time,
                                                   settings.output_step))
+    return checked.warnings
+

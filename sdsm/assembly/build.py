@@ -19,6 +19,7 @@ from sdsm.assembly.dofs import (
 from sdsm.assembly.guides import check_guides
 from sdsm.assembly.model import Model, Stack
 from sdsm.assembly.nominal import nominal_motions
+from sdsm.assembly.plausibility import plausibility
 from sdsm.assembly.rail import rail_law
 from sdsm.assembly.reactions import drives, nominal_inertia, torque_drives
 from sdsm.assembly.slopes import pinned_beam_ends, with_physical_slopes
@@ -123,11 +124,13 @@ def check_results_targets(case, dofs) -> None:
 @dataclass(frozen=True)
 class Checked:
     """What :func:`check_build` leaves: the distributed components with their slices (enough
-    for :func:`sdsm.solve.timeline.check_configuration`), the time span and the solver."""
+    for :func:`sdsm.solve.timeline.check_configuration`), the time span, the solver and the
+    plausibility warnings (:func:`sdsm.assembly.plausibility.plausibility`)."""
 
     components: tuple
     t_span: tuple[float, float]
     meta: dict
+    warnings: tuple = ()
 
 
 def _document(case, base_dir):
@@ -181,7 +184,7 @@ def check_build(case, base_dir: Path | None = None) -> Checked:
         free = check_conditions(A, B, [name for _, _, name in rows])
         control(case, dofs, free)  # an actuator must act on a free motion
     return Checked(tuple((distributed[c], dofs.slices[c]) for c in distributed), t_span,
-                   {"solver": case.solver})
+                   {"solver": case.solver}, plausibility(case, distributed, t_span))
 
 
 def build(case, base_dir: Path | None = None) -> Model:
@@ -190,7 +193,9 @@ def build(case, base_dir: Path | None = None) -> Model:
     ``case`` may also be a :class:`~sdsm.case.CaseDocument` (its ``base_dir`` is then used for
     tabulated laws). Raises :class:`~sdsm.errors.BuildError` naming the key path of the case
     element (and, for a document read from a file, the file and line: see
-    :mod:`sdsm.case.locate`).
+    :mod:`sdsm.case.locate`). The model's ``warnings`` are the case's plausibility warnings
+    (:func:`sdsm.assembly.plausibility.plausibility`: implausible magnitudes, a stiff model
+    under an explicit method).
     """
     doc, case, base_dir = _document(case, base_dir)
     with located(doc):
@@ -214,6 +219,7 @@ def _build(case, base_dir) -> Model:
         name=case.name, labels=dofs.labels, reduction=reduction, **stacks,
         coefficient_fns=tuple(p.coefficients for p in parts if p.coefficients is not None),
         prescribed=prescribed, components=components, bodies=bodies, t_span=t_span,
+        warnings=plausibility(case, distributed, t_span),
         meta={"solver": case.solver, "output": case.output, "initial": case.initial,
               "modes": case.modes, "n_full": n_q, "breakpoints": _breakpoints(laws, t_span),
               "control": control(case, dofs, reduction.T),

@@ -69,6 +69,8 @@ class Model:
     bodies: tuple
     t_span: tuple[float, float]
     meta: dict = field(default_factory=dict)
+    warnings: tuple = ()
+    """The case's plausibility warnings (:class:`sdsm.case.plausibility.CaseWarning`)."""
 
     @property
     def n(self) -> int:

@@ -1,12 +1,15 @@
 """One-line messages for pydantic validation errors of a case.
 
 Each message reads ``<file>:<line>: <key.path>: <what was expected>, got <value>``, e.g.
-``cases/x.yaml:14: components.hoist.linear_density: must be > 0, got -1.2``. The key path is
+``cases/x.yaml:14: components.hoist.linear_density: must be > 0, got -1.2``; an unknown key
+names the closest allowed one (``components.hoist: unknown key 'lenght'; did you mean
+'length'? (expected one of: ...)``, :func:`difflib.get_close_matches`). The key path is
 the user's data path (pydantic's union tags dropped, list items shown by their ``id``); the line
 is that of the deepest node on the path that exists in the file.
 """
 from __future__ import annotations
 
+import difflib
 import math
 import re
 import types
@@ -228,7 +231,9 @@ def _describe(r: _Record, data: Any, model: type[BaseModel]) -> tuple[KeyPath, s
         key = r.path[-1] if r.path else "?"
         allowed = _allowed_keys(model, r.loc[:-1])
         expected = f" (expected one of: {', '.join(allowed)})" if allowed else ""
-        return r.path, f"unknown key {_quote(key)}{expected}"
+        close = difflib.get_close_matches(str(key), allowed, n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        return r.path, f"unknown key {_quote(key)}{hint}{expected}"
     if t == "invalid_key":
         return r.path, f"key {_value(r.input, {})} must be a string (quote it)"
     if t == "union_tag_invalid":

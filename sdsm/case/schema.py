@@ -680,6 +680,13 @@ def reference_errors(case: Case):
                     yield base + ("tension", "end_mass"), (
                         f"'{tension.end_mass}' is not a point mass id"
                     )
+                elif not _hangs_at(case, by_id, f"{comp.id}.end", tension.end_mass):
+                    yield base + ("tension", "end_mass"), (
+                        f"'{tension.end_mass}' (components.{tension.end_mass}) is named as the mass at "
+                        f"the end of '{comp.id}' but is not joined to '{comp.id}.end': join "
+                        f"them in interfaces ({{type: join, points: [{comp.id}.end, "
+                        f"{tension.end_mass}]}}) or give the end mass in kg"
+                    )
         if isinstance(comp, (Spring, Damper)):
             for k, ref in enumerate(comp.ends):
                 if ref != "ground" and (msg := point_error(ref)):
@@ -740,6 +747,34 @@ def reference_errors(case: Case):
                 yield ("initial", "internal", name), (
                     f"{len(amps)} amplitudes given but '{name}' has {comp.trials} trials"
                 )
+
+
+def _hangs_at(case: Case, by_id: dict, end: str, body: str) -> bool:
+    """Whether the body ``body`` is joined to the rope end ``end``: through joins and springs,
+    directly or through other lumped components (a hitch mass, a sheave on the car), but not
+    through another distributed component (whose far end carries its own load)."""
+    def node(ref: str) -> str:
+        name = ref.partition(".")[0]
+        return ref if isinstance(by_id.get(name), DISTRIBUTED) else name
+
+    links: dict[str, set[str]] = {}
+    pairs = [itf.points for itf in case.interfaces if isinstance(itf, Join)]
+    pairs += [c.ends for c in case.components if isinstance(c, Spring) and "ground" not in c.ends]
+    for a, b in pairs:
+        links.setdefault(node(a), set()).add(node(b))
+        links.setdefault(node(b), set()).add(node(a))
+    seen, todo = {end}, [end]
+    while todo:
+        here = todo.pop()
+        if here == body:
+            return True
+        if here != end and "." in here:  # another rope's end: its load is its own
+            continue
+        for there in links.get(here, ()):
+            if there not in seen:
+                seen.add(there)
+                todo.append(there)
+    return False
 
 
 def actuator_errors(case: Case, by_id: dict, point_error):

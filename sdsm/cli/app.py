@@ -72,6 +72,11 @@ SetOpt = typer.Option(
     "or --set components.hoist.linear_density=1.3.",
 )
 DebugOpt = typer.Option(False, "--debug", help="Show the traceback of errors.")
+StrictOpt = typer.Option(
+    False, "--strict",
+    help="Treat plausibility warnings (values far outside typical elevator ranges, a stiff "
+    "model under an explicit method) as errors: exit 2.",
+)
 
 
 def _version(value: bool) -> None:
@@ -162,6 +167,7 @@ def run(
         False, "--log-progress",
         help="Print a plain progress line on stderr every 10 % of the simulated time (for "
         "batch logs)."),
+    strict: bool = StrictOpt,
     debug: bool = DebugOpt,
 ) -> None:
     """Integrate a case and write the HDF5 result.
@@ -172,9 +178,11 @@ def run(
     SIGTERM (a scheduler's time limit or preemption) stops the integration between two steps,
     writes the checkpoint OUT.h5.ckpt and the partial result (complete = false) and exits 75;
     `--resume` continues. A physics error keeps the result up to that point (complete =
-    false) and exits 3.
+    false) and exits 3. Plausibility warnings are printed on stderr (`warning: ...`) and
+    recorded in the result; `--strict` refuses the case instead (exit 2).
+    An invalid case gets every error on stderr, as `sdsm validate` prints them.
     """
-    with _guard(_debug(ctx, debug)):
+    with _guard(_debug(ctx, debug), every=True):
         import sdsm.api as api
         from sdsm.case.locate import located
 
@@ -183,7 +191,9 @@ def run(
         with located(doc), _progress(settings.start_time, settings.end_time,
                                      enabled=not quiet and sys.stderr.isatty(),
                                      log=log_progress) as progress:
-            written, result = api.run_case(doc, output, resume=resume, progress=progress)
+            written, result = api.run_case(
+                doc, output, resume=resume, progress=progress, strict=strict,
+                warn=lambda text: _err(f"warning: {_one_line(text)}"))
         stats = result.stats
         shown = output if output is not None else _relative(written)
         typer.echo(
@@ -240,13 +250,16 @@ def _relative(path: Path) -> str:
 def validate(
     ctx: typer.Context,
     cases: List[Path] = typer.Argument(..., help="Case files to check.", show_default=False),
+    strict: bool = StrictOpt,
     debug: bool = DebugOpt,
 ) -> None:
     """Check case files without integrating them.
 
     Loads and builds each case and checks lengths and tensions over the run. Prints
     `ok  <file>` for each good file and every error of the others on stderr; exits with the
-    exit code of the first failure.
+    exit code of the first failure. Plausibility warnings (values far outside typical
+    elevator ranges, a stiff model under an explicit method) are printed on stderr as
+    `warning: ...`; `--strict` makes them errors (exit 2).
     """
     debug = _debug(ctx, debug)
     code = 0
@@ -254,11 +267,17 @@ def validate(
         try:
             with _guard(debug):
                 from sdsm.case import load_case
+                from sdsm.case.plausibility import strict_error
                 from sdsm.errors import SdsmError
                 from sdsm.validation import validate as validate_case
 
                 try:
-                    validate_case(load_case(path))
+                    doc = load_case(path)
+                    warnings = validate_case(doc)
+                    if strict and warnings:
+                        raise strict_error(doc, warnings)
+                    for warning in warnings:
+                        _err(f"warning: {_one_line(warning.located(doc))}")
                 except SdsmError as exc:
                     messages = list(getattr(exc, "errors", None) or [str(exc)])
                     if debug:

@@ -259,6 +259,7 @@ def _write_root(f, doc, result) -> None:
     a["message"] = str(stats.pop("message", "completed"))
     a["outcome"] = str(stats.pop("outcome", "completed"))  # interrupted / failed: incomplete
     a["time_reached"] = float(result.time[-1])
+    a["warnings"] = json.dumps([str(w) for w in getattr(result.model, "warnings", ())])
     for key, value in stats.items():
         a[STATS_PREFIX + key] = _attr_value(value)
 
