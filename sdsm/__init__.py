@@ -7,7 +7,7 @@ Names are imported on first use, so ``import sdsm`` (and ``sdsm --help``) stays 
 from sdsm._version import __version__
 
 __all__ = ["__version__", "Simulation", "build", "case_from_text", "check", "load_case", "modes",
-           "run", "run_case", "write"]
+           "run", "run_case", "validate", "write"]
 
 
 def __getattr__(name: str):

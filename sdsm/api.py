@@ -20,7 +20,12 @@ A controller in the loop (the case's ``actuators`` are the inputs, held over eac
     sdsm.write(sim.result(), doc)
 
 Each stage is a pure function of the previous stage's frozen output and fails with a typed
-error from :mod:`sdsm.errors`.
+error from :mod:`sdsm.errors`. Plausibility warnings (values far outside typical elevator
+ranges, a stiff model under an explicit method: :mod:`sdsm.assembly.plausibility`) are
+``model.warnings`` of :func:`build` (and what :func:`validate` returns): frozen
+:class:`~sdsm.case.plausibility.CaseWarning` records with a ``key`` path and a ``message``;
+:func:`run_case` takes ``strict=True`` to refuse them and ``warn=`` to report them, and the
+result file records them (root attribute ``warnings``).
 """
 from sdsm.assembly.build import build
 from sdsm.case import CaseDocument, case_from_text, load_case

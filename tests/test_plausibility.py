@@ -4,6 +4,7 @@ named as a rope's end mass but not joined to it is an error; unknown keys get a 
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import h5py
@@ -265,3 +266,10 @@ def test_run_reports_every_error_as_validate_does_and_suggests_the_closest_key(t
     assert res.stderr.splitlines() == [
         f"error: {tmp_path / 'case.yaml'}:14: solver: unknown key 'colour' (expected one of: "
         "start_time, end_time, output_step, method, rtol, atol, max_step, spectral_radius)"]
+
+
+def test_the_readme_annotated_case_has_no_warning():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = readme[readme.index("## A case file, annotated"):]
+    text = re.search(r"```yaml\n(.*?)```", section, re.S).group(1)
+    assert validate(sdsm.case_from_text(text, base_dir=ROOT)) == ()
