@@ -3,6 +3,7 @@
 named as a rope's end mass but not joined to it is an error; unknown keys get a suggestion."""
 from __future__ import annotations
 
+import doctest
 import json
 import re
 from pathlib import Path
@@ -13,6 +14,7 @@ from typer.testing import CliRunner
 
 import sdsm
 from sdsm.assembly.plausibility import EXPLICIT_STABILITY, highest_frequency
+from sdsm.case import plausibility
 from sdsm.cli.app import app
 from sdsm.validation import validate
 
@@ -273,3 +275,21 @@ def test_the_readme_annotated_case_has_no_warning():
     section = readme[readme.index("## A case file, annotated"):]
     text = re.search(r"```yaml\n(.*?)```", section, re.S).group(1)
     assert validate(sdsm.case_from_text(text, base_dir=ROOT)) == ()
+
+
+def test_a_body_used_by_nothing_is_an_error(tmp_path):
+    """A point mass or rigid body nothing attaches to has no coordinate at all: an error of the
+    build (a support attached to nothing only has no effect: a warning, above)."""
+    for extra, expected in (
+            ("{id: cw, type: point_mass, mass: 900.0}", "nothing is attached to point mass 'cw'"),
+            ("{id: cw, type: rigid_body, mass: 900.0, inertia: 500.0}",
+             "nothing is attached to rigid body 'cw'")):
+        case = write(tmp_path, changed(("  - {id: top, type: support}\n",
+                                        f"  - {{id: top, type: support}}\n  - {extra}\n")))
+        res = invoke("validate", case)
+        assert res.exit_code == 2
+        assert res.stderr.splitlines() == [f"error: {case}:10: components.cw: {expected}"]
+
+
+def test_doctest():
+    assert doctest.testmod(plausibility).failed == 0

@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from sdsm.case.plausibility import CaseWarning, magnitude_warnings, short_number as num
+from sdsm.case.plausibility import CaseWarning, case_warnings, short_number as num
 from sdsm.case.schema import DISTRIBUTED
 
 EXPLICIT_STABILITY = {"RK23": 1.73, "RK45": 3.3, "DOP853": 5.96}
@@ -48,9 +48,9 @@ SAMPLES = 401
 def plausibility(case, distributed: dict, t_span) -> tuple[CaseWarning, ...]:
     """Every plausibility warning of ``case`` (its :class:`~sdsm.components.distributed.
     Distributed` components by id, built over ``t_span``): the magnitudes of
-    :func:`sdsm.case.plausibility.magnitude_warnings`, then :func:`stiffness_warnings`.
+    :func:`sdsm.case.plausibility.case_warnings`, then :func:`stiffness_warnings`.
     :func:`sdsm.build` keeps them as ``Model.warnings``, :func:`sdsm.validate` returns them."""
-    return magnitude_warnings(case) + stiffness_warnings(case, distributed, t_span)
+    return case_warnings(case) + stiffness_warnings(case, distributed, t_span)
 
 
 def highest_frequency(case, distributed: dict, t_span) -> tuple[float, str, str]:

@@ -26,9 +26,9 @@ adds them to these: every warning of a case comes from
 ...   - {type: join, points: [hoist.end, car]}
 ... solver: {end_time: 1, output_step: 0.1}
 ... ''')
->>> for w in magnitude_warnings(doc.case): print(w)  # doctest: +NORMALIZE_WHITESPACE
+>>> for w in case_warnings(doc.case): print(w)  # doctest: +NORMALIZE_WHITESPACE +ELLIPSIS
 components.car.mass: 1.5 kg is far below a typical mass of a car, counterweight or
-conveyance (10-1e+05 kg: ...)
+conveyance (10-1e5 kg: cars of EN 81-20 passenger lifts weigh about 500-5000 kg ...)
 """
 from __future__ import annotations
 
@@ -157,7 +157,7 @@ TYPICAL = {
 """The typical ranges the magnitude warnings use, by quantity."""
 
 
-def magnitude_warnings(case: Case) -> tuple[CaseWarning, ...]:
+def case_warnings(case: Case) -> tuple[CaseWarning, ...]:
     """The warnings for values of ``case`` far outside the ranges of :data:`TYPICAL`, in case
     order: rope densities and stiffnesses, body masses, lateral spring stiffnesses, the speed
     and acceleration of position laws, the amplitude of support motions and rail profiles,

@@ -681,11 +681,12 @@ def reference_errors(case: Case):
                         f"'{tension.end_mass}' is not a point mass id"
                     )
                 elif not _hangs_at(case, by_id, f"{comp.id}.end", tension.end_mass):
+                    body = tension.end_mass
                     yield base + ("tension", "end_mass"), (
-                        f"'{tension.end_mass}' (components.{tension.end_mass}) is named as the mass at "
-                        f"the end of '{comp.id}' but is not joined to '{comp.id}.end': join "
-                        f"them in interfaces ({{type: join, points: [{comp.id}.end, "
-                        f"{tension.end_mass}]}}) or give the end mass in kg"
+                        f"'{body}' (components.{body}) is named as the mass at the end of "
+                        f"'{comp.id}' but is not joined to '{comp.id}.end': join them in "
+                        f"interfaces ({{type: join, points: [{comp.id}.end, {body}]}}) or give "
+                        "the end mass in kg"
                     )
         if isinstance(comp, (Spring, Damper)):
             for k, ref in enumerate(comp.ends):
