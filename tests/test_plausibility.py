@@ -293,3 +293,17 @@ def test_a_body_used_by_nothing_is_an_error(tmp_path):
 
 def test_doctest():
     assert doctest.testmod(plausibility).failed == 0
+
+
+def test_a_light_body_off_the_ropes_is_not_a_car(tmp_path):
+    """Only a body a rope carries gets the lower bound of a car's mass: a free 5 kg mass on a
+    spring is fine, 2e5 kg is too heavy for any body."""
+    extra = ("  - {id: top, type: support}\n", "  - {id: top, type: support}\n"
+             "  - {id: box, type: point_mass, mass: 5.0}\n"
+             "  - {id: box_spring, type: spring, stiffness: 1.0e4, direction: lateral, "
+             "ends: [box, ground]}\n")
+    assert validate(sdsm.case_from_text(changed(extra))) == ()
+    heavy = (extra[0], extra[1].replace("mass: 5.0", "mass: 2.0e5"))
+    w, = validate(sdsm.case_from_text(changed(heavy)))
+    assert str(w).startswith("components.box.mass: 2e5 kg is far above a typical mass of a "
+                             "car, counterweight or conveyance (up to 1e5 kg: ")

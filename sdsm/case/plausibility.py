@@ -33,13 +33,13 @@ conveyance (10-1e5 kg: cars of EN 81-20 passenger lifts weigh about 500-5000 kg 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from sdsm.case.locate import key_line
 from sdsm.case.messages import error_of
 from sdsm.case.schema import (
-    DISTRIBUTED, Affine, Case, HarmonicProfile, MotionExcitation, PointMass, RailExcitation,
-    RigidBody, RodComponent, Spring, Support,
+    DISTRIBUTED, Affine, Case, GravityTension, HarmonicProfile, Join, MotionExcitation,
+    PointMass, RailExcitation, RigidBody, RodComponent, Spring, Support,
 )
 from sdsm.errors import CaseError, key_text
 from sdsm.laws.specs import HarmonicLaw, JerkLimitedLaw, LinearLaw
@@ -158,14 +158,16 @@ TYPICAL = {
 
 
 def case_warnings(case: Case) -> tuple[CaseWarning, ...]:
-    """The warnings for values of ``case`` far outside the ranges of :data:`TYPICAL`, in case
-    order: rope densities and stiffnesses, body masses, lateral spring stiffnesses, the speed
-    and acceleration of position laws, the amplitude of support motions and rail profiles,
-    gravity."""
+    """The warnings of ``case`` alone: values far outside the ranges of :data:`TYPICAL` (rope
+    densities and stiffnesses, the masses of bodies (a light one only when a rope carries
+    it), lateral spring stiffnesses, the speed and acceleration of position laws, the
+    amplitude of support motions and rail profiles, gravity), then the supports attached to
+    nothing (:func:`unused_warnings`)."""
     out: list[CaseWarning | None] = []
     if case.gravity != 0.0:
         out.append(TYPICAL["gravity"].check(("gravity",), case.gravity))
     positions, sways = _position_laws(case)
+    hung = _on_ropes(case)
     for name, spec in case.laws.items():
         base = ("laws", name)
         if name in positions and isinstance(spec, JerkLimitedLaw):
@@ -185,7 +187,10 @@ def case_warnings(case: Case) -> tuple[CaseWarning, ...]:
             out.append(TYPICAL["axial_stiffness"].check(base + ("axial_stiffness",),
                                                         comp.axial_stiffness))
         elif isinstance(comp, (PointMass, RigidBody)):
-            out.append(TYPICAL["mass"].check(base + ("mass",), comp.mass))
+            # only a body on a rope is a car, counterweight or conveyance; any other (a hitch,
+            # a free test mass) may be light
+            typical = TYPICAL["mass"] if comp.id in hung else replace(TYPICAL["mass"], low=None)
+            out.append(typical.check(base + ("mass",), comp.mass))
         elif isinstance(comp, Spring) and comp.direction == "lateral":
             out.append(TYPICAL["guide_shoe_stiffness"].check(base + ("stiffness",),
                                                              comp.stiffness))
@@ -211,6 +216,21 @@ def unused_warnings(case: Case) -> tuple[CaseWarning, ...]:
                 "actuator names it)" + (", so its prescribed motion moves nothing" if moved
                                          else "") + ": it has no effect")))
     return tuple(out)
+
+
+def _on_ropes(case: Case) -> set[str]:
+    """The ids of the bodies a rope carries: named as a gravity tension's end mass, or joined
+    to the end of a distributed component."""
+    ropes = {c.id for c in case.components if isinstance(c, DISTRIBUTED)}
+    out = {t.end_mass for c in case.components
+           if isinstance(t := getattr(c, "tension", None), GravityTension)
+           and isinstance(t.end_mass, str)}
+    for itf in case.interfaces:
+        if isinstance(itf, Join):
+            names = [ref.partition(".")[0] for ref in itf.points]
+            if any(n in ropes for n in names):
+                out.update(n for n in names if n not in ropes)
+    return out
 
 
 def _point_refs(case: Case):
