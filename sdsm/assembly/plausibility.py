@@ -62,7 +62,8 @@ def highest_frequency(case, distributed: dict, t_span) -> tuple[float, str, str]
         if not isinstance(spec, DISTRIBUTED) or spec.id not in distributed:
             continue
         comp = distributed[spec.id]
-        lengths = np.asarray(comp.length.evaluate(times)[0], dtype=float)
+        with np.errstate(all="ignore"):
+            lengths = np.asarray(comp.length.evaluate(times)[0], dtype=float)
         if not np.all(np.isfinite(lengths)) or lengths.min() <= 0.0:
             continue  # the configuration check reports it
         l_min, l_max = float(lengths.min()), float(lengths.max())
