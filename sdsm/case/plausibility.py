@@ -4,8 +4,8 @@ A case can be valid (every value of the right type and sign, every reference res
 still describe nothing real: a rope of 3600 kg/m, a car of 1.5 kg, a trip at 600 m/s. Such
 values run and give plausible-looking output, so they are reported as warnings: the value, the
 typical range and where the range comes from. The ranges (:data:`TYPICAL`) are deliberately
-wide (an order of magnitude or more beyond common practice) so that only nonsense, a wrong
-unit or a slipped exponent, triggers them; a deliberate extreme case stays possible, and
+wide (beyond the extremes of practice, often by an order of magnitude) so that only nonsense,
+a wrong unit or a slipped exponent, triggers them; a deliberate extreme case stays possible, and
 ``--strict`` (``sdsm validate``, ``sdsm run``) turns the warnings into errors.
 
 Contradictions (a body named as the end mass of a rope it is not joined to) are errors, found
@@ -32,7 +32,6 @@ conveyance (10-1e5 kg: cars of EN 81-20 passenger lifts weigh about 500-5000 kg 
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 
 from sdsm.case.locate import key_line
@@ -271,4 +270,4 @@ def _position_laws(case: Case) -> tuple[set[str], dict[str, float]]:
             for name, scale in terms(exc.displacement):
                 positions.add(name)
                 sways[name] = max(sways.get(name, 0.0), abs(scale))
-    return positions, {k: v for k, v in sways.items() if math.isfinite(v)}
+    return positions, sways
