@@ -44,6 +44,14 @@ def _shown(path: Path) -> str:
     return _cli()._relative(Path(path).absolute())
 
 
+def _notes(problems: list[str]) -> None:
+    """The physics problems found when planning: those cases run all the same (as ``sdsm run``
+    would, keeping their result up to the failure) and are recorded as failed."""
+    for problem in problems:
+        _cli()._err(f"note: {_cli()._one_line(problem)} (found when planning; the case runs up "
+                    "to there and is recorded as failed)")
+
+
 @contextlib.contextmanager
 def _bar(enabled: bool):
     """A rich progress bar over cases on stderr (count, elapsed, ETA), or nothing."""
@@ -107,6 +115,7 @@ def sweep_command(
             report = sweep(doc, directory, workers=workers, executor=executor,
                            scheduler=scheduler, progress=advance, on_start=start)
         cli = _cli()
+        _notes(report.problems)
         for index in sorted(report.failed):
             outcome = report.failed[index]
             cli._err(f"error: case {index}: {cli._one_line(outcome.message)} "
@@ -136,6 +145,7 @@ def plan_command(
 
         doc = load_study(study)
         manifest = prepare(doc, output)
+        _notes(manifest.problems)
         typer.echo(f"{_shown(output / 'manifest.json')}: {len(manifest.tasks)} tasks of study "
                    f"{doc.name}")
 

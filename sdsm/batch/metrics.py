@@ -21,6 +21,32 @@ def compute_metrics(f, metrics) -> dict[str, float]:
     return {m.name: metric_value(f, m) for m in metrics}
 
 
+ENGINEERING_UNITS = {"traction_margin": "1", "traction_lost": "1", "stalled_margin": "1",
+                     "min_safety_factor": "1", "min_tension": "N", "max_tension": "N",
+                     "compression": "1"}
+"""Units of the engineering scalars (:data:`sdsm.post.evaluate.SCALARS`)."""
+
+
+def metric_units(f, m: Metric) -> str:
+    """The units of metric ``m``: those of the dataset it reduces in the result file ``f`` (an
+    open h5py file, None: not known), Hz for first_frequency, the engineering scalar's or the
+    ride measure's; ``unknown`` when no result can tell."""
+    name = m.quantity.split(".")[0]
+    if m.quantity == "first_frequency":
+        return "Hz"
+    if name == "ride":
+        return "m/s^3" if m.quantity == "ride.max_jerk" else "m/s^2"
+    if is_engineering(m.quantity):
+        return ENGINEERING_UNITS[name]
+    parts = m.quantity.split(".")
+    key = ("/".join(["bodies"] + parts[1:4]) if parts[0] == "bodies"
+           else f"components/{parts[1]}/{parts[2]}")
+    if f is None or key not in f:
+        return "unknown"
+    units = f[key].attrs.get("units", "unknown")
+    return units.decode() if isinstance(units, bytes) else str(units)
+
+
 def metric_value(f, m: Metric) -> float:
     """One metric from the open h5py file ``f`` (see :class:`sdsm.batch.study.Metric`)."""
     if is_engineering(m.quantity):

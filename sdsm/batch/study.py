@@ -25,6 +25,7 @@ import hashlib
 import itertools
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, Optional, Union
@@ -62,6 +63,8 @@ RIDE_MEASURES = ("max_acceleration", "max_deceleration", "a95_acceleration",
                  "a95_peak_to_peak.lateral")
 """Ride-quality scalars, ``ride.<measure>``."""
 _ID = r"[A-Za-z_][A-Za-z0-9_\-]*"
+NAME_PATTERN = re.compile(r"[A-Za-z0-9._-]{1,64}", re.ASCII)
+"""A study name (it goes into job names and file names): 1 to 64 letters, digits, '.', '_', '-'."""
 
 
 def is_engineering(quantity: str) -> bool:
@@ -436,10 +439,16 @@ def study_from_text(text: str, *, path: Path) -> StudyDocument:
     except (OSError, UnicodeDecodeError) as exc:
         raise _error([f"{name}:{line}: base: cannot read {base_path} "
                       f"({getattr(exc, 'strerror', None) or exc})"]) from None
+    study_name = study.name or path.stem
+    if not NAME_PATTERN.fullmatch(study_name):
+        shown = name if name.isprintable() else repr(name)
+        raise _error([f"{shown}: the file name gives the study name {study_name!r}, not a safe "
+                      "name (1 to 64 letters, digits, '.', '_' or '-'; it goes into job "
+                      "scripts and file names): rename the file or set name: in the study"])
     return StudyDocument(study=study, text=text, path=path,
                          sha256=hashlib.sha256(text.encode("utf-8")).hexdigest(),
                          base_path=base_path, base_text=base_text,
-                         name=study.name or path.stem, lines=lines)
+                         name=study_name, lines=lines)
 
 
 # --------------------------------------------------------------------------- expansion
@@ -477,6 +486,10 @@ class PlannedCase:
     overrides: tuple[str, ...]
     values: tuple
     doc: CaseDocument
+    problem: Optional[str] = None
+    """The physics problem found when planning (a rope going slack, a length reaching zero):
+    the case still runs, as ``sdsm run`` would, keeping its result up to the failure, and is
+    recorded as failed with that message (exit code 3)."""
 
     @property
     def sha256(self) -> str:
@@ -493,6 +506,16 @@ class StudyPlan:
     @property
     def parameter_paths(self) -> tuple[str, ...]:
         return tuple(p.path for p in self.study.study.parameters)
+
+    @property
+    def problems(self) -> list[str]:
+        """``case <index> (<overrides>): <physics problem>`` of every case that has one."""
+        return [f"case {c.index} ({_shown(c.overrides)}): {c.problem}"
+                for c in self.cases if c.problem]
+
+
+def _shown(overrides) -> str:
+    return ", ".join(overrides) if overrides else "the base case"
 
 
 def check_paths(doc: StudyDocument) -> None:
@@ -535,17 +558,58 @@ def _missing(data: Any, path: str) -> str | None:
     return None
 
 
+UNKNOWN_UNITS = "unknown"
+
+
+def key_units(case: BaseModel, path: str) -> str:
+    """The units of the case key ``path`` (dotted, list items by id or index) as the case
+    schema states them (the first ``[unit]`` of the field's description; ``[-]`` is ``1``),
+    or ``unknown`` for a key whose description gives none.
+
+    >>> from sdsm.case.schema import Solver
+    >>> key_units(Solver(end_time=2.0, output_step=0.1), "end_time")
+    's'
+    """
+    import re
+
+    node: Any = case
+    owner = name = None
+    for seg in path.split("."):
+        if isinstance(node, BaseModel):
+            if seg not in type(node).model_fields:
+                return UNKNOWN_UNITS
+            owner, name, node = type(node), seg, getattr(node, seg)
+        elif isinstance(node, dict):
+            node = node.get(seg)
+        elif isinstance(node, (list, tuple)):
+            node = next((x for x in node if getattr(x, "id", None) == seg),
+                        node[int(seg)] if seg.isdigit() and int(seg) < len(node) else None)
+        else:
+            return UNKNOWN_UNITS
+    if owner is None:
+        return UNKNOWN_UNITS
+    found = re.search(r"\[([^\]\s,]+)\]", owner.model_fields[name].description or "")
+    if found is None:
+        return UNKNOWN_UNITS
+    return "1" if found.group(1) == "-" else found.group(1)
+
+
 def plan_study(doc: StudyDocument, *, check: bool = True) -> StudyPlan:
     """Expand the study and validate every case (load, build and configuration check).
+
+    A physics problem of one case (a rope going slack, a length reaching zero: a
+    :class:`~sdsm.errors.PhysicsError`) does not stop the study: it is recorded in that case's
+    :attr:`PlannedCase.problem` and the case runs like the others (as ``sdsm run`` would).
 
     Raises
     ------
     StudyError
         For a parameter path missing in the base case, a metric naming an unknown component or
-        body, or invalid cases: one message per case, ``case <index> (<overrides>): <message>``;
-        nothing is run.
+        body, or invalid cases (input errors): one message per case, ``case <index>
+        (<overrides>): <message>``; nothing is run.
     """
     from sdsm.api import build
+    from sdsm.errors import PhysicsError
     from sdsm.solve.integrate import check_configuration, output_times
 
     check_paths(doc)
@@ -555,14 +619,19 @@ def plan_study(doc: StudyDocument, *, check: bool = True) -> StudyPlan:
     first_model = first_case = None
     for index, (paths, row) in enumerate(rows):
         overrides = tuple(override_text(p, v) for p, v in zip(paths, row))
-        shown = ", ".join(overrides) if overrides else "the base case"
+        shown = _shown(overrides)
+        problem = None
         try:
             case = case_from_text(doc.base_text, name=str(doc.base_path),
                                   base_dir=doc.base_path.parent, overrides=overrides)
             if check:
                 model = build(case)
                 s = model.meta["solver"]
-                check_configuration(model, output_times(s.start_time, s.end_time, s.output_step))
+                try:
+                    check_configuration(model, output_times(s.start_time, s.end_time,
+                                                            s.output_step))
+                except PhysicsError as exc:
+                    problem = " ".join(str(exc).split())
                 if first_model is None:
                     first_model, first_case = model, case.case
             modal, at = doc.study.modal_time
@@ -575,7 +644,8 @@ def plan_study(doc: StudyDocument, *, check: bool = True) -> StudyPlan:
             for message in messages:
                 problems.append(f"case {index} ({shown}): {' '.join(str(message).split())}")
             continue
-        cases.append(PlannedCase(index=index, overrides=overrides, values=tuple(row), doc=case))
+        cases.append(PlannedCase(index=index, overrides=overrides, values=tuple(row), doc=case,
+                                 problem=problem))
     if problems:
         raise _error(problems)
     if first_model is not None:

@@ -164,42 +164,66 @@ def write_summary(manifest: Manifest, rows: list[dict]) -> tuple[Path, Path]:
 
 
 def _write_h5(path: Path, manifest: Manifest, rows: list[dict]) -> None:
+    """The summary as HDF5: every column a dataset along the dimension ``index`` (the task
+    index, an HDF5 dimension scale, so netCDF readers such as xarray see a named dimension),
+    each with its units: a parameter's from the case schema, a metric's from the dataset it
+    reduces."""
     import h5py
 
     import sdsm
+    from sdsm.batch.metrics import metric_units
+    from sdsm.batch.study import key_units
+    from sdsm.case.loader import case_from_text
 
     string = h5py.string_dtype()
-    with atomic_path(path, 0o644) as tmp, h5py.File(tmp, "w", track_order=True) as f:
+    base = manifest.data["base"]
+    first = manifest.tasks[0] if manifest.tasks else None
+    case = (case_from_text(base["text"], name=base["path"], base_dir=Path(base["path"]).parent,
+                           overrides=tuple(first["overrides"])).case if first else None)
+    done = next((r["index"] for r in rows if r["status"] == DONE), None)
+    with contextlib.ExitStack() as stack:
+        result = (stack.enter_context(h5py.File(manifest.spec(manifest.tasks[done]).output, "r"))
+                  if done is not None else None)
+        tmp = stack.enter_context(atomic_path(path, 0o644))
+        f = stack.enter_context(h5py.File(tmp, "w", track_order=True))
         study = manifest.data["study"]
         f.attrs.update(sdsm_version=sdsm.__version__, study_name=study["name"],
                        study_path=study["path"], study_sha256=study["sha256"],
                        study_text=study["text"])
-        _ds(f, "index", np.array([r["index"] for r in rows], dtype=np.int64), "1",
-            "task index")
-        _ds(f, "status", np.array([r["status"] for r in rows], dtype=object), "1",
-            "done or failed", dtype=string)
+        index = _ds(f, "index", np.array([r["index"] for r in rows], dtype=np.int64), "1",
+                    "task index")
+        index.make_scale("index")
+
+        def column(group, name, data, units, description, dtype=None):
+            ds = _ds(group, name, data, units, description, dtype=dtype)
+            ds.dims[0].attach_scale(index)
+            return ds
+
+        column(f, "status", np.array([r["status"] for r in rows], dtype=object), "1",
+               "done or failed", dtype=string)
         params = f.create_group("parameters", track_order=True)
         for p in manifest.parameter_paths:
             values = [r.get(p) for r in rows]
             numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool)
                           for v in values)
+            units = key_units(case, p) if case is not None else "unknown"
             if numeric:
-                _ds(params, p, np.array(values, dtype=float), "case units",
-                    f"value of the case key {p}")
+                column(params, p, np.array(values, dtype=float), units,
+                       f"value of the case key {p}")
             else:
-                _ds(params, p, np.array([_cell(v) for v in values], dtype=object),
-                    "case units", f"value of the case key {p} (YAML text)", dtype=string)
+                column(params, p, np.array([_cell(v) for v in values], dtype=object), units,
+                       f"value of the case key {p} (YAML text)", dtype=string)
         metrics = f.create_group("metrics", track_order=True)
         for m in manifest.study.metrics:
-            ds = _ds(metrics, m.name, np.array([r[m.name] for r in rows], dtype=float),
-                     "quantity units", f"{m.quantity}" + (f" at xi={m.at:g}" if m.at is
-                                                           not None else "")
-                     + (f", {m.reduce}" if m.reduce else ""))
+            ds = column(metrics, m.name, np.array([r[m.name] for r in rows], dtype=float),
+                        metric_units(result, m),
+                        f"{m.quantity}" + (f" at xi={m.at:g}" if m.at is not None else "")
+                        + (f", {m.reduce}" if m.reduce else ""))
             ds.attrs["quantity"] = m.quantity
-        _ds(f, "exit_code", np.array([r["exit_code"] for r in rows], dtype=np.int64), "1",
-            "0 for done, else the failed task's exit code")
-        _ds(f, "error", np.array([r["error"] for r in rows], dtype=object), "1",
-            "error message of a failed task", dtype=string)
+        column(f, "exit_code", np.array([r["exit_code"] for r in rows], dtype=np.int64), "1",
+               "0 for done, else the failed task's exit code")
+        column(f, "error", np.array([r["error"] for r in rows], dtype=object), "1",
+               "error message of a failed task", dtype=string)
         f.attrs["complete"] = True
 
 

@@ -6,6 +6,7 @@ files; metrics come from the written files, so the executor does not change a nu
 """
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -45,6 +46,7 @@ class SweepReport:
     interrupted: list[int] = field(default_factory=list)
     running: list[int] = field(default_factory=list)  # run by another process meanwhile
     outcomes: list[TaskOutcome] = field(default_factory=list)
+    problems: list[str] = field(default_factory=list)  # physics problems found when planning
     elapsed: float = 0.0
     summary: tuple[Path, Path] | None = None
 
@@ -84,9 +86,12 @@ def sweep(doc: StudyDocument, directory: str | Path, *, workers: int = 1,
 
         raise CaseError(f"--executor {executor}: expected one of {', '.join(EXECUTORS)}")
     start = time.perf_counter()
+    # absolute here, on the client: the workers of a Dask cluster run in directories of their
+    # own, where a relative path would name other files
+    directory = Path(os.path.abspath(directory))
     manifest = prepare(doc, directory)
     specs = manifest.specs()
-    report = SweepReport(directory=Path(directory), total=len(specs))
+    report = SweepReport(directory=directory, total=len(specs), problems=manifest.problems)
     pending = []
     for spec in specs:
         state, _ = task_state(spec)
