@@ -116,6 +116,9 @@ def sweep_command(
                            scheduler=scheduler, progress=advance, on_start=start)
         cli = _cli()
         _notes(report.problems)
+        for outcome in sorted(report.outcomes, key=lambda o: o.index):
+            if outcome.note:
+                cli._err(f"note: case {outcome.index}: {outcome.note}")
         for index in sorted(report.failed):
             outcome = report.failed[index]
             cli._err(f"error: case {index}: {cli._one_line(outcome.message)} "
@@ -187,6 +190,8 @@ def run_command(
                 typer.echo(f"task {spec.index}: skipped (already done)")
                 continue
             outcome = run_task(spec, log_progress=log_progress)
+            if outcome.note:
+                cli._err(f"note: task {spec.index}: {outcome.note}")
             if outcome.status == DONE:
                 typer.echo(f"task {spec.index}: done in {outcome.seconds:.3g} s -> "
                            f"{_shown(Path(spec.output))}")

@@ -4,7 +4,10 @@ A task writes ``<dir>/cases/<index>.h5`` (atomically, by :func:`sdsm.runner.run_
 succeeds, or ``<dir>/cases/<index>.error.json`` (message and exit code, beside the result up to
 the failure) when it fails, so concurrent tasks never collide. While it runs it holds an
 exclusive ``flock`` on ``<dir>/cases/<index>.lock`` (released by the kernel however the process
-ends), so a second process never runs the same task and readers see it in progress. ``SIGTERM``
+ends), so a second process never runs the same task and readers see it in progress. The lock
+file records the owner's pid and host; a lock left by a killed task (the file still there, or
+its ``flock`` kept by a process that inherited the descriptor, while the recorded pid on this
+host no longer exists) is stale: the next run takes it over and says so (:attr:`TaskOutcome.note`). ``SIGTERM``
 stops it with the checkpoint ``<index>.h5.ckpt`` and a partial result; running the task again
 continues from the checkpoint.
 
@@ -16,6 +19,7 @@ missing.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import json
 import os
 import time
@@ -70,6 +74,19 @@ class TaskOutcome:
     exit_code: int = 0
     seconds: float = 0.0
     solver_seconds: float = 0.0
+    note: str = ""  # e.g. the stale lock of a killed task taken over
+
+
+@dataclass(frozen=True)
+class Lock:
+    """What :func:`task_lock` got: ``owned`` (true: the lock is held), and a note when a stale
+    lock of a killed task was taken over."""
+
+    owned: bool
+    note: str = ""
+
+    def __bool__(self) -> bool:
+        return self.owned
 
 
 def case_paths(directory: str | os.PathLike, index: int) -> tuple[Path, Path]:
@@ -85,21 +102,28 @@ def lock_path(spec: TaskSpec) -> Path:
 
 @contextlib.contextmanager
 def task_lock(spec: TaskSpec):
-    """Hold the task's lock for the block; yields False (and holds nothing) when another
-    process holds it. The lock file is removed before the lock is released."""
+    """Hold the task's lock for the block; yields a :class:`Lock`, false (holding nothing) when
+    another live process holds it. The lock file is removed before the lock is released."""
     import fcntl
     import socket
 
     path = lock_path(spec)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd = None
+    note = ""
     for attempt in range(LOCK_TRIES):
         fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:  # another task, or a reader's shared lock for a moment
+            stale = _stale(_owner(fd))
             os.close(fd)
             fd = None
+            if stale:  # held by a process that inherited a killed task's descriptor
+                note = stale
+                with contextlib.suppress(OSError):
+                    os.unlink(path)  # a new lock file: that process keeps the old one
+                continue
             time.sleep(0.02)
             continue
         try:
@@ -107,26 +131,71 @@ def task_lock(spec: TaskSpec):
         except FileNotFoundError:
             same = False
         if same:
+            left = _owner(fd)  # an owner removes the file before releasing it: a killed one
+            if left:
+                note = note or _stale(left) or (
+                    f"took over the lock left by pid {left.get('pid', '?')} on "
+                    f"{left.get('host', '?')} (it ended without releasing it: killed?)")
             break
         os.close(fd)  # locked a file its owner removed meanwhile: lock the new one
         fd = None
     if fd is None:
-        yield False
+        yield Lock(False)
         return
     try:
         os.ftruncate(fd, 0)
+        os.lseek(fd, 0, os.SEEK_SET)
         os.write(fd, json.dumps({"pid": os.getpid(), "host": socket.gethostname(),
                                  "started": time.strftime("%Y-%m-%dT%H:%M:%SZ",
                                                           time.gmtime())}).encode())
-        yield True
+        yield Lock(True, note)
     finally:
         with contextlib.suppress(OSError):
             os.unlink(path)
         os.close(fd)
 
 
+def _owner(fd: int) -> dict:
+    """The owner record of an open lock file (empty when there is none)."""
+    try:
+        os.lseek(fd, 0, os.SEEK_SET)
+        info = json.loads(os.read(fd, 4096).decode() or "{}")
+    except (OSError, ValueError, UnicodeDecodeError):
+        return {}
+    return info if isinstance(info, dict) else {}
+
+
+def _stale(owner: dict) -> str:
+    """A note when ``owner`` is a process of this host that no longer exists, else ''."""
+    import socket
+
+    pid = owner.get("pid")
+    if (not isinstance(pid, int) or isinstance(pid, bool) or pid <= 0
+            or owner.get("host") != socket.gethostname() or _alive(pid)):
+        return ""
+    return (f"took over the stale lock of pid {pid} on {owner['host']} since "
+            f"{owner.get('started', '?')} (no such process: killed?)")
+
+
+def _alive(pid: int) -> bool:
+    """Whether process ``pid`` exists on this host (a zombie, killed but not yet reaped by
+    its parent, does not count)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii", errors="replace") as f:
+            return f.read().rpartition(")")[2].split()[0] != "Z"
+    except (OSError, IndexError):
+        return True
+
+
 def running(spec: TaskSpec) -> Optional[str]:
-    """Who runs the task (``pid N on HOST since T``) while its lock is held, else None."""
+    """Who runs the task (``pid N on HOST since T``) while its lock is held, else None (also
+    for a stale lock: held, but its recorded owner on this host no longer exists)."""
     import fcntl
 
     try:
@@ -137,10 +206,9 @@ def running(spec: TaskSpec) -> Optional[str]:
         try:
             fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
         except BlockingIOError:
-            try:
-                info = json.loads(os.read(fd, 4096).decode() or "{}")
-            except ValueError:
-                info = {}
+            info = _owner(fd)
+            if _stale(info):
+                return None
             return (f"running (pid {info.get('pid', '?')} on {info.get('host', '?')} since "
                     f"{info.get('started', '?')})")
         fcntl.flock(fd, fcntl.LOCK_UN)
@@ -155,32 +223,38 @@ def run_task(spec: TaskSpec, log_progress: bool = False) -> TaskOutcome:
     A task whose lock another process holds is not run (status ``running``); an interrupted
     one (``SIGTERM``) returns status ``interrupted`` (exit code 75) and continues from its
     checkpoint when it runs again."""
+    start = time.perf_counter()
+    with task_lock(spec) as lock:
+        outcome = _locked_run(spec, start, log_progress, lock.owned)
+    return dataclasses.replace(outcome, note=lock.note) if lock.note else outcome
+
+
+def _locked_run(spec: TaskSpec, start: float, log_progress: bool, owned: bool) -> TaskOutcome:
+    """:func:`run_task` once the lock is taken (``owned``) or found held by another process."""
     from sdsm.errors import Interrupted
 
-    start = time.perf_counter()
-    with task_lock(spec) as owned:
-        if not owned:
-            return TaskOutcome(spec.index, RUNNING, "running in another process", 0)
-        output = Path(spec.output)
-        if output.exists() and output_problem(output, spec.case_sha256, spec.modes_at) is None:
-            # finished by another process between the caller's look and taking the lock
-            return TaskOutcome(spec.index, SKIPPED, "already done", 0)
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(spec.error_path)  # the last attempt's record goes with a new attempt
-        try:
-            return _run(spec, start, log_progress)
-        except Interrupted as exc:
-            return TaskOutcome(spec.index, INTERRUPTED, " ".join(str(exc).split()),
-                               int(exc.exit_code), time.perf_counter() - start)
-        except SdsmError as exc:
-            message, code = " ".join(str(exc).split()), int(exc.exit_code)
-        except Exception as exc:  # noqa: BLE001 - recorded, the other tasks go on
-            message = f"internal error: {type(exc).__name__}: {' '.join(str(exc).split())}"
-            code = EXIT_INTERNAL
-        record = {"index": spec.index, "case_sha256": spec.case_sha256,
-                  "overrides": list(spec.overrides), "message": message, "exit_code": code}
-        with contextlib.suppress(OSError):
-            _write_json(Path(spec.error_path), record)
+    if not owned:
+        return TaskOutcome(spec.index, RUNNING, "running in another process", 0)
+    output = Path(spec.output)
+    if output.exists() and output_problem(output, spec.case_sha256, spec.modes_at) is None:
+        # finished by another process between the caller's look and taking the lock
+        return TaskOutcome(spec.index, SKIPPED, "already done", 0)
+    with contextlib.suppress(FileNotFoundError):
+        os.unlink(spec.error_path)  # the last attempt's record goes with a new attempt
+    try:
+        return _run(spec, start, log_progress)
+    except Interrupted as exc:
+        return TaskOutcome(spec.index, INTERRUPTED, " ".join(str(exc).split()),
+                           int(exc.exit_code), time.perf_counter() - start)
+    except SdsmError as exc:
+        message, code = " ".join(str(exc).split()), int(exc.exit_code)
+    except Exception as exc:  # noqa: BLE001 - recorded, the other tasks go on
+        message = f"internal error: {type(exc).__name__}: {' '.join(str(exc).split())}"
+        code = EXIT_INTERNAL
+    record = {"index": spec.index, "case_sha256": spec.case_sha256,
+              "overrides": list(spec.overrides), "message": message, "exit_code": code}
+    with contextlib.suppress(OSError):
+        _write_json(Path(spec.error_path), record)
     return TaskOutcome(spec.index, FAILED, message, code, time.perf_counter() - start)
 
 
