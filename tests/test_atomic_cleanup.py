@@ -127,7 +127,7 @@ def test_sdsm_check_removes_the_temporaries_of_killed_writers(tmp_path):
 
 def test_batch_status_removes_the_temporaries_of_killed_writers(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    base = (ROOT / "cases" / "studies" / "hanging_short.yaml").read_text(encoding="utf-8")
+    base = (ROOT / "cases" / "hanging_short.yaml").read_text(encoding="utf-8")
     Path("base.yaml").write_text(base, encoding="utf-8")
     Path("study.yaml").write_text("base: base.yaml\nparameters:\n  - path: components.car.mass"
                                   "\n    values: [1500.0, 1700.0]\n", encoding="utf-8")

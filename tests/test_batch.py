@@ -18,7 +18,7 @@ from sdsm.cli.app import app
 from sdsm.errors import PhysicsError
 
 ROOT = Path(__file__).resolve().parents[1]
-BASE_CASE = ROOT / "cases" / "studies" / "hanging_short.yaml"
+BASE_CASE = ROOT / "cases" / "hanging_short.yaml"
 STUDY = """\
 base: base.yaml
 parameters:

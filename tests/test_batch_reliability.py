@@ -22,7 +22,7 @@ from forkrun import Forked
 from h5compare import RESUME_COUNTS, assert_same_datasets
 
 ROOT = Path(__file__).resolve().parents[1]
-BASE_CASE = ROOT / "cases" / "studies" / "hanging_short.yaml"
+BASE_CASE = ROOT / "cases" / "hanging_short.yaml"
 MASSES = [1500.0, 1700.0, 1900.0, 2100.0, 2300.0, 2500.0]
 STUDY = f"""\
 base: base.yaml

@@ -25,7 +25,7 @@ from forkrun import Forked
 from h5compare import RESUME_COUNTS, assert_same_datasets
 
 ROOT = Path(__file__).resolve().parents[1]
-BASE_CASE = ROOT / "cases" / "studies" / "hanging_short.yaml"
+BASE_CASE = ROOT / "cases" / "hanging_short.yaml"
 CLI = [sys.executable, "-m", "sdsm.cli.app"]
 ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(
     [str(ROOT)] + ([os.environ["PYTHONPATH"]] if os.environ.get("PYTHONPATH") else [])))

@@ -19,7 +19,7 @@ from sdsm.batch.study import (
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA_FILE = ROOT / "schemas" / "study.schema.json"
-BASE_CASE = ROOT / "cases" / "studies" / "hanging_short.yaml"
+BASE_CASE = ROOT / "cases" / "hanging_short.yaml"
 
 
 def write_study(tmp_path: Path, text: str, name: str = "study.yaml") -> Path:

@@ -61,7 +61,7 @@ def wait_until(condition, timeout: float, what: str):
 def test_a_worker_killed_while_idle_interrupts_its_cases_and_the_sweep_continues_them(
         tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    Path("base.yaml").write_text((ROOT / "cases" / "studies" / "hanging_short.yaml")
+    Path("base.yaml").write_text((ROOT / "cases" / "hanging_short.yaml")
                                  .read_text(encoding="utf-8"), encoding="utf-8")
     Path("study.yaml").write_text(STUDY, encoding="utf-8")
     # a fresh process (a fork of this one would share the forkserver an earlier test started)

@@ -4,7 +4,7 @@
 #   sdsm sweep cases/studies/hanging_sweep.yaml --workers 2 -o outputs/hanging_sweep
 #   sdsm batch plan cases/studies/hanging_sweep.yaml -o runs/hanging && sdsm batch slurm runs/hanging
 description: Car mass and rope density of the short hanging rope; lateral response and f1.
-base: hanging_short.yaml
+base: ../hanging_short.yaml
 combine: grid
 parameters:
   - path: components.car.mass

@@ -324,6 +324,36 @@ def plot_command(
             typer.echo(_shown(path))
 
 
+def validate_study(path: Path, overrides: tuple[str, ...] = (), debug: bool = False) -> int:
+    """``sdsm validate`` of a study file: ``ok  STUDY case I (overrides)`` for each good case,
+    every error of the others (and of the study itself) on stderr; returns the exit code of
+    the first failure (0: every case is good)."""
+    from sdsm.batch.study import load_study, validate_cases
+    from sdsm.errors import SdsmError
+
+    cli = _cli()
+    try:
+        doc = load_study(path)
+        code = 0
+        for index, shown, error in validate_cases(doc, overrides):
+            if error is None:
+                typer.echo(f"ok  {path} case {index} ({shown})")
+                continue
+            code = code or error.exit_code
+            for message in getattr(error, "errors", None) or [str(error)]:
+                cli._err(f"error: {path}: case {index} ({shown}): {cli._one_line(message)}")
+        return code
+    except SdsmError as exc:
+        if debug:
+            import traceback
+
+            traceback.print_exc()
+        for message in getattr(exc, "errors", None) or [str(exc)]:
+            message = cli._one_line(message)
+            cli._err(f"error: {message if message.startswith(str(path)) else f'{path}: {message}'}")
+        return exc.exit_code
+
+
 def register(app: typer.Typer) -> None:
     """Add ``sweep``, ``batch`` and ``plot`` to the main app."""
     app.command("sweep")(sweep_command)

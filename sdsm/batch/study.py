@@ -451,6 +451,39 @@ def study_from_text(text: str, *, path: Path) -> StudyDocument:
                          name=study_name, lines=lines)
 
 
+def is_study_file(path: str | Path) -> bool:
+    """Whether ``path`` reads as a study (a mapping with ``base`` and without ``components``);
+    False for anything unreadable, which the case loader then reports."""
+    path = Path(path)
+    try:
+        if not path.is_file() or path.stat().st_size > MAX_CASE_BYTES:
+            return False
+        data, _ = parse_yaml(path.read_bytes().decode("utf-8").removeprefix("\ufeff"),
+                             str(path))
+    except (OSError, UnicodeDecodeError, SdsmError):
+        return False
+    return isinstance(data, dict) and "base" in data and "components" not in data
+
+
+def validate_cases(doc: StudyDocument, overrides: tuple[str, ...] = ()):
+    """Yield ``(index, shown overrides, error or None)`` for every case of the study, checked
+    as ``sdsm validate`` checks a case (:func:`sdsm.validation.validate`); ``overrides`` are
+    applied to the base case before the study's parameters."""
+    from sdsm.validation import validate
+
+    check_paths(doc)
+    for index, (paths, row) in enumerate(_rows(doc.study)):
+        own = tuple(override_text(p, v) for p, v in zip(paths, row))
+        try:
+            validate(case_from_text(doc.base_text, name=str(doc.base_path),
+                                    base_dir=doc.base_path.parent,
+                                    overrides=tuple(overrides) + own))
+        except SdsmError as exc:
+            yield index, _shown(own), exc
+            continue
+        yield index, _shown(own), None
+
+
 # --------------------------------------------------------------------------- expansion
 def override_text(path: str, value: Any) -> str:
     """``path=value`` with the value as YAML (JSON flow; floats round-trip exactly)."""

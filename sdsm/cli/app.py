@@ -239,18 +239,29 @@ def _relative(path: Path) -> str:
 @app.command()
 def validate(
     ctx: typer.Context,
-    cases: List[Path] = typer.Argument(..., help="Case files to check.", show_default=False),
+    cases: List[Path] = typer.Argument(..., help="Case or study files to check.",
+                                       show_default=False),
+    overrides: Optional[List[str]] = SetOpt,
     debug: bool = DebugOpt,
 ) -> None:
-    """Check case files without integrating them.
+    """Check case files (or study files: each of their cases) without integrating them.
 
     Loads and builds each case and checks lengths and tensions over the run. Prints
-    `ok  <file>` for each good file and every error of the others on stderr; exits with the
-    exit code of the first failure.
+    `ok  <file>` for each good file (`ok  <study> case I (...)` for each good case of a
+    study; --set applies to its base case) and every error of the others on stderr; exits
+    with the exit code of the first failure.
     """
     debug = _debug(ctx, debug)
     code = 0
     for path in cases:
+        from sdsm.batch.study import is_study_file
+
+        if is_study_file(path):
+            from sdsm.batch.cli import validate_study
+
+            failed = validate_study(path, tuple(overrides or ()), debug)
+            code = code or failed
+            continue
         try:
             with _guard(debug):
                 from sdsm.case import load_case
@@ -258,7 +269,7 @@ def validate(
                 from sdsm.validation import validate as validate_case
 
                 try:
-                    validate_case(load_case(path))
+                    validate_case(load_case(path, overrides or ()))
                 except SdsmError as exc:
                     messages = list(getattr(exc, "errors", None) or [str(exc)])
                     if debug:

@@ -1,4 +1,4 @@
-# yaml-language-server: $schema=../../schemas/case.schema.json
+# yaml-language-server: $schema=../schemas/case.schema.json
 #
 # A short, coarse version of cases/hanging_rope_lateral.yaml for parameter studies that must
 # run fast (the batch tests, the SLURM and Dask examples): a 60 m hanging hoist rope with the
