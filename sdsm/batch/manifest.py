@@ -13,8 +13,8 @@ Tasks are rebuilt from the manifest's own copy of the base case text, so editing
 after planning does not change what the tasks run; a changed study file is an error (re-plan).
 
 The manifest is checked before use: its structure (every field of the expected type, task
-indices 0, 1, ...), its study name (:data:`NAME_PATTERN`) and paths (absolute, no control
-characters), and ``digests``, the sha256 of each of its own fields (``study.name``,
+indices 0, 1, ...), its study name (:data:`NAME_PATTERN`) and paths (absolute), and
+``digests``, the sha256 of each of its own fields (``study.name``,
 ``tasks[3]``, ...), so a hand-edited manifest is refused with the field that changed. Values
 written into a job script are validated again there and quoted (:func:`slurm_script`).
 """
@@ -203,10 +203,8 @@ def _check_structure(path: Path, data: dict) -> None:
             value = field(section, key, f"{part}.{key}", str, "a string")
             if key == "sha256" and not SHA256_PATTERN.fullmatch(value):
                 fail(f"{part}.sha256", "64 lowercase hexadecimal digits", value)
-            if key == "path":
-                problem = check_path_text(value, "the path")
-                if problem:
-                    fail(f"{part}.path", "an absolute path without control characters", value)
+            if key == "path" and not os.path.isabs(value):  # never written into a script
+                fail(f"{part}.path", "an absolute path", value)
     name = field(data["study"], "name", "study.name", str, "a study name")
     if not NAME_PATTERN.fullmatch(name):
         fail("study.name", "a study name of 1 to 64 letters, digits, '.', '_' or '-'", name)
