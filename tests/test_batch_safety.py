@@ -23,7 +23,8 @@ from typer.testing import CliRunner
 
 from sdsm.batch.manifest import (INDEX_VARIABLES, Manifest, field_digests, load_manifest,
                                  slurm_script)
-from sdsm.batch.study import is_study_file, load_study
+from sdsm.batch import is_study_file
+from sdsm.batch.study import load_study
 from sdsm.batch.summary import read_summary_csv
 from sdsm.batch.tasks import ManifestError
 from sdsm.cli.app import app

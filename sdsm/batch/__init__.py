@@ -16,7 +16,28 @@ _NAMES = {
     "gather": "summary", "batch_status": "summary",
 }
 
-__all__ = sorted(_NAMES)
+__all__ = sorted(_NAMES) + ["is_study_file"]
+
+
+def is_study_file(path) -> bool:
+    """Whether ``path`` reads as a study (a mapping with ``base`` and without ``components``);
+    False for anything unreadable, which the case loader then reports. Light: ``sdsm
+    validate`` asks it of every file before loading a case."""
+    from pathlib import Path
+
+    from sdsm.case.loader import MAX_CASE_BYTES
+    from sdsm.case.yamlio import parse_yaml
+    from sdsm.errors import SdsmError
+
+    path = Path(path)
+    try:
+        if not path.is_file() or path.stat().st_size > MAX_CASE_BYTES:
+            return False
+        data, _ = parse_yaml(path.read_bytes().decode("utf-8").removeprefix("\ufeff"),
+                             str(path))
+    except (OSError, UnicodeDecodeError, SdsmError):
+        return False
+    return isinstance(data, dict) and "base" in data and "components" not in data
 
 
 def __getattr__(name: str):

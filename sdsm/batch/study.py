@@ -451,20 +451,6 @@ def study_from_text(text: str, *, path: Path) -> StudyDocument:
                          name=study_name, lines=lines)
 
 
-def is_study_file(path: str | Path) -> bool:
-    """Whether ``path`` reads as a study (a mapping with ``base`` and without ``components``);
-    False for anything unreadable, which the case loader then reports."""
-    path = Path(path)
-    try:
-        if not path.is_file() or path.stat().st_size > MAX_CASE_BYTES:
-            return False
-        data, _ = parse_yaml(path.read_bytes().decode("utf-8").removeprefix("\ufeff"),
-                             str(path))
-    except (OSError, UnicodeDecodeError, SdsmError):
-        return False
-    return isinstance(data, dict) and "base" in data and "components" not in data
-
-
 def validate_cases(doc: StudyDocument, overrides: tuple[str, ...] = ()):
     """Yield ``(index, shown overrides, error or None)`` for every case of the study, checked
     as ``sdsm validate`` checks a case (:func:`sdsm.validation.validate`); ``overrides`` are

@@ -254,7 +254,7 @@ def validate(
     debug = _debug(ctx, debug)
     code = 0
     for path in cases:
-        from sdsm.batch.study import is_study_file
+        from sdsm.batch import is_study_file
 
         if is_study_file(path):
             from sdsm.batch.cli import validate_study
