@@ -1,16 +1,14 @@
 """The same study on real engines: a SLURM job array on a one-node cluster and a Dask
 distributed cluster, each giving exactly the local sweep's numbers.
 
-The SLURM cluster is started by ``../shared/ci/slurm-up.sh`` (root; it installs the packages on
-a fresh machine and is idempotent: about 1 s when the cluster already runs). ``.ci/run`` calls
-it too; the fixture calls it again so that ``python3 -m pytest -q`` works on its own.
+The SLURM cluster is the one running on this machine, else the one ``../shared/ci/slurm-up.sh``
+starts (root; it installs the packages on a fresh machine and is idempotent). ``.ci/run`` calls
+it too; the fixture (:mod:`slurm`) calls it when nothing answers, so that ``python3 -m pytest
+-q`` works on its own.
 """
 from __future__ import annotations
 
-import os
-import shutil
 import subprocess
-import time
 from pathlib import Path
 
 import h5py
@@ -20,9 +18,10 @@ from typer.testing import CliRunner
 from sdsm.batch.summary import read_summary_csv
 from sdsm.cli.app import app
 
+import slurm
+
 ROOT = Path(__file__).resolve().parents[1]
 STUDY = ROOT / "cases" / "studies" / "hanging_sweep.yaml"
-SLURM_UP = ROOT.parent / "shared" / "ci" / "slurm-up.sh"
 SLURM_TIMEOUT = 180.0  # [s] for the whole job array
 
 
@@ -55,35 +54,8 @@ def summaries_equal(a: Path, b: Path) -> None:
 
 @pytest.fixture(scope="session")
 def slurm_cluster():
-    """A running one-node SLURM cluster (started by ../shared/ci/slurm-up.sh)."""
-    if not SLURM_UP.is_file():
-        pytest.skip(f"{SLURM_UP} not found (the shared CI scripts are beside the repository)")
-    if os.geteuid() != 0:
-        pytest.skip("slurm-up.sh needs root")
-    import fcntl
-
-    # one start-up at a time when several test sessions share the machine
-    with open("/tmp/sdsm-slurm-up.lock", "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        proc = subprocess.run(["bash", str(SLURM_UP)], capture_output=True, text=True,
-                              timeout=900)
-    assert proc.returncode == 0, f"slurm-up.sh failed:\n{proc.stdout}\n{proc.stderr}"
-    for tool in ("sbatch", "squeue"):
-        assert shutil.which(tool), f"{tool} not on PATH after slurm-up.sh"
-    return "debug"  # the partition slurm-up.sh configures
-
-
-def wait_for_job(job_id: str, timeout: float) -> None:
-    """Poll squeue until the job (all its array tasks) has left the queue."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        out = subprocess.run(["squeue", "-h", "-j", job_id, "-o", "%i %T"], capture_output=True,
-                             text=True, timeout=30)
-        if out.returncode == 0 and not out.stdout.strip():
-            return
-        time.sleep(0.5)
-    subprocess.run(["scancel", job_id], timeout=30)
-    pytest.fail(f"SLURM job {job_id} not finished after {timeout:g} s")
+    """The partition of the one-node SLURM cluster running here (see tests/slurm.py)."""
+    return slurm.partition()
 
 
 def test_slurm_job_array_matches_local_sweep(slurm_cluster, local_sweep, tmp_path):
@@ -98,7 +70,7 @@ def test_slurm_job_array_matches_local_sweep(slurm_cluster, local_sweep, tmp_pat
                                text=True, timeout=60)
     assert submitted.returncode == 0, submitted.stderr
     job_id = submitted.stdout.strip().split(";")[0]
-    wait_for_job(job_id, SLURM_TIMEOUT)
+    slurm.wait_for_job(job_id, SLURM_TIMEOUT)
     logs = sorted((directory / "logs").glob(f"{job_id}_*.out"))
     assert len(logs) == 4, [p.name for p in logs]
     assert all("done in" in p.read_text() for p in logs), [p.read_text() for p in logs]

@@ -10,7 +10,6 @@ import json
 import os
 import re
 import shlex
-import shutil
 import socket
 import subprocess
 import sys
@@ -29,10 +28,11 @@ from sdsm.batch.summary import read_summary_csv
 from sdsm.batch.tasks import ManifestError
 from sdsm.cli.app import app
 
+import slurm
+
 ROOT = Path(__file__).resolve().parents[1]
 BASE_CASE = ROOT / "cases" / "hanging_short.yaml"
 TRAVEL_CASE = ROOT / "cases" / "travel_lateral.yaml"
-SLURM_UP = ROOT.parent / "shared" / "ci" / "slurm-up.sh"
 SLURM_TIMEOUT = 120.0  # [s] for the whole job array
 STUDY = """\
 base: base.yaml
@@ -199,35 +199,6 @@ def test_an_edited_manifest_is_refused_naming_the_field(study):
     assert res.exit_code == 0 and res.stdout.startswith("task 1: done in ")
 
 
-def slurm_partition() -> str:
-    """The default partition of the SLURM cluster running on this machine (started by
-    ../shared/ci/slurm-up.sh when it is there and nothing answers); skips saying why not."""
-    for tool in ("sbatch", "sinfo", "scontrol"):
-        if shutil.which(tool) is None:
-            pytest.skip(f"{tool} not on PATH: no SLURM cluster on this machine")
-
-    def partitions():
-        out = subprocess.run(["sinfo", "-h", "-o", "%P %a"], capture_output=True, text=True,
-                             timeout=60)
-        up = [p.rstrip("*") for p, a in (line.split() for line in out.stdout.splitlines())
-              if a == "up"] if out.returncode == 0 else []
-        default = [p.rstrip("*") for p, _ in (line.split() for line in out.stdout.splitlines())
-                   if p.endswith("*")] if out.returncode == 0 else []
-        return (default or up), out.stderr.strip()
-
-    found, why = partitions()
-    if not found and SLURM_UP.is_file() and os.geteuid() == 0:
-        import fcntl
-
-        with open("/tmp/sdsm-slurm-up.lock", "w") as lock:
-            fcntl.flock(lock, fcntl.LOCK_EX)
-            subprocess.run(["bash", str(SLURM_UP)], capture_output=True, text=True, timeout=900)
-        found, why = partitions()
-    if not found:
-        pytest.skip(f"no SLURM partition is up (sinfo: {why or 'no partitions'})")
-    return found[0]
-
-
 def scontrol_job(job_id: str) -> list[dict]:
     out = subprocess.run(["scontrol", "-o", "show", "job", job_id], capture_output=True,
                          text=True, timeout=30)
@@ -243,7 +214,7 @@ def test_hostile_paths_on_the_real_slurm_cluster_run_nothing_but_the_array(study
     """A study file and a batch directory whose names hold every shell metacharacter: the
     script sbatch runs does the array and nothing else, and sbatch honours every #SBATCH
     line (the hostile study name itself never gets that far, see above)."""
-    partition = slurm_partition()
+    partition = slurm.partition()
     hostile_study = Path(f"study {PAYLOAD}.yaml")
     hostile_study.write_text("name: hostile_study-1\n" + STUDY, encoding="utf-8")
     directory = tmp_path / f"runs {PAYLOAD}"
@@ -256,16 +227,7 @@ def test_hostile_paths_on_the_real_slurm_cluster_run_nothing_but_the_array(study
                                text=True, timeout=60, cwd=tmp_path)
     assert submitted.returncode == 0, submitted.stderr
     job_id = submitted.stdout.strip().split(";")[0]
-    deadline = time.monotonic() + SLURM_TIMEOUT
-    while time.monotonic() < deadline:
-        out = subprocess.run(["squeue", "-h", "-j", job_id], capture_output=True, text=True,
-                             timeout=30)
-        if out.returncode == 0 and not out.stdout.strip():
-            break
-        time.sleep(0.5)
-    else:
-        subprocess.run(["scancel", job_id], timeout=30)
-        pytest.fail(f"SLURM job {job_id} not finished after {SLURM_TIMEOUT:g} s")
+    slurm.wait_for_job(job_id, SLURM_TIMEOUT)
     jobs = scontrol_job(job_id)  # the controller keeps finished jobs for MinJobAge (300 s)
     # every #SBATCH line honoured (none was cut off by a line the shell or sbatch misread)
     d = str(directory)
@@ -330,7 +292,7 @@ def test_a_case_going_slack_is_recorded_and_the_others_run(tmp_path, monkeypatch
     assert alone.exit_code == 3
     kept = "; the result up to t = 4.05 s is kept in {} (complete = false)"
     assert alone.stderr == f"error: {SLACK}{kept.format(Path('alone.h5').resolve())}\n"
-    res = invoke("sweep", "slack.yaml", "-o", "out", "-q")
+    res = invoke("sweep", "slack.yaml", "-o", "out", "-q", "--workers", 2)   # a process pool
     assert res.exit_code == 1
     error = f"{SLACK}{kept.format(Path('out/cases/1.h5').resolve())}"
     assert res.stderr.splitlines() == [note, f"error: case 1: {error} (exit 3)"]

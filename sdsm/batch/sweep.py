@@ -88,7 +88,7 @@ def sweep(doc: StudyDocument, directory: str | Path, *, workers: int = 1,
     start = time.perf_counter()
     # absolute here, on the client: the workers of a Dask cluster run in directories of their
     # own, where a relative path would name other files
-    directory = Path(os.path.abspath(directory))
+    given, directory = directory, Path(os.path.abspath(directory))
     manifest = prepare(doc, directory)
     specs = manifest.specs()
     report = SweepReport(directory=directory, total=len(specs), problems=manifest.problems)
@@ -128,7 +128,7 @@ def sweep(doc: StudyDocument, directory: str | Path, *, workers: int = 1,
         cause = ("SIGTERM" if _stop.received() else
                  "a worker process was lost" if any(o.message.startswith(LOST)
                                                     for o in report.outcomes) else "stopped")
-        raise SweepInterrupted(f"{directory}: interrupted ({cause}); "
+        raise SweepInterrupted(f"{given}: interrupted ({cause}); "
                                f"{len(report.interrupted)} cases interrupted "
                                f"({ranges(report.interrupted)}), {len(report.ran)} ran; run "
                                "the sweep again to continue")
