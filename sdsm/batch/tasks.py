@@ -7,8 +7,8 @@ exclusive ``flock`` on ``<dir>/cases/<index>.lock`` (released by the kernel howe
 ends), so a second process never runs the same task and readers see it in progress. The lock
 file records the owner's pid and host; a lock left by a killed task (the file still there, or
 its ``flock`` kept by a process that inherited the descriptor, while the recorded pid on this
-host no longer exists) is stale: the next run takes it over and says so (:attr:`TaskOutcome.note`). ``SIGTERM``
-stops it with the checkpoint ``<index>.h5.ckpt`` and a partial result; running the task again
+host no longer exists) is stale: the next run takes it over and says so
+(:attr:`TaskOutcome.note`). ``SIGTERM`` stops it with the checkpoint ``<index>.h5.ckpt`` and a partial result; running the task again
 continues from the checkpoint.
 
 :func:`task_state` tells from those files whether a task is done (its output's ``case_sha256``
@@ -117,12 +117,12 @@ def task_lock(spec: TaskSpec):
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:  # another task, or a reader's shared lock for a moment
             stale = _stale(_owner(fd))
+            inode = os.fstat(fd).st_ino
             os.close(fd)
             fd = None
             if stale:  # held by a process that inherited a killed task's descriptor
                 note = stale
-                with contextlib.suppress(OSError):
-                    os.unlink(path)  # a new lock file: that process keeps the old one
+                _remove_lock_file(path, inode)  # a new one next: that process keeps the old
                 continue
             time.sleep(0.02)
             continue
@@ -153,6 +153,22 @@ def task_lock(spec: TaskSpec):
         with contextlib.suppress(OSError):
             os.unlink(path)
         os.close(fd)
+
+
+def _remove_lock_file(path: Path, inode: int) -> None:
+    """Remove the lock file at ``path`` if it is still the file ``inode`` (a stale one). Takers
+    of stale locks go one at a time (an ``flock`` on the directory), so a second one never
+    removes the new lock file of the first."""
+    import fcntl
+
+    directory = os.open(path.parent, os.O_RDONLY)
+    try:
+        fcntl.flock(directory, fcntl.LOCK_EX)
+        with contextlib.suppress(FileNotFoundError):
+            if os.stat(path).st_ino == inode:
+                os.unlink(path)
+    finally:
+        os.close(directory)
 
 
 def _owner(fd: int) -> dict:
