@@ -70,3 +70,21 @@ def test_plot_errors(swept, tmp_path):
     assert res.exit_code == 2 and res.stderr.startswith("error: ")
     assert "give --metric NAME" in res.stderr
     assert not list(tmp_path.iterdir())
+
+
+def test_summary_h5_axes_carry_units(swept, tmp_path, monkeypatch):
+    import sdsm.batch.plot as plot
+
+    labels = []
+    real = plot._save
+
+    def save(fig, path):
+        labels.extend(label for ax in fig.axes for label in (ax.get_xlabel(), ax.get_ylabel()))
+        return real(fig, path)
+
+    monkeypatch.setattr(plot, "_save", save)
+    res = invoke("plot", swept / "summary.h5", "--x", "components.car.mass", "--y",
+                 "components.hoist.linear_density", "--metric", "car_max", "-o", tmp_path)
+    assert res.exit_code == 0, res.output
+    assert labels[:2] == ["components.car.mass [kg]", "components.hoist.linear_density [kg/m]"]
+    assert "car_max [m]" in labels                              # the colour bar

@@ -134,8 +134,8 @@ FAILING_STUDY = STUDY.replace("values: " + str(MASSES), "values: [1500.0, 2000.0
 def test_a_case_failing_mid_run_is_recorded_with_its_partial_result_and_the_others_go_on(
         planned, monkeypatch):
     """The second case (sweeps in one process run in index order) gets a right-hand side that
-    turns NaN after t = 0.5 s (standing in for a blow-up; a rope going slack is refused when
-    the study is planned): its integrator fails, its result up to then is kept and flagged,
+    turns NaN after t = 0.5 s (standing in for a blow-up; a rope going slack is found when
+    the study is planned, and runs the same way: tests/test_batch_safety.py): its integrator fails, its result up to then is kept and flagged,
     the other cases finish."""
     import sdsm.solve.integrate as integrate
 

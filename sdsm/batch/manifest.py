@@ -169,8 +169,9 @@ def control_character(text: str) -> Optional[str]:
 
 
 def check_path_text(path: str, what: str) -> Optional[str]:
-    """Why ``path`` cannot go into a job script or manifest (None when it can): it must be
-    absolute and free of control characters."""
+    """Why ``path`` cannot go into a job script (None when it can): it must be absolute and
+    free of control characters (a line break would end the line it is on, comments included,
+    where quoting does not help)."""
     bad = control_character(path)
     if bad is not None:
         return f"{what} {path!r} holds the control character {bad}"

@@ -144,8 +144,9 @@ def plot_result(path: Path, *, directory: Path) -> list[Path]:
 
 
 # --------------------------------------------------------------------------- summaries
-def _summary_columns(path: Path) -> tuple[dict[str, np.ndarray], list[str], list[str]]:
-    """Columns (done rows only), parameter names, metric names."""
+def _summary_columns(path: Path) -> tuple[dict[str, np.ndarray], list[str], dict[str, str]]:
+    """Columns (done rows only), their names, and their units (summary.h5 only; a CSV has
+    none)."""
     if path.suffix.lower() == ".csv":
         import csv
 
@@ -164,7 +165,7 @@ def _summary_columns(path: Path) -> tuple[dict[str, np.ndarray], list[str], list
                 return math.nan
 
         cols = {c: np.array([number(r[c]) for r in rows]) for c in inner}
-        return cols, inner, inner
+        return cols, inner, {}
     import h5py
 
     with h5py.File(path, "r") as f:
@@ -179,12 +180,19 @@ def _summary_columns(path: Path) -> tuple[dict[str, np.ndarray], list[str], list
                 int(done.sum()), math.nan)
         for name in metrics:
             cols[name] = f["metrics"][name][:][done]
-    return cols, params + metrics, params + metrics
+        units = {name: str(group[name].attrs.get("units", ""))
+                 for group in (f["parameters"], f["metrics"]) for name in group}
+    return cols, params + metrics, units
 
 
 def plot_summary(path: Path, *, x: Optional[str], y: Optional[str], metric: Optional[str],
                  directory: Path) -> Path:
-    cols, names, _ = _summary_columns(path)
+    cols, names, units = _summary_columns(path)
+
+    def label(name: str) -> str:
+        unit = units.get(name, "")
+        return f"{name} [{unit}]" if unit and unit != "unknown" else name
+
     if metric is None:
         raise PlotError(f"{path}: give --metric NAME (columns: {', '.join(names)})")
     if x is None:
@@ -202,8 +210,8 @@ def plot_summary(path: Path, *, x: Optional[str], y: Optional[str], metric: Opti
     if y is None:
         order = np.argsort(xs, kind="stable")
         ax.plot(xs[order], values[order], "o-")
-        ax.set_xlabel(x)
-        ax.set_ylabel(metric)
+        ax.set_xlabel(label(x))
+        ax.set_ylabel(label(metric))
         ax.grid(True, alpha=0.3)
         target = directory / f"{path.stem}_{_safe(metric)}_vs_{_safe(x)}.png"
     else:
@@ -215,9 +223,9 @@ def plot_summary(path: Path, *, x: Optional[str], y: Optional[str], metric: Opti
             mesh = ax.pcolormesh(ux, uy, grid, shading="nearest")
         else:
             mesh = ax.scatter(xs, ys, c=values, s=40)
-        fig.colorbar(mesh, ax=ax, label=metric)
-        ax.set_xlabel(x)
-        ax.set_ylabel(y)
+        fig.colorbar(mesh, ax=ax, label=label(metric))
+        ax.set_xlabel(label(x))
+        ax.set_ylabel(label(y))
         target = directory / f"{path.stem}_{_safe(metric)}_vs_{_safe(x)}_{_safe(y)}.png"
     ax.set_title(f"{metric} ({path.name})")
     return _save(fig, target)
