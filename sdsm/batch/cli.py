@@ -44,6 +44,14 @@ def _shown(path: Path) -> str:
     return _cli()._relative(Path(path).absolute())
 
 
+def _notes(problems: list[str]) -> None:
+    """The physics problems found when planning: those cases run all the same (as ``sdsm run``
+    would, keeping their result up to the failure) and are recorded as failed."""
+    for problem in problems:
+        _cli()._err(f"note: {_cli()._one_line(problem)} (found when planning; the case runs up "
+                    "to there and is recorded as failed)")
+
+
 @contextlib.contextmanager
 def _bar(enabled: bool):
     """A rich progress bar over cases on stderr (count, elapsed, ETA), or nothing."""
@@ -107,6 +115,10 @@ def sweep_command(
             report = sweep(doc, directory, workers=workers, executor=executor,
                            scheduler=scheduler, progress=advance, on_start=start)
         cli = _cli()
+        _notes(report.problems)
+        for outcome in sorted(report.outcomes, key=lambda o: o.index):
+            if outcome.note:
+                cli._err(f"note: case {outcome.index}: {outcome.note}")
         for index in sorted(report.failed):
             outcome = report.failed[index]
             cli._err(f"error: case {index}: {cli._one_line(outcome.message)} "
@@ -136,6 +148,7 @@ def plan_command(
 
         doc = load_study(study)
         manifest = prepare(doc, output)
+        _notes(manifest.problems)
         typer.echo(f"{_shown(output / 'manifest.json')}: {len(manifest.tasks)} tasks of study "
                    f"{doc.name}")
 
@@ -177,6 +190,8 @@ def run_command(
                 typer.echo(f"task {spec.index}: skipped (already done)")
                 continue
             outcome = run_task(spec, log_progress=log_progress)
+            if outcome.note:
+                cli._err(f"note: task {spec.index}: {outcome.note}")
             if outcome.status == DONE:
                 typer.echo(f"task {spec.index}: done in {outcome.seconds:.3g} s -> "
                            f"{_shown(Path(spec.output))}")
@@ -307,6 +322,36 @@ def plot_command(
 
         for path in plot_file(source, x=x, y=y, metric=metric, directory=output):
             typer.echo(_shown(path))
+
+
+def validate_study(path: Path, overrides: tuple[str, ...] = (), debug: bool = False) -> int:
+    """``sdsm validate`` of a study file: ``ok  STUDY case I (overrides)`` for each good case,
+    every error of the others (and of the study itself) on stderr; returns the exit code of
+    the first failure (0: every case is good)."""
+    from sdsm.batch.study import load_study, validate_cases
+    from sdsm.errors import SdsmError
+
+    cli = _cli()
+    try:
+        doc = load_study(path)
+        code = 0
+        for index, shown, error in validate_cases(doc, overrides):
+            if error is None:
+                typer.echo(f"ok  {path} case {index} ({shown})")
+                continue
+            code = code or error.exit_code
+            for message in getattr(error, "errors", None) or [str(error)]:
+                cli._err(f"error: {path}: case {index} ({shown}): {cli._one_line(message)}")
+        return code
+    except SdsmError as exc:
+        if debug:
+            import traceback
+
+            traceback.print_exc()
+        for message in getattr(exc, "errors", None) or [str(exc)]:
+            message = cli._one_line(message)
+            cli._err(f"error: {message if message.startswith(str(path)) else f'{path}: {message}'}")
+        return exc.exit_code
 
 
 def register(app: typer.Typer) -> None:
