@@ -291,7 +291,10 @@ def test_a_case_going_slack_is_recorded_and_the_others_run(tmp_path, monkeypatch
                    "-o", "alone.h5", "-q")
     assert alone.exit_code == 3
     kept = "; the result up to t = 4.05 s is kept in {} (complete = false)"
-    assert alone.stderr == f"error: {SLACK}{kept.format(Path('alone.h5').resolve())}\n"
+    # a downward acceleration above g is also far outside a lift's (the plausibility warning)
+    warning, error = alone.stderr.splitlines()
+    assert warning.startswith("warning: ") and "laws.height.max_acceleration: 12 m/s^2" in warning
+    assert error == f"error: {SLACK}{kept.format(Path('alone.h5').resolve())}"
     res = invoke("sweep", "slack.yaml", "-o", "out", "-q", "--workers", 2)   # a process pool
     assert res.exit_code == 1
     error = f"{SLACK}{kept.format(Path('out/cases/1.h5').resolve())}"
