@@ -55,10 +55,11 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
 
     armed = _stop.armed() if handle_signals else contextlib.nullcontext()
     with armed:
+        doc.inputs  # the input files hashed before the model is built from them
         model = api.build(doc)
         target = resolve_output(doc, path)
         ckpt_path = _checkpoint.path_for(target)
-        start = _start(doc, ckpt_path, resume)
+        start = _start(doc, ckpt_path, resume, model)
         try:
             result = api.run(model, progress=progress, resume_from=start)
         except Interrupted as exc:
@@ -91,12 +92,12 @@ def progress_lines(t0: float, t1: float, prefix: str = "") -> Callable[[float], 
     return update
 
 
-def _start(doc, ckpt_path: Path, resume):
+def _start(doc, ckpt_path: Path, resume, model):
     if resume is True:
-        return _checkpoint.load(ckpt_path, doc)
+        return _checkpoint.load(ckpt_path, doc, model)
     if resume == AUTO and ckpt_path.exists():
         with contextlib.suppress(CaseError):
-            return _checkpoint.load(ckpt_path, doc)
+            return _checkpoint.load(ckpt_path, doc, model)
     return None
 
 

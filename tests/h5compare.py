@@ -4,7 +4,8 @@ from __future__ import annotations
 import h5py
 import numpy as np
 
-TIMESTAMPS = {"created", "solver_wall_time"}
+# the digest of the root attributes covers the timestamps, so it differs with them
+TIMESTAMPS = {"created", "solver_wall_time", "attributes_sha256"}
 RESUME_COUNTS = ("solver_nfev", "solver_njev", "solver_nlu")
 SCALE_ATTRS = {"DIMENSION_LIST", "REFERENCE_LIST", "CLASS", "NAME"}  # HDF5 object references
 

@@ -9,6 +9,7 @@ import contextlib
 import hashlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -58,6 +59,15 @@ class CaseDocument:
     sha256: str
     base_dir: Path
     lines: Mapping[KeyPath, int] = field(default_factory=dict, repr=False, compare=False)
+
+    @cached_property
+    def inputs(self):
+        """The files the case reads and the hash of all its inputs
+        (:class:`~sdsm.case.inputs.Inputs`), the files hashed on first use: a run takes it
+        before it builds the model, so it describes the files the model was built from."""
+        from sdsm.case.inputs import case_inputs
+
+        return case_inputs(self)
 
 
 def load_case(path: str | Path, overrides: Sequence[str] = ()) -> CaseDocument:

@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from sdsm.digest import seal
 from sdsm.errors import OutputError
 from sdsm.output.atomic import atomic_path, temporary
 from sdsm.output.coordinates import common_unit, coordinate_units
@@ -217,6 +218,7 @@ def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=Non
             if frequency_map is not None:
                 _write_frequency_map_group(f, *frequency_map)
             _add_dimension_scales(f)
+            seal(f)
             # a partial run (interrupted or failed) is kept but never looks complete
             f.attrs["complete"] = result is None or f.attrs["outcome"] == "completed"
     except OSError as exc:
@@ -249,12 +251,19 @@ def _write_root(f, doc, result) -> None:
     a["case_sha256"] = doc.sha256
     a["case_path"] = os.fspath(doc.path) if doc.path is not None else ""
     a["overrides"] = json.dumps(list(doc.overrides))
+    a["inputs_sha256"] = doc.inputs.sha256
+    a["input_files"] = doc.inputs.records()
     a["created"] = datetime.now(timezone.utc).isoformat(timespec="seconds").replace("+00:00", "Z")
     if result is None:
         a["status"] = 0
         a["message"] = "modes only"
         return
     stats = dict(result.stats)
+    for key in ("start_time", "end_time"):
+        # the span a run was to cover (a stepped run has none): complete only when its time
+        # axis ends at end_time, which `sdsm check` verifies
+        if key in stats:
+            a[key] = float(stats.pop(key))
     a["status"] = int(stats.pop("status", 0))
     a["message"] = str(stats.pop("message", "completed"))
     a["outcome"] = str(stats.pop("outcome", "completed"))  # interrupted / failed: incomplete

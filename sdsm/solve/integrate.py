@@ -126,7 +126,8 @@ class _Loop:
         n, k, s = self.model.n, self.k, self.settings
         stats = dict(method=s.method, rtol=s.rtol, atol=s.atol, **self.counts,
                      wall_time=self.wall(), n_coordinates=n, status=status, message=message,
-                     outcome=outcome)
+                     outcome=outcome, start_time=float(self.times[0]),
+                     end_time=float(self.times[-1]))
         if s.method not in STRUCTURAL:
             stats["segments"] = len(self.model.meta.get("breakpoints", ())) + 1
         return Result(model=self.model, time=self.times[:k], z=self.y[:k, :n],
