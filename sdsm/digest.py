@@ -80,9 +80,10 @@ def array_sha256(values) -> str:
     return h.hexdigest()
 
 
-def dataset_sha256(ds) -> str:
+def dataset_sha256(ds, each=None) -> str:
     """Hex SHA-256 of an HDF5 dataset's values, read in blocks of rows: equal to
-    :func:`array_sha256` of ``ds[()]``."""
+    :func:`array_sha256` of ``ds[()]``. ``each(block)`` is called with every block read (a
+    reader checking the values reads them once)."""
     import h5py
 
     strings = h5py.check_string_dtype(ds.dtype) is not None or _is_strings(ds.dtype)
@@ -90,13 +91,18 @@ def dataset_sha256(ds) -> str:
         return hashlib.sha256(b"null\n").hexdigest()
     h = hashlib.sha256(_header(ds.dtype, ds.shape, strings))
     if ds.ndim == 0:
-        _update(h, np.asarray(ds[()]), strings)
+        block = np.asarray(ds[()])
+        _update(h, block, strings)
+        if each is not None:
+            each(block)
         return h.hexdigest()
     row = max(1, int(np.prod(ds.shape[1:], dtype=np.int64)) * max(1, ds.dtype.itemsize))
     step = max(1, ROWS_BYTES // row)
     for start in range(0, ds.shape[0], step):
-        block = ds[start:start + step]
-        _update(h, np.asarray(block), strings)
+        block = np.asarray(ds[start:start + step])
+        _update(h, block, strings)
+        if each is not None:
+            each(block)
     return h.hexdigest()
 
 
@@ -156,16 +162,17 @@ def seal(f, digests: dict | None = None) -> None:
     f.attrs[ATTRIBUTES_ATTR] = attrs_sha256(f.attrs, UNSEALED)
 
 
-def verify(f) -> str:
+def verify(f, each=None) -> str:
     """Why the open file ``f`` does not match its digests (:func:`seal`), '' when it does: the
     first dataset whose values changed or that has no digest, then the set of datasets, then
-    the root attributes."""
+    the root attributes. ``each(name, block)`` sees every block of values read."""
     lines = []
     for name, ds in datasets(f):
         stored = _text(ds.attrs.get(DATASET_ATTR))
         if not stored:
             return f"/{name} has no sha256 attribute (not written by this sdsm, or edited)"
-        if dataset_sha256(ds) != stored:
+        seen = None if each is None else (lambda block, name=name: each(name, block))
+        if dataset_sha256(ds, seen) != stored:
             return f"/{name}: its data do not match its sha256 (changed after writing)"
         lines.append((name, stored))
     contents = _text(f.attrs.get(CONTENTS_ATTR))

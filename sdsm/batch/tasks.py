@@ -9,9 +9,9 @@ stops it with the checkpoint ``<index>.h5.ckpt`` and a partial result; running t
 continues from the checkpoint.
 
 :func:`task_state` tells from those files whether a task is done (its output's ``case_sha256``
-matches and ``complete`` is true), running, failed, interrupted (a partial result flagged
-``interrupted``), partial (an output that is incomplete, unreadable or of another case) or
-missing.
+matches, the input files it records are unchanged and ``complete`` is true), running, failed,
+interrupted (a partial result flagged ``interrupted``), partial (an output that is incomplete,
+unreadable or of another case or other inputs) or missing.
 """
 from __future__ import annotations
 
@@ -249,8 +249,12 @@ def _interruption(output: Path, case_sha256: str) -> Optional[str]:
 
 
 def output_problem(path: Path, case_sha256: str, modes_at: Optional[float]) -> Optional[str]:
-    """Why the file at ``path`` is not a finished output of the case (None when it is)."""
+    """Why the file at ``path`` is not a finished output of the case (None when it is): it
+    must be complete, of the case text (``case_sha256``) and of the input files it records,
+    as they are now (:func:`sdsm.case.inputs.changed_file`)."""
     import h5py
+
+    from sdsm.case.inputs import changed_file
 
     try:
         with h5py.File(path, "r") as f:
@@ -263,6 +267,10 @@ def output_problem(path: Path, case_sha256: str, modes_at: Optional[float]) -> O
             sha = sha.decode() if isinstance(sha, bytes) else str(sha)
             if sha != case_sha256:
                 return f"an output of another case (case_sha256 {sha[:12]})"
+            changed = changed_file(f.attrs.get("input_files", "[]"))
+            if changed is not None:
+                # the same case text over an edited CSV: its metrics are stale
+                return f"an output of other inputs ({changed} changed since)"
             if modes_at is not None:
                 if "modes" not in f:
                     return "has no /modes"

@@ -176,9 +176,9 @@ def load(path: str | os.PathLike, doc, model=None) -> Checkpoint:
     if ckpt.sdsm_version != sdsm.__version__:
         raise CaseError(f"{path}: the checkpoint was written by sdsm {ckpt.sdsm_version}, "
                         f"this is sdsm {sdsm.__version__}; run without --resume to start again")
-    _refuse(path, problem)
     if model is not None:
         _fits(ckpt, path, model)
+    _refuse(path, problem)
     return ckpt
 
 
@@ -265,7 +265,7 @@ def _fields(a: dict, arrays: dict, path) -> Checkpoint:
     for name in ARRAYS:
         bad = np.flatnonzero(~np.isfinite(arrays[name]))
         if bad.size:
-            raise _bad(path, name, f"value {arrays[name].reshape(-1)[bad[0]]!r} at flat index "
+            raise _bad(path, name, f"value {float(arrays[name].reshape(-1)[bad[0]])!r} at flat index "
                        f"{int(bad[0])} is not finite")
     return Checkpoint(method=method, time=time, state=state, next_index=next_index, z=z,
                       zdot=zdot, segment=segment, step=None if math.isnan(step) else step,
