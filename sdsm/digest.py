@@ -80,6 +80,21 @@ def array_sha256(values) -> str:
     return h.hexdigest()
 
 
+class RowDigest:
+    """The digest of a numeric array of ``shape`` given block by block of rows, in order (a
+    writer filling a dataset in blocks digests what it writes, never reading it back)."""
+
+    def __init__(self, dtype, shape):
+        self.dtype = np.dtype(dtype)
+        self._h = hashlib.sha256(_header(self.dtype, shape, False))
+
+    def update(self, block) -> None:
+        _update(self._h, np.asarray(block, dtype=self.dtype), False)
+
+    def hexdigest(self) -> str:
+        return self._h.hexdigest()
+
+
 def dataset_sha256(ds, each=None) -> str:
     """Hex SHA-256 of an HDF5 dataset's values, read in blocks of rows: equal to
     :func:`array_sha256` of ``ds[()]``. ``each(block)`` is called with every block read (a
@@ -194,5 +209,5 @@ def _text(value) -> str:
     return value if isinstance(value, str) else ""
 
 
-__all__ = ["array_sha256", "attrs_sha256", "dataset_sha256", "datasets", "file_sha256", "seal",
+__all__ = ["RowDigest", "array_sha256", "attrs_sha256", "dataset_sha256", "datasets", "file_sha256", "seal",
            "verify"]

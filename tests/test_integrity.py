@@ -461,3 +461,11 @@ def test_random_bit_flips_in_data_are_all_refused(result, interrupted, tmp_path,
                 with pytest.raises(CaseError):
                     checkpoint.load(checkpoint.path_for(out), _doc(), sdsm.build(_doc()))
     assert changed[result] >= trials // 2 and changed[ckpt] == trials
+
+
+def test_digest_doctest():
+    import doctest
+
+    import sdsm.digest
+
+    assert doctest.testmod(sdsm.digest).failed == 0

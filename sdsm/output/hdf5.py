@@ -15,7 +15,8 @@ authoritative description; ``tests/test_output.py`` checks written files against
                             ``rotation`` in rad, rad/s, rad/s^2)
     /modes/...              natural frequencies and mode shapes, when modes are given
 
-Every dataset has the string attributes ``units`` and ``description``; the time series are
+Every dataset has the string attributes ``units`` and ``description``, and ``sha256`` (the
+digest of its values, :func:`sdsm.digest.seal`, verified by ``sdsm check``); the time series are
 chunked and gzip-compressed. The file is written to a temporary file in the target directory
 and renamed onto the target only when complete, so a failed or interrupted write never leaves
 a partial result under the target name.
@@ -32,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from sdsm.digest import seal
+from sdsm.digest import RowDigest, array_sha256, seal
 from sdsm.errors import OutputError
 from sdsm.output.atomic import atomic_path, temporary
 from sdsm.output.coordinates import common_unit, coordinate_units
@@ -210,15 +211,16 @@ def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=Non
                 if key in f.attrs or key == "complete":
                     raise ValueError(f"extra attribute {key!r} would replace a standard one")
                 f.attrs[key] = _attr_value(value)
+            digests = {}
             if result is not None:
-                _write_run(f, result, doc.case.output)
+                digests = _write_run(f, result, doc.case.output)
                 _write_engineering(f, doc.case)
             if modes is not None:
                 _write_modes_group(f, modes)
             if frequency_map is not None:
                 _write_frequency_map_group(f, *frequency_map)
             _add_dimension_scales(f)
-            seal(f)
+            seal(f, digests)
             # a partial run (interrupted or failed) is kept but never looks complete
             f.attrs["complete"] = result is None or f.attrs["outcome"] == "completed"
     except OSError as exc:
@@ -279,10 +281,11 @@ CHUNK_CACHE = 64 * 1024
 is read back and a large cache only holds memory."""
 
 
-def _write_run(f, result, output) -> None:
+def _write_run(f, result, output) -> dict:
     """The run's datasets; ``output`` (the case's output settings) chooses the grid of each
     component and which grid fields are written. Fields are computed and written in blocks of
-    output times, so memory stays bounded however long the run."""
+    output times, so memory stays bounded however long the run. Returns the digests of the
+    time series (:mod:`sdsm.digest`), taken from the blocks as they are written."""
     model = result.model
     time = np.asarray(result.time, dtype=float)
     nt = time.size
@@ -294,7 +297,7 @@ def _write_run(f, result, output) -> None:
     wanted = None if output.fields is None else set(output.fields)
     width = sum(6 * g.size for g in grids.values()) + 3 * len(model.labels) + 1
     block = max(1, BLOCK_VALUES // width)
-    created = {}
+    created, digests = {}, {}
     for start in range(0, nt, block):
         stop = min(nt, start + block)
         part = replace(result, time=result.time[start:stop], z=result.z[start:stop],
@@ -302,12 +305,17 @@ def _write_run(f, result, output) -> None:
         arrays = _block_arrays(part, grids, wanted)
         if not created:
             created = _create_run_datasets(f, model, grids, arrays, nt, block)
+            digests = {path: RowDigest(ds.dtype, ds.shape) for path, ds in created.items()}
         for path, values in arrays.items():
             created[path][start:stop] = values
+            digests[path].update(values)
     created.update(_write_inputs(f, result))
     for ds in created.values():
         ds.dims[0].attach_scale(ts)
         ds.dims[0].label = "time"
+    out = {path: digest.hexdigest() for path, digest in digests.items()}
+    out["time"] = array_sha256(time)
+    return out
 
 
 def _write_inputs(f, result) -> dict:

@@ -2,9 +2,12 @@
 continue, and the case it belongs to.
 
 A checkpoint file (HDF5, default ``<output>.ckpt`` beside the result) holds the state at the
-time reached, the output rows already computed, the integrator's step size and counters, and
-the case hash and sdsm version; it is written to a temporary file and renamed, like the
-results. Continuing an explicit Runge-Kutta method (DOP853, RK45, RK23) or generalized-alpha
+time reached, the output rows already computed, the integrator's step size and counters, the
+case and inputs hashes (:mod:`sdsm.case.inputs`) and sdsm version, and the digests of its data
+(:mod:`sdsm.digest`); it is written to a temporary file and renamed, like the results. Loading
+checks every field (type, shape, finiteness, range, fit to the model) and the digests before
+anything is used: a damaged or edited checkpoint is a one-line :class:`CaseError` naming the
+file and the field, never a run that spins or a result with rows missing. Continuing an explicit Runge-Kutta method (DOP853, RK45, RK23) or generalized-alpha
 from a checkpoint repeats the uninterrupted run exactly; implicit methods (Radau, BDF, LSODA)
 restart their step-size and Newton history and agree to the solver tolerance.
 """
