@@ -469,3 +469,25 @@ def test_digest_doctest():
     import sdsm.digest
 
     assert doctest.testmod(sdsm.digest).failed == 0
+
+
+def test_resume_refuses_a_segment_that_does_not_hold_the_checkpoint_time(tmp_path):
+    """A segment index in range but not the one the time lies in would integrate from the
+    wrong law segment (the issue's 'completed' file with 125 of 401 rows)."""
+    doc = _doc("laws.height.start_time=0.1")
+    out = tmp_path / "run.h5"
+    with pytest.raises(Interrupted):
+        sdsm.run_case(doc, out, progress=lambda t: stop.request() if t > 0.05 else None)
+    ckpt = checkpoint.path_for(out)
+    model = sdsm.build(doc)
+    bounds = [b for b in model.meta["breakpoints"] if b < 1.0] + [1.0]
+    assert len(bounds) >= 3  # the jerk-limited start inside the run
+    with h5py.File(ckpt, "a") as f:
+        time, segment = float(f.attrs["time"]), int(f.attrs["segment"])
+        assert time <= bounds[segment]
+        f.attrs["segment"] = len(bounds) - 1
+    with pytest.raises(CaseError) as err:
+        sdsm.run_case(doc, out, resume=True)
+    assert str(err.value) == (
+        f"{ckpt}: checkpoint field segment: {len(bounds) - 1} spans [{bounds[-2]:g}, 1] s, the "
+        f"checkpoint time {time:g} s is outside it; run without --resume to start again")

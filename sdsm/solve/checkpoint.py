@@ -295,11 +295,21 @@ def _fits(ckpt: Checkpoint, path, model) -> None:
                    f"({width // n} x {n} coordinates)")
     if ckpt.z.shape[1] != n:
         raise _bad(path, "z", f"{ckpt.z.shape[1]} columns, this model has {n} coordinates")
-    segments = len(model.meta.get("breakpoints", ())) + 1
-    if ckpt.segment >= segments:
-        raise _bad(path, "segment", f"{ckpt.segment}, this run has {segments} segment"
-                   f"{'s' * (segments != 1)} (0 .. {segments - 1})")
     tol = 1e-9 * max(1.0, abs(float(grid[-1])))
+    if s.method != "generalized_alpha":
+        # the segments the scipy loop integrates: law breakpoints end them
+        # (sdsm.solve.integrate._march_ode); the time lies in its segment
+        t_end = float(grid[-1])
+        bounds = [float(b) for b in model.meta.get("breakpoints", ()) if b < t_end] + [t_end]
+        segments = len(bounds)
+        if ckpt.segment >= segments:
+            raise _bad(path, "segment", f"{ckpt.segment}, this run has {segments} segment"
+                       f"{'s' * (segments != 1)} (0 .. {segments - 1})")
+        lo = bounds[ckpt.segment - 1] if ckpt.segment else float(grid[0])
+        if not lo - tol <= ckpt.time <= bounds[ckpt.segment] + tol:
+            raise _bad(path, "segment", f"{ckpt.segment} spans [{lo:g}, "
+                       f"{bounds[ckpt.segment]:g}] s, the checkpoint time {ckpt.time:g} s is "
+                       "outside it")
     k = ckpt.next_index
     if ckpt.time < grid[k - 1] - tol or (k < grid.size and ckpt.time > grid[k] + tol):
         raise _bad(path, "time", f"{ckpt.time!r} s is not after output {k - 1} (t = "

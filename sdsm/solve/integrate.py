@@ -83,6 +83,14 @@ def run(model: Model, solver=None, *, progress: Callable[[float], None] | None =
         exc.partial = loop.result(status=PhysicsError.exit_code, message=str(exc),
                                   outcome="failed")
         raise
+    if loop.k < loop.end:
+        # every output is filled unless the integration failed; a resumed run whose checkpoint
+        # passed its checks (sdsm.solve.checkpoint) and still falls short must not look complete
+        filled = f"filled {loop.k} of {loop.end} output times"
+        if resume_from is None:
+            raise RuntimeError(f"the integration {filled}")
+        raise CaseError(f"continuing from the checkpoint at t = {resume_from.time:g} s {filled}; "
+                        "run without --resume to start again")
     if failure is not None:
         failure.partial = loop.result(status=PhysicsError.exit_code, message=str(failure),
                                       outcome="failed")
