@@ -148,19 +148,63 @@ written after it, last)."""
 UNSEALED = (ATTRIBUTES_ATTR, "complete")
 
 
-def datasets(f) -> list:
-    """``(name, dataset)`` of every dataset of an open HDF5 file, sorted by name (hard links
-    only: HDF5's visit does not follow soft or external links)."""
+def walk(f) -> list[tuple[str, str, object]]:
+    """``(name, kind, item)`` of every link in the open HDF5 file ``f``, sorted by name, without
+    following any but hard links: ``kind`` is ``group`` or ``dataset`` (``item`` the object),
+    ``soft`` or ``external`` (``item`` the link; its target is never opened) or ``other``. A
+    group reached twice (hard links) is listed under each name and entered once."""
     import h5py
 
-    found = []
-    f.visititems(lambda name, obj: found.append((name, obj))
-                 if isinstance(obj, h5py.Dataset) else None)
-    return sorted(found, key=lambda item: item[0])
+    root = f["/"]
+    entries, seen, stack = [], {root.id}, [("", root)]
+    while stack:
+        prefix, group = stack.pop()
+        for key in sorted(group.keys()):
+            name = f"{prefix}/{key}" if prefix else key
+            link = group.get(key, getlink=True)
+            if isinstance(link, h5py.SoftLink):
+                entries.append((name, "soft", link))
+            elif isinstance(link, h5py.ExternalLink):
+                entries.append((name, "external", link))
+            elif not isinstance(link, h5py.HardLink):
+                entries.append((name, "other", link))
+            else:
+                obj = group[key]
+                if isinstance(obj, h5py.Group):
+                    entries.append((name, "group", obj))
+                    if obj.id not in seen:
+                        seen.add(obj.id)
+                        stack.append((name, obj))
+                elif isinstance(obj, h5py.Dataset):
+                    entries.append((name, "dataset", obj))
+                else:
+                    entries.append((name, "other", obj))
+    return sorted(entries, key=lambda entry: entry[0])
+
+
+def datasets(f) -> list:
+    """``(name, dataset)`` of every name of a dataset in the open file ``f`` reached through
+    hard links, sorted by name (:func:`walk`)."""
+    return [(name, obj) for name, kind, obj in walk(f) if kind == "dataset"]
 
 
 def _contents(lines) -> str:
     return hashlib.sha256("".join(f"{n}\0{d}\n" for n, d in lines).encode("utf-8")).hexdigest()
+
+
+def _listing(f, digest_of) -> list[tuple[str, str]]:
+    """``(name, digest)`` of every dataset name and ``(name, kind)`` of every other link: what
+    ``contents_sha256`` covers (a link added, removed or renamed changes it)."""
+    known: dict = {}
+    lines = []
+    for name, kind, obj in walk(f):
+        if kind != "dataset":
+            lines.append((name, kind))
+            continue
+        if obj.id not in known:  # a dataset under several names is digested once
+            known[obj.id] = digest_of(name, obj)
+        lines.append((name, known[obj.id]))
+    return lines
 
 
 def seal(f, digests: dict | None = None) -> None:
@@ -168,33 +212,45 @@ def seal(f, digests: dict | None = None) -> None:
     ``{name: digest}`` already known from the arrays written; the others are read back) and
     the root the contents and attributes digests. Called last before ``complete``."""
     digests = dict(digests or {})
-    lines = []
-    for name, ds in datasets(f):
+
+    def digest_of(name, ds):
         digest = digests.get(name) or dataset_sha256(ds)
         ds.attrs[DATASET_ATTR] = digest
-        lines.append((name, digest))
-    f.attrs[CONTENTS_ATTR] = _contents(lines)
+        return digest
+
+    f.attrs[CONTENTS_ATTR] = _contents(_listing(f, digest_of))
     f.attrs[ATTRIBUTES_ATTR] = attrs_sha256(f.attrs, UNSEALED)
+
+
+class _Mismatch(Exception):
+    pass
 
 
 def verify(f, each=None) -> str:
     """Why the open file ``f`` does not match its digests (:func:`seal`), '' when it does: the
-    first dataset whose values changed or that has no digest, then the set of datasets, then
-    the root attributes. ``each(name, block)`` sees every block of values read."""
-    lines = []
-    for name, ds in datasets(f):
+    first dataset whose values changed or that has no digest, then the set of links, then the
+    root attributes. ``each(name, block)`` sees every block of values read."""
+    def digest_of(name, ds):
         stored = _text(ds.attrs.get(DATASET_ATTR))
         if not stored:
-            return f"/{name} has no sha256 attribute (not written by this sdsm, or edited)"
-        seen = None if each is None else (lambda block, name=name: each(name, block))
+            raise _Mismatch(f"/{name} has no sha256 attribute (not written by this sdsm, or "
+                            "edited)")
+        seen = None if each is None else (lambda block: each(name, block))
         if dataset_sha256(ds, seen) != stored:
-            return f"/{name}: its data do not match its sha256 (changed after writing)"
-        lines.append((name, stored))
+            raise _Mismatch(f"/{name}: its data do not match its sha256 (changed after "
+                            "writing)")
+        return stored
+
+    try:
+        lines = _listing(f, digest_of)
+    except _Mismatch as exc:
+        return str(exc)
     contents = _text(f.attrs.get(CONTENTS_ATTR))
     if not contents:
         return f"no {CONTENTS_ATTR} attribute (not written by this sdsm, or edited)"
     if _contents(lines) != contents:
-        return f"the datasets are not those written ({CONTENTS_ATTR}: one removed, added or renamed)"
+        return (f"the datasets are not those written ({CONTENTS_ATTR}: a dataset or link "
+                "removed, added or renamed)")
     stored = _text(f.attrs.get(ATTRIBUTES_ATTR))
     if not stored:
         return f"no {ATTRIBUTES_ATTR} attribute (not written by this sdsm, or edited)"
@@ -210,4 +266,4 @@ def _text(value) -> str:
 
 
 __all__ = ["RowDigest", "array_sha256", "attrs_sha256", "dataset_sha256", "datasets", "file_sha256", "seal",
-           "verify"]
+           "verify", "walk"]

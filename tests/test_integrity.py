@@ -174,7 +174,10 @@ def test_check_refuses_a_dataset_added_or_removed(result, tmp_path):
     removed = _copy(result, tmp_path / "removed.h5")
     with h5py.File(removed, "a") as f:
         del f["components/hoist/slope"]
-    for path in (added, removed):
+    linked = _copy(result, tmp_path / "linked.h5")
+    with h5py.File(linked, "a") as f:   # a hard link making a cycle: walked once, still seen
+        f["components/hoist/loop"] = f["components"]
+    for path in (added, removed, linked):
         verdict = check_file(path)
         assert verdict.status == "corrupt" and "the datasets are not those written" in \
             verdict.detail, verdict

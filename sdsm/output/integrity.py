@@ -171,30 +171,21 @@ def _walk(f, file_size: int) -> list:
     """``(name, dataset)`` of every dataset reached by hard links, refusing (a
     :class:`_Verdict`) soft and external links, virtual and externally stored datasets and
     datasets larger than the file could hold, without following or reading anything."""
-    import h5py
+    from sdsm.digest import walk
 
-    found, seen, groups = [], set(), [("", f)]
-    while groups:
-        prefix, group = groups.pop()
-        for key in group.keys():
-            name = f"{prefix}/{key}"
-            link = group.get(key, getlink=True)
-            if isinstance(link, h5py.ExternalLink):
-                raise _Verdict(CORRUPT, f"{name} is an external link to {link.filename}:"
-                                        f"{link.path} (not followed; sdsm writes none)")
-            if isinstance(link, h5py.SoftLink):
-                raise _Verdict(CORRUPT, f"{name} is a soft link to {link.path} (not followed; "
-                                        "sdsm writes none)")
-            if not isinstance(link, h5py.HardLink):
-                raise _Verdict(CORRUPT, f"{name} is a link of an unknown kind (not followed)")
-            obj = group[key]
-            if isinstance(obj, h5py.Group):
-                if obj.id not in seen:
-                    seen.add(obj.id)
-                    groups.append((name, obj))
-            elif isinstance(obj, h5py.Dataset):
-                _plausible(name, obj, file_size)
-                found.append((name.lstrip("/"), obj))
+    found = []
+    for name, kind, item in walk(f):
+        if kind == "external":
+            raise _Verdict(CORRUPT, f"/{name} is an external link to {item.filename}:"
+                                    f"{item.path} (not followed; sdsm writes none)")
+        if kind == "soft":
+            raise _Verdict(CORRUPT, f"/{name} is a soft link to {item.path} (not followed; "
+                                    "sdsm writes none)")
+        if kind == "other":
+            raise _Verdict(CORRUPT, f"/{name} is neither a group nor a dataset (not followed)")
+        if kind == "dataset":
+            _plausible(f"/{name}", item, file_size)
+            found.append((name, item))
     return found
 
 
