@@ -269,6 +269,15 @@ def _ckpt_state(values):
     return tamper
 
 
+def _ckpt_state_external(f):
+    """The state's bytes in a FIFO beside the checkpoint: never opened."""
+    fifo = Path(f.filename).with_name("state.raw")
+    os.mkfifo(fifo)
+    n = f["state"].size
+    del f["state"]
+    f.create_dataset("state", shape=(n,), dtype=float, external=[(str(fifo), 0, 8 * n)])
+
+
 def _ckpt_flip(f):
     v = f["state"][()]
     v.view(np.uint64)[3] ^= np.uint64(1 << 51)
@@ -296,6 +305,8 @@ CHECKPOINT_TAMPERED = {
     "state short": (_ckpt_state(lambda v: v[:-2]), "checkpoint field state: "),
     "state nan": (_ckpt_state(lambda v: np.where(np.arange(v.size) == 2, np.nan, v)),
                   "checkpoint field state: value nan at flat index 2 is not finite"),
+    "state elsewhere": (_ckpt_state_external, "checkpoint field state: stored in other "
+                                              "files, expected its data in the checkpoint"),
     "state missing": (lambda f: f.__delitem__("state"), "checkpoint field state: missing (or a "
                                                         "link), expected a dataset"),
     "state flipped bit": (_ckpt_flip, "corrupt checkpoint: /state: its data do not match its "

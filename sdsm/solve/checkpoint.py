@@ -200,6 +200,8 @@ def _arrays(f, path, file_size: int) -> dict:
         if not isinstance(ds, h5py.HardLink) or not isinstance(f[name], h5py.Dataset):
             raise _bad(path, name, "missing (or a link), expected a dataset")
         ds = f[name]
+        if ds.is_virtual or ds.external:
+            raise _bad(path, name, "stored in other files, expected its data in the checkpoint")
         if ds.dtype != np.float64:
             raise _bad(path, name, f"of type {ds.dtype}, expected float64")
         if ds.shape is None or ds.nbytes > file_size:
