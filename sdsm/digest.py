@@ -265,5 +265,5 @@ def _text(value) -> str:
     return value if isinstance(value, str) else ""
 
 
-__all__ = ["RowDigest", "array_sha256", "attrs_sha256", "dataset_sha256", "datasets", "file_sha256", "seal",
-           "verify", "walk"]
+__all__ = ["RowDigest", "array_sha256", "attrs_sha256", "dataset_sha256", "datasets",
+           "file_sha256", "seal", "verify", "walk"]

@@ -7,9 +7,11 @@ case and inputs hashes (:mod:`sdsm.case.inputs`) and sdsm version, and the diges
 (:mod:`sdsm.digest`); it is written to a temporary file and renamed, like the results. Loading
 checks every field (type, shape, finiteness, range, fit to the model) and the digests before
 anything is used: a damaged or edited checkpoint is a one-line :class:`CaseError` naming the
-file and the field, never a run that spins or a result with rows missing. Continuing an explicit Runge-Kutta method (DOP853, RK45, RK23) or generalized-alpha
-from a checkpoint repeats the uninterrupted run exactly; implicit methods (Radau, BDF, LSODA)
-restart their step-size and Newton history and agree to the solver tolerance.
+file and the field, never a run that spins or a result with rows missing.
+
+Continuing an explicit Runge-Kutta method (DOP853, RK45, RK23) or generalized-alpha from a
+checkpoint repeats the uninterrupted run exactly; implicit methods (Radau, BDF, LSODA) restart
+their step-size and Newton history and agree to the solver tolerance.
 """
 from __future__ import annotations
 
@@ -270,8 +272,8 @@ def _fields(a: dict, arrays: dict, path) -> Checkpoint:
     for name in ARRAYS:
         bad = np.flatnonzero(~np.isfinite(arrays[name]))
         if bad.size:
-            raise _bad(path, name, f"value {float(arrays[name].reshape(-1)[bad[0]])!r} at flat index "
-                       f"{int(bad[0])} is not finite")
+            value = float(arrays[name].reshape(-1)[bad[0]])
+            raise _bad(path, name, f"value {value!r} at flat index {int(bad[0])} is not finite")
     return Checkpoint(method=method, time=time, state=state, next_index=next_index, z=z,
                       zdot=zdot, segment=segment, step=None if math.isnan(step) else step,
                       counts=counts, wall_time=wall, times=(t0, t1, count),
