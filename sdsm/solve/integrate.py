@@ -83,6 +83,14 @@ def run(model: Model, solver=None, *, progress: Callable[[float], None] | None =
         exc.partial = loop.result(status=PhysicsError.exit_code, message=str(exc),
                                   outcome="failed")
         raise
+    if loop.k < loop.end:
+        # every output is filled unless the integration failed; a resumed run whose checkpoint
+        # passed its checks (sdsm.solve.checkpoint) and still falls short must not look complete
+        filled = f"filled {loop.k} of {loop.end} output times"
+        if resume_from is None:
+            raise RuntimeError(f"the integration {filled}")
+        raise CaseError(f"continuing from the checkpoint at t = {resume_from.time:g} s {filled}; "
+                        "run without --resume to start again")
     if failure is not None:
         failure.partial = loop.result(status=PhysicsError.exit_code, message=str(failure),
                                       outcome="failed")
@@ -126,7 +134,8 @@ class _Loop:
         n, k, s = self.model.n, self.k, self.settings
         stats = dict(method=s.method, rtol=s.rtol, atol=s.atol, **self.counts,
                      wall_time=self.wall(), n_coordinates=n, status=status, message=message,
-                     outcome=outcome)
+                     outcome=outcome, start_time=float(self.times[0]),
+                     end_time=float(self.times[-1]))
         if s.method not in STRUCTURAL:
             stats["segments"] = len(self.model.meta.get("breakpoints", ())) + 1
         return Result(model=self.model, time=self.times[:k], z=self.y[:k, :n],
