@@ -478,7 +478,8 @@ def test_override_adding_an_unknown_key_names_the_override():
     error = case_error(BASE, overrides=["solver.colour=red"])
     assert str(error) == (
         "case.yaml:29: --set solver.colour=red: solver: unknown key 'colour' (expected one of: "
-        "start_time, end_time, output_step, method, rtol, atol, max_step, spectral_radius)"
+        "start_time, end_time, output_step, method, rtol, atol, max_step, spectral_radius, "
+        "max_steps)"
     )
 
 

@@ -98,7 +98,7 @@ def validation_messages(
     records = _reduce_unions(records, 0)
     located = []
     for r in records:
-        shown, what = _describe(r, data, model)
+        shown, what = _describe(r, data, model, getattr(lines, "texts", {}))
         line = _line(lines, shown)
         text = ""
         for opath, otext in overrides:
@@ -214,10 +214,17 @@ def _choose(members: dict[Any, list[_Record]], level: int) -> list[_Record]:
 
 
 # --------------------------------------------------------------------------- wording
-def _describe(r: _Record, data: Any, model: type[BaseModel]) -> tuple[KeyPath, str]:
-    """The key path to show and what is wrong there."""
+def _describe(r: _Record, data: Any, model: type[BaseModel],
+              texts: Mapping[KeyPath, str] = {}) -> tuple[KeyPath, str]:  # noqa: B006
+    """The key path to show and what is wrong there (``texts``: the source spelling of
+    booleans by key path)."""
     got = f", got {_value(r.input, r.ctx)}"
     t = r.type
+    if t == "bool_number":
+        unit = _unit(model, r.loc)
+        spelled = texts.get(tuple(r.path), _value(r.input, {}))
+        kind = "an integer" if _type_at(model, r.loc) is int else "a number"
+        return r.path, f"expected {kind}{unit}, got a boolean ({spelled})"
     if r.alternatives is not None:
         return r.path, f"expected {_join(r.alternatives)}{got}"
     if t == "missing":
@@ -277,6 +284,19 @@ def _describe(r: _Record, data: Any, model: type[BaseModel]) -> tuple[KeyPath, s
     return r.path, f"{r.msg[:1].lower()}{r.msg[1:]}{got}"
 
 
+def _unit(model: type[BaseModel], loc: tuple) -> str:
+    """`` [kg]``: the unit in the description of the field at ``loc`` (its first ``[...]``),
+    or ``""``."""
+    for k in range(len(loc), 0, -1):
+        parent = _type_at(model, loc[:k - 1])
+        if _is_model(parent) and isinstance(loc[k - 1], str):
+            info = parent.model_fields.get(loc[k - 1])
+            if info is not None:
+                found = re.search(r"\[[^\]]*\]", info.description or "")
+                return f" {found.group(0)}" if found else ""
+    return ""
+
+
 def _type_alternatives(r: _Record) -> list[str]:
     if r.type == "literal_error":
         return _literal_phrases(r)
@@ -324,6 +344,8 @@ def _value(value: Any, ctx: Mapping[str, Any]) -> str:
     if value is None:
         return "null"
     if isinstance(value, int):
+        if abs(value) > 10**40:  # an integer of hundreds of digits: its size is what matters
+            return f"an integer of {len(str(abs(value)))} digits"
         if any(isinstance(ctx.get(k), float) for k in ("gt", "ge", "lt", "le")):
             return repr(float(value))
         return str(value)

@@ -24,8 +24,10 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from sdsm.laws.specs import NotBool
+
 _Id = Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$", max_length=64)]
-_Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+_Positive = Annotated[float, Field(gt=0, allow_inf_nan=False), NotBool]
 
 
 class _Model(BaseModel):
@@ -39,10 +41,10 @@ class Groove(_Model):
         description="Groove shape: semicircular (no undercut), undercut (semicircular with an "
         "undercut), v_hardened (V-groove, hardened), v_undercut (V-groove not hardened, with "
         "an undercut).")
-    angle: Annotated[float, Field(ge=0, lt=math.pi, allow_inf_nan=False)] = Field(
+    angle: Annotated[float, Field(ge=0, lt=math.pi, allow_inf_nan=False), NotBool] = Field(
         description="[rad] semicircular: the seat angle gamma; undercut and v_undercut: the "
         "undercut angle beta; v_hardened: the V angle gamma (> 0).")
-    seat_angle: Annotated[float, Field(ge=0, lt=math.pi, allow_inf_nan=False)] = Field(
+    seat_angle: Annotated[float, Field(ge=0, lt=math.pi, allow_inf_nan=False), NotBool] = Field(
         0.0, description="Seat angle gamma [rad] of an undercut groove (0 otherwise).")
 
 
@@ -68,7 +70,7 @@ class TractionSpec(_Model):
 
     sheave: _Id = Field(description="Id of the traction sheave (a `sheave` component with "
                         "ropes joined to its left and right points).")
-    wrap_angle: Annotated[float, Field(gt=0, le=4 * math.pi, allow_inf_nan=False)] = Field(
+    wrap_angle: Annotated[float, Field(gt=0, le=4 * math.pi, allow_inf_nan=False), NotBool] = Field(
         description="Wrap angle alpha of the ropes on the sheave [rad] (pi for a single wrap "
         "with vertical ropes).")
     friction_factor: _Positive | None = Field(
@@ -101,7 +103,9 @@ class RopeSafetySpec(_Model):
 class FatigueSpec(_Model):
     """Rainflow (ASTM E1049) tables of the tension history of every rope."""
 
-    positions: tuple[Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)], ...] = Field(
+    positions: tuple[
+        Annotated[float, Field(ge=0, le=1, allow_inf_nan=False), NotBool], ...
+    ] = Field(
         (), description="Positions xi = x / l [-] (0..1) counted besides the two ends.")
 
 
@@ -114,14 +118,14 @@ class RideSpec(_Model):
         "a car without an axial coordinate (default: the car's nominal axial velocity).")
     rated_speed: _Positive | None = Field(
         None, description="Rated speed [m/s]; default the largest |speed| of the run.")
-    speed_band: Annotated[float, Field(gt=0, lt=1)] = Field(
+    speed_band: Annotated[float, Field(gt=0, lt=1), NotBool] = Field(
         0.01, description="Constant-speed phase: |speed| within this fraction [-] of the rated "
         "speed.")
     acceleration_tolerance: _Positive = Field(
         0.01, description="Constant-speed phase: largest |d speed/dt| [m/s^2].")
     min_duration: _Positive = Field(
         1.0, description="Shortest constant-speed phase [s] for the vibration measures.")
-    a95_fraction: Annotated[float, Field(gt=0, lt=1)] = Field(
+    a95_fraction: Annotated[float, Field(gt=0, lt=1), NotBool] = Field(
         0.1, description="Acceleration A95 over the samples at least this fraction [-] of the "
         "maximum.")
     lowpass: _Positive | None = Field(

@@ -20,10 +20,14 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from pydantic_core import PydanticCustomError
 
 from sdsm.case.results import Results, results_errors
-from sdsm.laws.specs import LawSpec
+from sdsm.laws.specs import Count, LawSpec, NotBool
 
 SCHEMA_VERSION = 1
 MAX_TRIALS = 400
+MAX_BYTES = 2 * 1024**3
+"""Default of ``output.max_bytes`` [bytes]: a run that fits a laptop."""
+MAX_STEPS = 10_000_000
+"""Default of ``solver.max_steps`` [-]."""
 
 Id = Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$", max_length=64)]
 PointRef = Annotated[
@@ -36,9 +40,10 @@ PointRef = Annotated[
     ),
 ]
 Direction = Literal["lateral", "axial"]
-Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-Finite = Annotated[float, Field(allow_inf_nan=False)]
+# Every number of a case is finite and never a boolean (YAML's `yes`/`on` are booleans).
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False), NotBool]
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False), NotBool]
+Finite = Annotated[float, Field(allow_inf_nan=False), NotBool]
 
 
 class _Model(BaseModel):
@@ -125,7 +130,7 @@ class _Distributed(_Model):
     damping: NonNegative = Field(
         0.0, description="Distributed viscous damping c [N s/m^2] on the material velocity."
     )
-    trials: int = Field(
+    trials: Count = Field(
         10, ge=1, le=MAX_TRIALS, description="Number of internal trial functions [-]."
     )
     curvature_terms: bool = Field(
@@ -419,9 +424,9 @@ class TabulatedProfile(_Model):
 
     type: Literal["tabulated"] = Field(description="Profile type.")
     file: str = Field(description="CSV file path, relative to the case file's directory.")
-    position_column: int = Field(0, ge=0, description="Zero-based column of the position [m].")
-    value_column: int = Field(1, ge=0, description="Zero-based column of the value [m].")
-    skip_header: int | None = Field(
+    position_column: Count = Field(0, ge=0, description="Zero-based column of the position [m].")
+    value_column: Count = Field(1, ge=0, description="Zero-based column of the value [m].")
+    skip_header: Count | None = Field(
         None, ge=0, description="Leading lines to skip [-]; default: skip non-numeric lines."
     )
     scale: Finite = Field(1.0, description="Factor applied to the values [-].")
@@ -501,8 +506,10 @@ class Solver(_Model):
         "generalized_alpha is the fixed-step structural integrator of Chung and Hulbert (1993) "
         "(second order, high-mode damping set by spectral_radius; rtol and atol unused).",
     )
-    rtol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-8, description="Relative tolerance [-].")
-    atol: Annotated[float, Field(gt=0)] = Field(
+    rtol: Annotated[float, Field(gt=0, lt=1), NotBool] = Field(
+        1e-8, description="Relative tolerance [-]."
+    )
+    atol: Positive = Field(
         1e-10, description="Absolute tolerance [m, m/s] on the independent coordinates."
     )
     max_step: Positive | None = Field(
@@ -511,11 +518,18 @@ class Solver(_Model):
         "fixed step: each output interval is divided into the fewest equal steps not larger "
         "than max_step (default: one step per output_step).",
     )
-    spectral_radius: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] = Field(
+    spectral_radius: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False), NotBool] = Field(
         0.9,
         description="generalized_alpha only: spectral radius at infinity rho_inf [-]; 1 = no "
         "numerical dissipation (trapezoidal rule), 0 = the highest modes are annihilated in a "
         "few steps. Low modes stay second-order accurate for any value.",
+    )
+    max_steps: Annotated[Count, Field(ge=1)] = Field(
+        MAX_STEPS,
+        description="Most integrator steps of the run [-]: a generalized_alpha run needing more "
+        "is refused before it starts; an adaptive method that reaches it stops with a physics "
+        "error saying when (a stiff model under an explicit method, a run of 10^12 s). Raise "
+        "it for a long run.",
     )
 
 
@@ -530,10 +544,10 @@ class Output(_Model):
         None, description="Result file; relative paths are relative to the working directory. "
         "Default `outputs/<name>.h5`."
     )
-    grid_points: int = Field(
+    grid_points: Count = Field(
         51, ge=2, le=10001, description="Evaluation points along each distributed component [-]."
     )
-    grid: dict[Id, Annotated[int, Field(ge=2, le=10001)]] = Field(
+    grid: dict[Id, Annotated[Count, Field(ge=2, le=10001)]] = Field(
         {}, description="Evaluation points [-] for individual components (by id), overriding "
         "grid_points."
     )
@@ -541,12 +555,19 @@ class Output(_Model):
         None, description="Grid fields written for each distributed component (default: all it "
         "has); lengths, rates and body motions are always written."
     )
+    max_bytes: Annotated[Count, Field(ge=1)] = Field(
+        MAX_BYTES,
+        description="Largest result a run may write, and hold in memory [bytes] (default 2 GiB, "
+        "2147483648). `validate` and `run` estimate both from the case (output times x values "
+        "per time) and refuse a case over the limit, naming the keys that drive it; raise it "
+        "(e.g. `max_bytes: 2e10`) for a larger run.",
+    )
 
 
 class Modes(_Model):
     """Modal analysis settings."""
 
-    count: int = Field(6, ge=1, le=1000, description="Number of natural frequencies reported.")
+    count: Count = Field(6, ge=1, le=1000, description="Number of natural frequencies reported.")
 
 
 # --------------------------------------------------------------------------- actuators

@@ -19,23 +19,104 @@ from sdsm.errors import CaseError
 
 KeyPath = tuple  # of str (mapping keys) and int (sequence indices)
 
+
+class LineIndex(dict):
+    """1-based line of each key path (a ``dict``), and :attr:`texts`: the source spelling of
+    each boolean scalar by key path (``mass: yes`` -> ``'yes'``), so that a message can quote
+    what the file says rather than ``true``."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.texts: dict[KeyPath, str] = {}
+
 MAX_NODES = 1_000_000
-"""Most nodes visited while indexing lines (guards against alias expansion bombs)."""
+"""Most nodes of a document counted as expanded: an alias counts as the size of what it
+names, computed without expanding it (:func:`expanded_size`), so an alias bomb is refused
+before anything is built."""
+
+MAX_DEPTH = 64
+"""Deepest nesting of mappings and lists (a case needs about eight levels)."""
+
+MAX_INT_DIGITS = 400
+"""Longest integer literal [characters]: beyond the float range (about 1.8e308) anyway."""
 
 _MERGE_TAG = "tag:yaml.org,2002:merge"
 _TAG_PREFIX = "tag:yaml.org,2002:"
+_BOOL_TAG = "tag:yaml.org,2002:bool"
+
+
+class LimitError(yaml.MarkedYAMLError):
+    """A document over one of the limits (:data:`MAX_NODES`, :data:`MAX_DEPTH`,
+    :data:`MAX_INT_DIGITS`); its ``problem`` says which."""
+
+    def __init__(self, problem: str, mark):
+        super().__init__(None, None, problem, mark)
+
+
+def expanded_size(root: yaml.Node, limit: int = MAX_NODES, depth_limit: int = MAX_DEPTH) -> int:
+    """Number of nodes of the document ``root`` once every alias is expanded, counted without
+    expanding: each node's size is computed once (``1 +`` its children's sizes) and an alias
+    adds the size of the node it names. A ``<<`` merge counts the whole merged mapping (an
+    upper bound: merged keys may be overridden). Iterative, so no recursion limit applies.
+
+    Raises
+    ------
+    LimitError
+        When the size exceeds ``limit``, the nesting ``depth_limit``, or an alias names a
+        node that contains it (a recursive document); marked at the node where it happens.
+    """
+    size: dict[int, int] = {}
+    depth: dict[int, int] = {}
+    open_nodes: set[int] = set()
+    stack: list[tuple[yaml.Node, bool]] = [(root, False)]
+    while stack:
+        node, children_done = stack.pop()
+        key = id(node)
+        if not children_done:
+            if key in size:
+                continue
+            if key in open_nodes:
+                raise LimitError("a recursive alias (a node containing itself); a case holds "
+                                 "plain nested data", node.start_mark)
+            open_nodes.add(key)
+            if len(open_nodes) > depth_limit:
+                raise LimitError(f"nested more than {depth_limit} levels deep",
+                                 node.start_mark)
+            stack.append((node, True))
+            stack.extend((child, False) for child in _children(node) if id(child) not in size)
+            continue
+        children = _children(node)
+        total = 1 + sum(size[id(child)] for child in children)
+        size[key] = total
+        depth[key] = 1 + max((depth[id(child)] for child in children), default=0)
+        open_nodes.discard(key)
+        if total > limit:
+            raise LimitError(f"the document expands to more than {limit} nodes (through "
+                             "aliases: each *name counts as what it names)", node.start_mark)
+    return size[id(root)]
+
+
+def _children(node: yaml.Node) -> list[yaml.Node]:
+    if isinstance(node, yaml.MappingNode):
+        return [part for pair in node.value for part in pair]
+    if isinstance(node, yaml.SequenceNode):
+        return list(node.value)
+    return []
 
 
 class LineLoader(yaml.SafeLoader):
     """A :class:`yaml.SafeLoader` that records the line of every key and item.
 
-    After :meth:`get_single_data`, :attr:`lines` maps key paths to 1-based lines and
-    :attr:`duplicates` lists ``(parent_path, key, line, first_line)`` of repeated keys.
+    After :meth:`get_single_data`, :attr:`lines` maps key paths to 1-based lines,
+    :attr:`texts` holds the source text of every boolean scalar by key path (``yes``, ``on``:
+    for messages) and :attr:`duplicates` lists ``(parent_path, key, line, first_line)`` of
+    repeated keys. The document is measured (:func:`expanded_size`) before it is indexed or
+    constructed.
     """
 
     def __init__(self, stream: str):
         super().__init__(stream)
-        self.lines: dict[KeyPath, int] = {}
+        self.lines: LineIndex = LineIndex()
         self.duplicates: list[tuple[KeyPath, Any, int, int]] = []
         self._visited = 0
         self._flattened: set[int] = set()
@@ -51,17 +132,22 @@ class LineLoader(yaml.SafeLoader):
         return document
 
     def construct_document(self, node: yaml.Node) -> Any:
+        expanded_size(node)
         self.lines[()] = node.start_mark.line + 1
         self._index(node, (), set())
         return super().construct_document(node)
 
     def _index(self, node: yaml.Node, path: KeyPath, ancestors: set[int]) -> None:
         self._visited += 1
-        if self._visited > MAX_NODES:
-            raise CaseError(f"more than {MAX_NODES} YAML nodes (aliases expanding too far?)")
+        if self._visited > MAX_NODES:  # merges can add a little to the measured size
+            raise LimitError(f"the document expands to more than {MAX_NODES} nodes",
+                             node.start_mark)
         if id(node) in ancestors:  # a recursive alias: construction handles it, indexing stops
             return
-        if isinstance(node, yaml.MappingNode):
+        if isinstance(node, yaml.ScalarNode):
+            if node.tag == _BOOL_TAG:
+                self.lines.texts[path] = node.value
+        elif isinstance(node, yaml.MappingNode):
             if id(node) not in self._flattened:  # an aliased mapping is checked once
                 self._check_duplicates(node, path)
                 self.flatten_mapping(node)  # resolve `<<` merge keys, as construction will
@@ -130,6 +216,18 @@ def _construct_undefined(loader: LineLoader, node: yaml.Node):
 
 LineLoader.add_constructor(None, _construct_undefined)
 
+
+def _construct_int(loader: LineLoader, node: yaml.Node):
+    # Python refuses to read integers of more than 4300 digits (and a float field could not
+    # hold one of more than 309): a bounded literal, refused with its line
+    if len(node.value) > MAX_INT_DIGITS:
+        raise LimitError(f"an integer of {len(node.value)} characters; at most "
+                         f"{MAX_INT_DIGITS} (numbers end near 1.8e308)", node.start_mark)
+    return yaml.constructor.SafeConstructor.construct_yaml_int(loader, node)
+
+
+LineLoader.add_constructor("tag:yaml.org,2002:int", _construct_int)
+
 # YAML 1.2 floats without a dot or without an exponent sign (`1e3`, `2.5e-4`, `1.0e3`).
 LineLoader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
@@ -153,12 +251,13 @@ if getattr(yaml, "__with_libyaml__", False):
             yaml.cyaml.CParser.__init__(self, stream)
             yaml.constructor.SafeConstructor.__init__(self)
             yaml.resolver.Resolver.__init__(self)
-            self.lines: dict[KeyPath, int] = {}
+            self.lines: LineIndex = LineIndex()
             self.duplicates: list[tuple[KeyPath, Any, int, int]] = []
             self._visited = 0
             self._flattened: set[int] = set()
 
         def construct_document(self, node: yaml.Node) -> Any:
+            expanded_size(node)
             self.lines[()] = node.start_mark.line + 1
             self._index(node, (), set())
             return yaml.constructor.SafeConstructor.construct_document(self, node)
@@ -180,6 +279,8 @@ def _c_loaded(text: str):
     loader = _CLineLoader(text)
     try:
         loader.document = loader.get_single_data()
+    except LimitError:  # measured on the same nodes the Python composer would build
+        raise
     except Exception:  # noqa: BLE001 - LineLoader reads it again and reports the error
         return None
     finally:
@@ -210,12 +311,15 @@ def parse_yaml(text: str, name: str) -> tuple[Any, dict[KeyPath, int]]:
         ``<name>:<line>: invalid YAML: <problem>`` for syntax errors, unsupported tags and
         duplicate keys.
     """
-    loader = _c_loaded(text)
-    data = loader.document if loader is not None else None
+    loader = None
     try:
+        loader = _c_loaded(text)
+        data = loader.document if loader is not None else None
         if loader is None:
             loader = LineLoader(text)
             data = loader.get_single_data()
+    except LimitError as exc:
+        raise CaseError(f"{_where(exc, name)}YAML over a limit: {exc.problem}") from None
     except UnsupportedTagError as exc:
         raise CaseError(
             f"{_where(exc, name)}unsupported YAML tag '{exc.tag}' (a case holds plain data "

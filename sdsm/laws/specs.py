@@ -5,10 +5,37 @@ describe and validate; :func:`sdsm.laws.make_law` builds the runtime law.
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Annotated, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, FiniteFloat, field_validator, model_validator
+from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, field_validator,
+                      model_validator)
+from pydantic_core import PydanticCustomError
+
+
+def refuse_bool(value):
+    """A number field's guard: YAML reads `yes`, `on`, `true` as booleans, and pydantic would
+    take them as 1 (``mass: yes`` a 1 kg car); a boolean given for a number is an error."""
+    if isinstance(value, bool):
+        raise PydanticCustomError("bool_number", "expected a number, got a boolean")
+    return value
+
+
+NotBool = BeforeValidator(refuse_bool)
+"""Metadata of every numeric field of a case: booleans refused (see :func:`refuse_bool`)."""
+FiniteFloat = Annotated[float, Field(allow_inf_nan=False), NotBool]
+"""A finite number (no inf, NaN or boolean)."""
+Count = Annotated[int, NotBool]
+"""An integer (no boolean)."""
+
+MAX_RATE = 1e100
+"""Largest angular frequency or ramp rate of a law [1/s]: its cube, in the law's jerk, stays
+far inside the float range (with room for the amplitude)."""
+
+
+def _cube_finite(rate: float) -> bool:
+    return math.isfinite(rate) and rate <= MAX_RATE
 
 
 class _LawModel(BaseModel):
@@ -62,6 +89,23 @@ class HarmonicLaw(_LawModel):
         0.0, ge=0.0, description="Duration of the smooth amplitude ramp [s]; 0 for no ramp."
     )
 
+    # The law hands on its jerk, (2 pi f)^3 and (1 / ramp_time)^3: both must be floats.
+    @field_validator("frequency")
+    @classmethod
+    def _representable_frequency(cls, value: float) -> float:
+        if not _cube_finite(2.0 * math.pi * value):
+            raise ValueError("too high: the law's jerk (2 pi frequency)^3 would overflow; "
+                             f"expected at most {MAX_RATE / (2 * math.pi):.3g} Hz")
+        return value
+
+    @field_validator("ramp_time")
+    @classmethod
+    def _representable_ramp(cls, value: float) -> float:
+        if value > 0.0 and not _cube_finite(1.0 / value):
+            raise ValueError("too short: the ramp's jerk scale (1 / ramp_time)^3 would "
+                             f"overflow; expected 0 (no ramp) or at least {1 / MAX_RATE:.3g} s")
+        return value
+
 
 class JerkLimitedLaw(_LawModel):
     """Elevator travel: rest-to-rest 7-phase S-curve with limited speed, acceleration, jerk.
@@ -96,9 +140,9 @@ class TabulatedLaw(_LawModel):
 
     type: Literal["tabulated"] = Field("tabulated", description="Law type discriminator.")
     file: Path = Field(description="CSV file path, relative to the case file's directory.")
-    time_column: int = Field(0, ge=0, description="Zero-based column of the time [s].")
-    value_column: int = Field(1, ge=0, description="Zero-based column of the position [m].")
-    skip_header: int | None = Field(
+    time_column: Count = Field(0, ge=0, description="Zero-based column of the time [s].")
+    value_column: Count = Field(1, ge=0, description="Zero-based column of the position [m].")
+    skip_header: Count | None = Field(
         None,
         ge=0,
         description="Leading lines to skip [-]; default: skip lines that are not numeric.",
