@@ -51,8 +51,11 @@ def check(doc) -> None:
     """Build the case and check its configuration over the whole run (lengths positive,
     strings taut) without integrating; returns the model (:func:`validate` checks the same
     without assembling)."""
+    from sdsm.case.budget import check_budget
     from sdsm.case.locate import located
 
+    with located(doc):
+        check_budget(doc.case)
     model = build(doc)
     settings = model.meta["solver"]
     with located(doc):

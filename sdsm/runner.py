@@ -51,7 +51,12 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
         Catch ``SIGTERM`` during the run (main thread only) to stop with a checkpoint.
     """
     import sdsm.api as api  # looked up at call time: tests may stand in for api.run
+    from sdsm.case.budget import check_budget
+    from sdsm.case.locate import located
     from sdsm.output.hdf5 import resolve_output, write_result
+
+    with located(doc):  # before anything is built or written
+        check_budget(doc.case)
 
     armed = _stop.armed() if handle_signals else contextlib.nullcontext()
     with armed:

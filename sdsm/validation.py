@@ -6,13 +6,17 @@ it without importing the rest of :mod:`sdsm.api` (the runner, checkpoints, modal
 from __future__ import annotations
 
 from sdsm.assembly.build import check_build
+from sdsm.case.budget import check_budget
 from sdsm.case.locate import located
 from sdsm.solve.timeline import check_configuration, output_times
 
 
 def validate(doc) -> None:
     """What ``sdsm validate`` checks: the errors of :func:`sdsm.api.check` (building and the
-    configuration over the run) without assembling the reduced matrices, so without scipy."""
+    configuration over the run) without assembling the reduced matrices, so without scipy;
+    first the run's size (:func:`sdsm.case.budget.check_budget`)."""
+    with located(doc):
+        check_budget(doc.case)
     checked = check_build(doc)
     settings = checked.meta["solver"]
     with located(doc):

@@ -546,6 +546,7 @@ def plan_study(doc: StudyDocument, *, check: bool = True) -> StudyPlan:
         nothing is run.
     """
     from sdsm.api import build
+    from sdsm.case.budget import check_budget
     from sdsm.solve.integrate import check_configuration, output_times
 
     check_paths(doc)
@@ -559,6 +560,7 @@ def plan_study(doc: StudyDocument, *, check: bool = True) -> StudyPlan:
         try:
             case = case_from_text(doc.base_text, name=str(doc.base_path),
                                   base_dir=doc.base_path.parent, overrides=overrides)
+            check_budget(case.case)
             if check:
                 model = build(case)
                 s = model.meta["solver"]

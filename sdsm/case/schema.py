@@ -26,7 +26,7 @@ SCHEMA_VERSION = 1
 MAX_TRIALS = 400
 MAX_BYTES = 2 * 1024**3
 """Default of ``output.max_bytes`` [bytes]: a run that fits a laptop."""
-MAX_STEPS = 10_000_000
+MAX_STEPS = 1_000_000
 """Default of ``solver.max_steps`` [-]."""
 
 Id = Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$", max_length=64)]

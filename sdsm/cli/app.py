@@ -367,7 +367,8 @@ def modes(
             _err(f"wrote {output}")
 
 
-def _along_times(text: str, span) -> "list[float]":
+def _along_times(text: str, span, case, count: int) -> "list[float]":
+    from sdsm.case.budget import check_along
     from sdsm.errors import CaseError
 
     parts = text.split(":")
@@ -380,6 +381,7 @@ def _along_times(text: str, span) -> "list[float]":
     if n < 2 or not span[0] <= a < b <= span[1]:
         raise CaseError(f"--along {text}: need N >= 2 and {span[0]:g} <= T0 < T1 <= "
                         f"{span[1]:g} s (the run of the case)")
+    check_along(case, n, count)
     return [a + (b - a) * k / (n - 1) for k in range(n)]
 
 
@@ -390,7 +392,7 @@ def _modes_along(doc, model, along, at, count, as_json, output) -> None:
 
     if at is not None:
         raise CaseError("--at and --along exclude each other: give one")
-    times = _along_times(along, model.t_span)
+    times = _along_times(along, model.t_span, doc.case, count or doc.case.modes.count)
     target = resolve_output(doc, output) if output is not None else None
     omega = frequency_map(model, times, count)
     hz = omega / (2.0 * math.pi)

@@ -218,6 +218,12 @@ def _advance(integrator, times, loop: _Loop, method, progress, stop) -> None:
                 raise _marked(f"numerical failure at t = {integrator.t:.6g} s ({method}): "
                               f"{type(exc).__name__}: {exc}", integrator.t) from None
             counts["steps"] += 1
+            if counts["steps"] >= loop.settings.max_steps and integrator.status == "running":
+                raise _marked(f"solver.max_steps: {loop.settings.max_steps} integrator steps "
+                              f"taken at t = {integrator.t:.6g} s of {times[-1]:g} s ({method}: "
+                              "a stiff model under an explicit method, or a very long run); "
+                              "raise solver.max_steps, or choose an implicit method",
+                              integrator.t)
             if integrator.status == "failed":
                 raise _marked(f"integrator {method} failed at t = {integrator.t:.6g} s: "
                               f"{message}", integrator.t)

@@ -2,12 +2,25 @@
 needs without the integrators)."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+from sdsm.errors import CaseError
+
+MAX_OUTPUT_TIMES = 2**32
+"""More output times than any memory holds: refused here whatever the caller
+(:func:`sdsm.case.budget.check_budget` refuses far fewer, by ``output.max_bytes``)."""
 
 
 def output_times(t0: float, t1: float, step: float) -> np.ndarray:
     """``t0, t0 + step, ...`` up to and including ``t1`` (the last sample is ``t1``)."""
-    n = int(np.floor((t1 - t0) / step + 1e-9))
+    ratio = (t1 - t0) / step
+    if not ratio < MAX_OUTPUT_TIMES:  # also inf and NaN
+        raise CaseError(f"{ratio:.3g} output times from {t0:g} s to {t1:g} s, more than "
+                        f"{MAX_OUTPUT_TIMES}; coarsen solver.output_step",
+                        key=("solver", "output_step"))
+    n = int(math.floor(ratio + 1e-9))
     times = t0 + step * np.arange(n + 1)
     return times if np.isclose(times[-1], t1, rtol=0, atol=1e-9 * step) else np.append(times, t1)
 
