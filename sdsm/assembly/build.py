@@ -37,7 +37,7 @@ from sdsm.components.assumed import assumed_modes_basis
 from sdsm.components.assumed_beam import assumed_modes_beam_basis
 from sdsm.components.beam import Beam
 from sdsm.components.distributed import Distributed, Tension
-from sdsm.errors import BuildError
+from sdsm.errors import BuildError, CaseError
 from sdsm.laws import Affine, Law, make_law
 
 GRAVITY_SIGN = {"down": 1.0, "up": -1.0, "horizontal": 0.0}
@@ -101,6 +101,16 @@ def _breakpoints(laws: dict, t_span) -> tuple[float, ...]:
     return tuple(out)
 
 
+def _law(name: str, spec, base_dir) -> Law:
+    """:func:`make_law`, a table's error keyed by the law's ``file`` (so it is located)."""
+    try:
+        return make_law(spec, base_dir)
+    except CaseError as exc:
+        if exc.key is not None:
+            raise
+        raise CaseError(str(exc), key=("laws", name, "file")) from None
+
+
 def _check_domains(laws: dict, t_span) -> None:
     for name, law in laws.items():
         lo, hi = law.domain
@@ -141,7 +151,7 @@ def _prepare(case, base_dir):
     """Every step of :func:`build` before the elimination (the checks included)."""
     base_dir = Path.cwd() if base_dir is None else Path(base_dir)
     t_span = (case.solver.start_time, case.solver.end_time)
-    laws = {name: make_law(spec, base_dir) for name, spec in case.laws.items()}
+    laws = {name: _law(name, spec, base_dir) for name, spec in case.laws.items()}
     _check_domains(laws, t_span)
     masses = {c.id: c.mass for c in case.components if isinstance(c, (PointMass, RigidBody))}
     distributed = {c.id: make_distributed(c, laws, case.gravity, masses)

@@ -19,6 +19,7 @@ from sdsm.case.overrides import apply_overrides_tracked
 from sdsm.case.schema import Case
 from sdsm.case.yamlio import KeyPath, dump_yaml, parse_yaml
 from sdsm.errors import CaseError
+from sdsm.laws.files import read_regular
 
 MAX_CASE_BYTES = 5 * 1024 * 1024
 """Largest case file accepted [bytes]."""
@@ -160,25 +161,7 @@ def _document(
 
 
 def _read_text(path: Path) -> str:
-    try:
-        size = path.stat().st_size
-        if path.is_dir():
-            raise CaseError(f"{path}: is a directory, not a case file")
-        if size > MAX_CASE_BYTES:
-            raise CaseError(
-                f"{path}: case file is {size / 2**20:.1f} MB, "
-                f"more than {_megabytes(MAX_CASE_BYTES)}"
-            )
-        with path.open("rb") as f:
-            raw = f.read(MAX_CASE_BYTES + 1)
-    except FileNotFoundError:
-        raise CaseError(f"{path}: no such case file") from None
-    except PermissionError:
-        raise CaseError(f"{path}: permission denied") from None
-    except OSError as exc:
-        raise CaseError(f"{path}: cannot read the case file ({exc.strerror or exc})") from None
-    if len(raw) > MAX_CASE_BYTES:
-        raise CaseError(f"{path}: case file is larger than {_megabytes(MAX_CASE_BYTES)}")
+    raw = read_regular(path, MAX_CASE_BYTES, str(path), "case file")
     try:
         return raw.decode("utf-8")
     except UnicodeDecodeError as exc:

@@ -125,9 +125,10 @@ class Distributed:
         return self.tension.coefficients(self.linear_density, self.gx, kin)
 
     def check(self, t, kin: Kinematics, p0, p1) -> None:
-        """Raise :class:`PhysicsError` where the length is not positive or a string is slack."""
-        if np.any(kin.l <= 0.0):
-            i = int(np.argmax(np.atleast_1d(kin.l) <= 0.0))
+        """Raise :class:`PhysicsError` where the length is not positive or a string is slack
+        (written ``not > 0`` so that a NaN fails too)."""
+        if not np.all(kin.l > 0.0):
+            i = int(np.argmax(~(np.atleast_1d(kin.l) > 0.0)))
             ti = float(np.atleast_1d(t)[i])
             raise PhysicsError(
                 f"component {self.id}: length reaches {float(np.atleast_1d(kin.l)[i]):.6g} m "
@@ -135,7 +136,7 @@ class Distributed:
         if self.kind != "string":
             return
         pl = p0 + p1
-        bad = np.minimum(p0, pl) <= 0.0
+        bad = ~(np.minimum(p0, pl) > 0.0)
         if np.any(bad):
             i = int(np.argmax(np.atleast_1d(bad)))
             ti = float(np.atleast_1d(t)[i])

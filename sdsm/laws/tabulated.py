@@ -12,6 +12,7 @@ import numpy as np
 
 from sdsm.errors import CaseError
 from sdsm.laws.base import N_ROWS, Law, as_times, stack_rows
+from sdsm.laws.files import MAX_TABLE_BYTES, read_regular
 
 MAX_DEGREE = 5
 """Spline degree used when the table has enough samples (quintic: C4 interpolant)."""
@@ -78,7 +79,8 @@ def read_table(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Read (time, value) rows from a delimited text file.
 
-    Blank lines and lines starting with ``#`` are ignored.
+    Blank lines and lines starting with ``#`` are ignored. Only a regular file of at most
+    :data:`~sdsm.laws.files.MAX_TABLE_BYTES` is read (not a device, FIFO or directory).
 
     Parameters
     ----------
@@ -102,9 +104,9 @@ def read_table(
     """
     where = f"tabulated law file '{path}'"
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        reason = getattr(exc, "strerror", None) or str(exc)
+        lines = read_regular(path, MAX_TABLE_BYTES, where).decode("utf-8").splitlines()
+    except (CaseError, UnicodeDecodeError) as exc:
+        reason = getattr(exc, "reason", None) or str(exc)
         raise CaseError(
             f"{where}: cannot be read ({reason}); expected a CSV file of time, value rows"
         ) from None

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from sdsm.errors import CaseError
+from sdsm.errors import BuildError, CaseError
 
 MAX_OUTPUT_TIMES = 2**32
 """More output times than any memory holds: refused here whatever the caller
@@ -34,8 +34,57 @@ def check_configuration(model, times: np.ndarray) -> None:
         extra = [b for law in (comp.length, comp.material) if law is not None
                  for b in law.breakpoints if t0 <= b <= t1]
         grid = _union(times, np.linspace(t0, t1, 4001), np.asarray(extra, dtype=float))
-        kin = comp.kinematics(grid)
-        comp.check(grid, kin, *comp.tension_coefficients(kin))
+        with np.errstate(all="ignore"):  # overflow is reported below, with where it is
+            kin = comp.kinematics(grid)
+            _check_finite(comp, grid, kin)
+            tension = comp.tension_coefficients(kin)
+            _check_range(comp, grid, kin, tension)
+            comp.check(grid, kin, *tension)
+            _check_range(comp, grid, kin, comp.coefficients(grid))
+
+
+def _first_bad(grid, arrays) -> int | None:
+    """Index into ``grid`` of the first time where one of ``arrays`` (each a scalar, or values
+    over the grid, possibly stacked or flattened row by row) is not finite; None if all are."""
+    bad = np.zeros(grid.size, dtype=bool)
+    for a in arrays:
+        a = np.asarray(a, dtype=float)
+        if a.size == 0:
+            continue
+        if a.size % grid.size == 0:
+            bad |= ~np.isfinite(a.reshape(-1, grid.size)).all(axis=0)
+        elif not np.isfinite(a).all():
+            bad[0] = True
+    return int(np.argmax(bad)) if bad.any() else None
+
+
+def _check_finite(comp, grid, kin) -> None:
+    """The length and material motion of ``comp`` are floats over the run (a tabulated law of
+    values near 1e308 overflows in its rates)."""
+    for key, names in (("length", ("l", "dl", "ddl")), ("material_speed", ("v", "dv"))):
+        i = _first_bad(grid, [getattr(kin, n) for n in names])
+        if i is not None:
+            shown = ", ".join(f"{n} = {float(np.broadcast_to(getattr(kin, n), grid.shape)[i]):g}"
+                              for n in names)
+            raise BuildError(f"out of floating-point range at t = {grid[i]:.6g} s ({shown}): "
+                             "its law's values or rates overflow", key=("components", comp.id,
+                                                                        key))
+
+
+def _check_range(comp, grid, kin, coefficients) -> None:
+    """Every coefficient of ``comp``'s equations is a float over the run: a density, length,
+    gravity or stiffness near 1e308 overflows in products like ``rho l g`` (and a NaN would
+    pass every ``> 0`` check downstream)."""
+    i = _first_bad(grid, coefficients)
+    if i is not None:
+        p0, p1 = (np.broadcast_to(p, grid.shape)[i] for p in comp.tension_coefficients(kin))
+        raise BuildError(
+            f"model coefficients out of floating-point range at t = {grid[i]:.6g} s "
+            f"(linear_density {comp.linear_density:g} kg/m, length "
+            f"{float(np.broadcast_to(kin.l, grid.shape)[i]):g} m, tension {p0:g} to "
+            f"{p0 + p1:g} N, gravity along x {comp.gx:g} m/s^2); scale the inputs to physical "
+            "magnitudes", key=("components",
+                                                                             comp.id))
 
 
 def _union(*arrays) -> np.ndarray:
