@@ -54,6 +54,8 @@ def check(doc) -> None:
     from sdsm.case.budget import check_budget
     from sdsm.case.locate import located
 
+    from sdsm.solve.integrate import check_steps
+
     with located(doc):
         check_budget(doc.case)
     model = build(doc)
@@ -61,6 +63,7 @@ def check(doc) -> None:
     with located(doc):
         check_configuration(model, output_times(settings.start_time, settings.end_time,
                                                 settings.output_step))
+        check_steps(model, settings)
     return model
 
 

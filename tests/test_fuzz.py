@@ -129,10 +129,12 @@ def test_base_case_runs():
     assert _check_one(copy.deepcopy(BASE)) == "ran"
 
 
-def test_absurd_length_is_a_physics_error_not_an_overflow():
-    # found by a random fuzz run in CI: l**2 of a 1e308 m length raised OverflowError
+def test_absurd_length_is_an_input_error_not_an_overflow():
+    # found by a random fuzz run in CI: l**2 of a 1e308 m length raised OverflowError; the
+    # configuration check now refuses coefficients out of floating-point range, keyed by the
+    # component (exit 2)
     doc = _mutate(copy.deepcopy(BASE), ("components", 0, "length"), "replace", 1e308)
-    assert _check_one(doc) == "PhysicsError"
+    assert _check_one(doc) == "BuildError"
 
 
 @settings(max_examples=EXAMPLES, deadline=None, derandomize=not EXPLORE,

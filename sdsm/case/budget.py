@@ -147,12 +147,12 @@ def check_budget(case: Case, solver=None) -> Estimate:
         if 2 * e.grid_values > e.values:
             grid = ", mostly grid fields: output.grid_points, output.grid, output.fields"
         raise CaseError(
-            f"the run would write {_size(e.output_bytes)} ({rows} x {e.values} "
+            f"the run would write {_about(e.output_bytes)} ({rows} x {e.values} "
             f"values{grid}), over the limit {_size(limit)}; raise output.max_bytes or coarsen "
             "solver.output_step", key=("output", "max_bytes"))
     if e.memory_bytes > limit:
         raise CaseError(
-            f"the run would hold {_size(e.memory_bytes)} in memory ({rows} x "
+            f"the run would hold {_about(e.memory_bytes)} in memory ({rows} x "
             f"2 x {e.coordinates} coordinates: components' trials), over the limit "
             f"{_size(limit)}; raise output.max_bytes or coarsen solver.output_step",
             key=("output", "max_bytes"))
@@ -179,25 +179,25 @@ def check_along(case: Case, n: int, count: int) -> None:
         raise CaseError(f"--along: {n} times, more than {MAX_ALONG} (one eigen-analysis each); "
                         "take fewer times")
     if size > limit:
-        raise CaseError(f"--along: {n} times x {count} modes would take {_size(size)}, "
+        raise CaseError(f"--along: {n} times x {count} modes would take {_about(size)}, "
                         f"over output.max_bytes {_size(limit)}; take fewer times")
 
 
 def _count(x: float) -> str:
     if not math.isfinite(x):
         return "inf"
-    return f"{x:.0f}" if x < 1e6 else f"{x:.3g}"
+    return f"{x:.0f}" if x < 1e7 and x == int(x) else f"{x:.3g}"
 
 
 def _size(n: float) -> str:
-    """``about 37.3 GiB`` (binary units); a limit reads ``2 GiB``."""
-    if not math.isfinite(n):
-        return "without bound"
+    """``2 GiB``, ``37.3 GiB``, ``512 KiB`` (binary units)."""
     for unit, scale in (("PiB", 2**50), ("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20),
                         ("KiB", 2**10)):
         if n >= scale:
-            text = f"{n / scale:.3g} {unit}"
-            break
-    else:
-        text = f"{n:.0f} bytes"
-    return text if n == int(n) and text.split()[0].isdigit() else f"about {text}"
+            return f"{n / scale:.3g} {unit}"
+    return f"{n:.0f} bytes"
+
+
+def _about(n: float) -> str:
+    """An estimate: ``about 37.3 GiB``, or ``without bound``."""
+    return f"about {_size(n)}" if math.isfinite(n) else "without bound"

@@ -27,6 +27,49 @@ not load scipy.integrate)."""
 IMPLICIT = {"Radau", "BDF", "LSODA"}
 # Fixed-step structural integrators on M z'' + G z' + K z = f (not scipy OdeSolver classes).
 STRUCTURAL = {"generalized_alpha"}
+STABILITY_LIMIT = {"RK23": 2.6, "RK45": 3.4, "DOP853": 6.1}
+"""Largest ``h |lambda|`` each explicit method is stable for (the extent of its stability
+region along the imaginary and negative real axes, Hairer and Wanner, Solving Ordinary
+Differential Equations II, sec. IV.2): its step stays below ``STABILITY_LIMIT / omega_max``
+whatever the tolerances."""
+
+
+def least_steps(model: Model, settings) -> tuple[float, float] | None:
+    """``(steps, omega_max)``: the fewest steps an explicit method can take over the run, from
+    the highest natural frequency of the system at the start time (``omega_max^2`` the largest
+    eigenvalue of ``M^-1 K``, ``omega_max`` at least the largest of ``M^-1 G``); None for an
+    implicit or structural method, or when the matrices give no finite frequency."""
+    limit = STABILITY_LIMIT.get(settings.method)
+    if limit is None or model.n == 0:
+        return None
+    M, G, K, _ = model.matrices(settings.start_time)
+    try:
+        with np.errstate(all="ignore"):
+            MK, MG = np.linalg.solve(M, K), np.linalg.solve(M, G)
+            if not (np.isfinite(MK).all() and np.isfinite(MG).all()):
+                omega = np.inf  # a stiffness near 1e308: no step is small enough
+            else:
+                omega = max(float(np.sqrt(np.abs(np.linalg.eigvals(MK)).max())),
+                            float(np.abs(np.linalg.eigvals(MG)).max()))
+    except np.linalg.LinAlgError:
+        return None
+    return (settings.end_time - settings.start_time) * omega / limit, omega
+
+
+def check_steps(model: Model, settings) -> None:
+    """Refuse an explicit-method run that needs more than ``solver.max_steps`` steps (a stiff
+    model, a very long run) before it starts (see :func:`least_steps`)."""
+    least = least_steps(model, settings)
+    if least is None or not least[0] > settings.max_steps:
+        return
+    steps, omega = least
+    raise CaseError(
+        f"the run needs at least {steps:.3g} {settings.method} steps (its highest natural "
+        f"frequency {omega / (2 * np.pi):.3g} Hz over {settings.end_time - settings.start_time:g}"
+        f" s: an explicit method's step stays below {STABILITY_LIMIT[settings.method]:g} / "
+        f"omega), more than solver.max_steps {settings.max_steps}; use an implicit method "
+        "(Radau, BDF, generalized_alpha), shorten the run or raise solver.max_steps",
+        key=("solver", "max_steps"))
 
 
 def initial_state(model: Model, initial=None) -> tuple[np.ndarray, np.ndarray]:
@@ -70,6 +113,8 @@ def run(model: Model, solver=None, *, progress: Callable[[float], None] | None =
     """
     settings = solver if solver is not None else model.meta["solver"]
     times = output_times(settings.start_time, settings.end_time, settings.output_step)
+    if resume_from is None:
+        check_steps(model, settings)
     end, failure = _reachable(model, times)
     loop = _Loop(model, settings, times, end, resume_from)
     if resume_from is None:
