@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from sdsm.case.schema import HarmonicProfile
-from sdsm.errors import BuildError
+from sdsm.errors import BuildError, CaseError
 from sdsm.laws.rail import HarmonicRail, RailLaw
 from sdsm.laws.tabulated import load_tabulated
 
@@ -20,9 +20,15 @@ def rail_law(exc, position, base_dir: Path, t_span, where: tuple) -> RailLaw:
         return RailLaw(HarmonicRail(spec.amplitude, spec.wavelength, spec.phase), position,
                        exc.offset)
     path = Path(spec.file)
-    profile = load_tabulated(path if path.is_absolute() else base_dir / path,
-                             time_column=spec.position_column, value_column=spec.value_column,
-                             skip_header=spec.skip_header, scale=spec.scale)
+    try:
+        profile = load_tabulated(path if path.is_absolute() else base_dir / path,
+                                 time_column=spec.position_column,
+                                 value_column=spec.value_column, skip_header=spec.skip_header,
+                                 scale=spec.scale)
+    except CaseError as error:  # keyed by the profile's file, so that it is located
+        if error.key is not None:
+            raise
+        raise CaseError(str(error), key=tuple(where) + ("profile", "file")) from None
     law = RailLaw(profile, position, exc.offset)
     times = np.linspace(t_span[0], t_span[1], 2001)
     s = law.positions(times)

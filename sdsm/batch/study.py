@@ -547,7 +547,7 @@ def plan_study(doc: StudyDocument, *, check: bool = True) -> StudyPlan:
     """
     from sdsm.api import build
     from sdsm.case.budget import check_budget
-    from sdsm.solve.integrate import check_configuration, output_times
+    from sdsm.solve.integrate import check_configuration, check_steps, output_times
 
     check_paths(doc)
     problems: list[str] = []
@@ -565,6 +565,7 @@ def plan_study(doc: StudyDocument, *, check: bool = True) -> StudyPlan:
                 model = build(case)
                 s = model.meta["solver"]
                 check_configuration(model, output_times(s.start_time, s.end_time, s.output_step))
+                check_steps(model, s)
                 if first_model is None:
                     first_model, first_case = model, case.case
             modal, at = doc.study.modal_time

@@ -336,8 +336,11 @@ def parse_yaml(text: str, name: str) -> tuple[Any, dict[KeyPath, int]]:
         raise CaseError(f"{name}: invalid YAML: {exc}") from None
     except CaseError as exc:
         raise CaseError(f"{name}: {exc}") from None
-    except RecursionError:
-        raise CaseError(f"{name}: invalid YAML: nested too deeply") from None
+    except RecursionError:  # PyYAML's composer recurses per level: find where, by events
+        line = _too_deep(text)
+        where = f"{name}:{line}: " if line else f"{name}: "
+        raise CaseError(f"{where}YAML over a limit: nested more than {MAX_DEPTH} levels deep"
+                        ) from None
     finally:
         if loader is not None:
             loader.dispose()
@@ -346,6 +349,23 @@ def parse_yaml(text: str, name: str) -> tuple[Any, dict[KeyPath, int]]:
         where = f"{format_key_path(data, path)}: " if path else ""
         raise CaseError(f"{name}:{line}: {where}duplicate key {key!r} (first at line {first})")
     return data, loader.lines
+
+
+def _too_deep(text: str) -> int | None:
+    """Line where the nesting of ``text`` first exceeds :data:`MAX_DEPTH` (the parser's events
+    keep a stack, not a recursion), or None."""
+    depth = 0
+    try:
+        for event in yaml.parse(text, Loader=yaml.SafeLoader):
+            if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+                depth += 1
+                if depth > MAX_DEPTH:
+                    return event.start_mark.line + 1
+            elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+                depth -= 1
+    except yaml.YAMLError:
+        return None
+    return None
 
 
 def parse_value(text: str) -> Any:
