@@ -8,6 +8,9 @@ import numpy as np
 
 from sdsm.errors import BuildError, CaseError
 
+COEFFICIENT_SAMPLES = 401
+"""Times of the run at which :func:`check_configuration` evaluates every coefficient."""
+
 MAX_OUTPUT_TIMES = 2**32
 """More output times than any memory holds: refused here whatever the caller
 (:func:`sdsm.case.budget.check_budget` refuses far fewer, by ``output.max_bytes``)."""
@@ -27,8 +30,10 @@ def output_times(t0: float, t1: float, step: float) -> np.ndarray:
 
 def check_configuration(model, times: np.ndarray) -> None:
     """Lengths positive and strings taut at ``times`` and at every law breakpoint (before any
-    integration; raises :class:`PhysicsError` saying when and where). ``model`` is anything
-    with ``components`` (a :class:`~sdsm.assembly.model.Model` or a checked case)."""
+    integration; raises :class:`PhysicsError` saying when and where), and every length, rate,
+    tension and coefficient a float (else a :class:`BuildError` keyed by the component).
+    ``model`` is anything with ``components`` (a :class:`~sdsm.assembly.model.Model` or a
+    checked case)."""
     t0, t1 = times[0], times[-1]
     for comp, _ in model.components:
         extra = [b for law in (comp.length, comp.material) if law is not None
@@ -40,7 +45,7 @@ def check_configuration(model, times: np.ndarray) -> None:
             tension = comp.tension_coefficients(kin)
             _check_range(comp, grid, kin, tension)
             comp.check(grid, kin, *tension)
-            _check_range(comp, grid, kin, comp.coefficients(grid))
+            _check_coefficients(comp, grid, kin)
 
 
 def _first_bad(grid, arrays) -> int | None:
@@ -71,20 +76,34 @@ def _check_finite(comp, grid, kin) -> None:
                                                                         key))
 
 
+def _check_coefficients(comp, grid, kin) -> None:
+    """The coefficients of ``comp``'s equations are floats at 401 of the times (each evaluated
+    as an integrator step evaluates it: not every component's coefficients take an array of
+    times)."""
+    picks = np.unique(np.linspace(0, grid.size - 1, min(grid.size, COEFFICIENT_SAMPLES)
+                                  ).astype(int))
+    for i in picks:
+        if _first_bad(grid[:1], comp.coefficients(float(grid[i]))) is not None:
+            _out_of_range(comp, grid, kin, int(i))
+
+
 def _check_range(comp, grid, kin, coefficients) -> None:
-    """Every coefficient of ``comp``'s equations is a float over the run: a density, length,
+    """Every one of ``coefficients`` (values over ``grid``) is a float: a density, length,
     gravity or stiffness near 1e308 overflows in products like ``rho l g`` (and a NaN would
     pass every ``> 0`` check downstream)."""
     i = _first_bad(grid, coefficients)
     if i is not None:
-        p0, p1 = (np.broadcast_to(p, grid.shape)[i] for p in comp.tension_coefficients(kin))
-        raise BuildError(
-            f"model coefficients out of floating-point range at t = {grid[i]:.6g} s "
-            f"(linear_density {comp.linear_density:g} kg/m, length "
-            f"{float(np.broadcast_to(kin.l, grid.shape)[i]):g} m, tension {p0:g} to "
-            f"{p0 + p1:g} N, gravity along x {comp.gx:g} m/s^2); scale the inputs to physical "
-            "magnitudes", key=("components",
-                                                                             comp.id))
+        _out_of_range(comp, grid, kin, i)
+
+
+def _out_of_range(comp, grid, kin, i: int) -> None:
+    p0, p1 = (np.broadcast_to(p, grid.shape)[i] for p in comp.tension_coefficients(kin))
+    raise BuildError(
+        f"model coefficients out of floating-point range at t = {grid[i]:.6g} s "
+        f"(linear_density {comp.linear_density:g} kg/m, length "
+        f"{float(np.broadcast_to(kin.l, grid.shape)[i]):g} m, tension {p0:g} to "
+        f"{p0 + p1:g} N, gravity along x {comp.gx:g} m/s^2); scale the inputs to physical "
+        "magnitudes", key=("components", comp.id))
 
 
 def _union(*arrays) -> np.ndarray:
