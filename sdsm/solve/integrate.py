@@ -229,7 +229,8 @@ def _march_ode(model, settings, loop: _Loop, stop, progress) -> None:
         first = None
         integrator = getattr(scipy.integrate, settings.method)(fun, ta, ya, tb, **opts)
         try:
-            _advance(integrator, times, loop, settings.method, progress, stop)
+            _advance(integrator, times, loop, settings.method, progress, stop,
+                     settings.max_steps)
         except _Stop:
             raise loop.interrupted(integrator.t, integrator.y.copy(), segment=s,
                                    step=getattr(integrator, "h_abs", None)) from None
@@ -248,10 +249,12 @@ def _marked(message: str, t: float, state=None) -> PhysicsError:
     return exc
 
 
-def _advance(integrator, times, loop: _Loop, method, progress, stop) -> None:
+def _advance(integrator, times, loop: _Loop, method, progress, stop,
+             max_steps: int | None = None) -> None:
     """Step ``integrator`` to the end of its segment, filling ``loop.y`` at the output times it
     passes (from index ``loop.k``). A law breakpoint ends a segment, so no step straddles a
-    jump of a law's jerk. ``stop()`` is asked before every step."""
+    jump of a law's jerk. ``stop()`` is asked before every step; ``loop.counts["steps"]``
+    reaching ``max_steps`` (the run's, over all segments) is a physics error."""
     counts, y, end = loop.counts, loop.y, loop.end
     try:
         while integrator.status == "running":
@@ -263,8 +266,9 @@ def _advance(integrator, times, loop: _Loop, method, progress, stop) -> None:
                 raise _marked(f"numerical failure at t = {integrator.t:.6g} s ({method}): "
                               f"{type(exc).__name__}: {exc}", integrator.t) from None
             counts["steps"] += 1
-            if counts["steps"] >= loop.settings.max_steps and integrator.status == "running":
-                raise _marked(f"solver.max_steps: {loop.settings.max_steps} integrator steps "
+            if max_steps is not None and counts["steps"] >= max_steps \
+                    and integrator.status == "running":
+                raise _marked(f"solver.max_steps: {max_steps} integrator steps "
                               f"taken at t = {integrator.t:.6g} s of {times[-1]:g} s ({method}: "
                               "a stiff model under an explicit method, or a very long run); "
                               "raise solver.max_steps, or choose an implicit method",
