@@ -56,13 +56,19 @@ def check(doc) -> None:
     """Build the case and check its configuration over the whole run (lengths positive,
     strings taut) without integrating; returns the model (:func:`validate` checks the same
     without assembling)."""
+    from sdsm.case.budget import check_budget
     from sdsm.case.locate import located
 
+    from sdsm.solve.integrate import check_steps
+
+    with located(doc):
+        check_budget(doc.case)
     model = build(doc)
     settings = model.meta["solver"]
     with located(doc):
         check_configuration(model, output_times(settings.start_time, settings.end_time,
                                                 settings.output_step))
+        check_steps(model, settings)
     return model
 
 

@@ -628,8 +628,9 @@ def plan_study(doc: StudyDocument, *, check: bool = True) -> StudyPlan:
         (<overrides>): <message>``; nothing is run.
     """
     from sdsm.api import build
+    from sdsm.case.budget import check_budget
     from sdsm.errors import PhysicsError
-    from sdsm.solve.integrate import check_configuration, output_times
+    from sdsm.solve.integrate import check_configuration, check_steps, output_times
 
     check_paths(doc)
     problems: list[str] = []
@@ -643,6 +644,7 @@ def plan_study(doc: StudyDocument, *, check: bool = True) -> StudyPlan:
         try:
             case = case_from_text(doc.base_text, name=str(doc.base_path),
                                   base_dir=doc.base_path.parent, overrides=overrides)
+            check_budget(case.case)
             if check:
                 model = build(case)
                 s = model.meta["solver"]
@@ -651,6 +653,7 @@ def plan_study(doc: StudyDocument, *, check: bool = True) -> StudyPlan:
                                                             s.output_step))
                 except PhysicsError as exc:
                     problem = " ".join(str(exc).split())
+                check_steps(model, s)
                 if first_model is None:
                     first_model, first_case = model, case.case
             modal, at = doc.study.modal_time

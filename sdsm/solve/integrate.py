@@ -27,6 +27,49 @@ not load scipy.integrate)."""
 IMPLICIT = {"Radau", "BDF", "LSODA"}
 # Fixed-step structural integrators on M z'' + G z' + K z = f (not scipy OdeSolver classes).
 STRUCTURAL = {"generalized_alpha"}
+STABILITY_LIMIT = {"RK23": 2.6, "RK45": 3.4, "DOP853": 6.1}
+"""Largest ``h |lambda|`` each explicit method is stable for (the extent of its stability
+region along the imaginary and negative real axes, Hairer and Wanner, Solving Ordinary
+Differential Equations II, sec. IV.2): its step stays below ``STABILITY_LIMIT / omega_max``
+whatever the tolerances."""
+
+
+def least_steps(model: Model, settings) -> tuple[float, float] | None:
+    """``(steps, omega_max)``: the fewest steps an explicit method can take over the run, from
+    the highest natural frequency of the system at the start time (``omega_max^2`` the largest
+    eigenvalue of ``M^-1 K``, ``omega_max`` at least the largest of ``M^-1 G``); None for an
+    implicit or structural method, or when the matrices give no finite frequency."""
+    limit = STABILITY_LIMIT.get(settings.method)
+    if limit is None or model.n == 0:
+        return None
+    M, G, K, _ = model.matrices(settings.start_time)
+    try:
+        with np.errstate(all="ignore"):
+            MK, MG = np.linalg.solve(M, K), np.linalg.solve(M, G)
+            if not (np.isfinite(MK).all() and np.isfinite(MG).all()):
+                omega = np.inf  # a stiffness near 1e308: no step is small enough
+            else:
+                omega = max(float(np.sqrt(np.abs(np.linalg.eigvals(MK)).max())),
+                            float(np.abs(np.linalg.eigvals(MG)).max()))
+    except np.linalg.LinAlgError:
+        return None
+    return (settings.end_time - settings.start_time) * omega / limit, omega
+
+
+def check_steps(model: Model, settings) -> None:
+    """Refuse an explicit-method run that needs more than ``solver.max_steps`` steps (a stiff
+    model, a very long run) before it starts (see :func:`least_steps`)."""
+    least = least_steps(model, settings)
+    if least is None or not least[0] > settings.max_steps:
+        return
+    steps, omega = least
+    raise CaseError(
+        f"the run needs at least {steps:.3g} {settings.method} steps (its highest natural "
+        f"frequency {omega / (2 * np.pi):.3g} Hz over {settings.end_time - settings.start_time:g}"
+        f" s: an explicit method's step stays below {STABILITY_LIMIT[settings.method]:g} / "
+        f"omega), more than solver.max_steps {settings.max_steps}; use an implicit method "
+        "(Radau, BDF, generalized_alpha), shorten the run or raise solver.max_steps",
+        key=("solver", "max_steps"))
 
 
 def initial_state(model: Model, initial=None) -> tuple[np.ndarray, np.ndarray]:
@@ -70,6 +113,8 @@ def run(model: Model, solver=None, *, progress: Callable[[float], None] | None =
     """
     settings = solver if solver is not None else model.meta["solver"]
     times = output_times(settings.start_time, settings.end_time, settings.output_step)
+    if resume_from is None:
+        check_steps(model, settings)
     end, failure = _reachable(model, times)
     loop = _Loop(model, settings, times, end, resume_from)
     if resume_from is None:
@@ -193,7 +238,8 @@ def _march_ode(model, settings, loop: _Loop, stop, progress) -> None:
         first = None
         integrator = getattr(scipy.integrate, settings.method)(fun, ta, ya, tb, **opts)
         try:
-            _advance(integrator, times, loop, settings.method, progress, stop)
+            _advance(integrator, times, loop, settings.method, progress, stop,
+                     settings.max_steps)
         except _Stop:
             raise loop.interrupted(integrator.t, integrator.y.copy(), segment=s,
                                    step=getattr(integrator, "h_abs", None)) from None
@@ -212,10 +258,12 @@ def _marked(message: str, t: float, state=None) -> PhysicsError:
     return exc
 
 
-def _advance(integrator, times, loop: _Loop, method, progress, stop) -> None:
+def _advance(integrator, times, loop: _Loop, method, progress, stop,
+             max_steps: int | None = None) -> None:
     """Step ``integrator`` to the end of its segment, filling ``loop.y`` at the output times it
     passes (from index ``loop.k``). A law breakpoint ends a segment, so no step straddles a
-    jump of a law's jerk. ``stop()`` is asked before every step."""
+    jump of a law's jerk. ``stop()`` is asked before every step; ``loop.counts["steps"]``
+    reaching ``max_steps`` (the run's, over all segments) is a physics error."""
     counts, y, end = loop.counts, loop.y, loop.end
     try:
         while integrator.status == "running":
@@ -227,6 +275,13 @@ def _advance(integrator, times, loop: _Loop, method, progress, stop) -> None:
                 raise _marked(f"numerical failure at t = {integrator.t:.6g} s ({method}): "
                               f"{type(exc).__name__}: {exc}", integrator.t) from None
             counts["steps"] += 1
+            if max_steps is not None and counts["steps"] >= max_steps \
+                    and integrator.status == "running":
+                raise _marked(f"solver.max_steps: {max_steps} integrator steps "
+                              f"taken at t = {integrator.t:.6g} s of {times[-1]:g} s ({method}: "
+                              "a stiff model under an explicit method, or a very long run); "
+                              "raise solver.max_steps, or choose an implicit method",
+                              integrator.t)
             if integrator.status == "failed":
                 raise _marked(f"integrator {method} failed at t = {integrator.t:.6g} s: "
                               f"{message}", integrator.t)
