@@ -257,7 +257,7 @@ def test_run_reports_every_error_as_validate_does_and_suggests_the_closest_key(t
         f"error: {case}:14: solver.end_time: required key missing",
         f"error: {case}:14: solver: unknown key 'endtime'; did you mean 'end_time'? (expected "
         "one of: start_time, end_time, output_step, method, rtol, atol, max_step, "
-        "spectral_radius)",
+        "spectral_radius, max_steps)",
     ]
     for command in ("validate", "run"):
         res = invoke(command, case)
@@ -267,7 +267,8 @@ def test_run_reports_every_error_as_validate_does_and_suggests_the_closest_key(t
     res = invoke("run", write(tmp_path, changed(("solver: {", "solver: {colour: red, "))))
     assert res.stderr.splitlines() == [
         f"error: {tmp_path / 'case.yaml'}:14: solver: unknown key 'colour' (expected one of: "
-        "start_time, end_time, output_step, method, rtol, atol, max_step, spectral_radius)"]
+        "start_time, end_time, output_step, method, rtol, atol, max_step, spectral_radius, "
+        "max_steps)"]
 
 
 def test_the_readme_annotated_case_has_no_warning():
