@@ -225,6 +225,8 @@ class Kernel:
         c, n = self.fill(t), self.n
         scale = self._scale.get((wm, wg, wk))
         if scale is None:
+            if len(self._scale) >= 16:  # adaptive steps: new weights at nearly every step
+                self._scale.clear()
             scale = np.concatenate([np.full(self.pos[k].size, w) for k, w in
                                     zip("MGK", (wm, wg, wk))])
             self._scale[(wm, wg, wk)] = scale

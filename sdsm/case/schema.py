@@ -494,12 +494,14 @@ class Solver(_Model):
     end_time: Finite = Field(description="End time [s]; must exceed start_time.")
     output_step: Positive = Field(description="Time between output samples [s].")
     method: Literal[
-        "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA", "generalized_alpha"
+        "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA", "GA", "generalized_alpha"
     ] = Field(
         "DOP853",
         description="Integrator; Radau, BDF and LSODA are implicit and get the analytic Jacobian; "
-        "generalized_alpha is the fixed-step structural integrator of Chung and Hulbert (1993) "
-        "(second order, high-mode damping set by spectral_radius; rtol and atol unused).",
+        "GA is generalized-alpha (Chung and Hulbert 1993) with a local error estimate and "
+        "adaptive steps (second order; rtol and atol bound the error of the run; high-mode "
+        "damping set by spectral_radius); generalized_alpha is the same scheme with fixed steps "
+        "(rtol and atol unused).",
     )
     rtol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-8, description="Relative tolerance [-].")
     atol: Annotated[float, Field(gt=0)] = Field(
@@ -507,13 +509,14 @@ class Solver(_Model):
     )
     max_step: Positive | None = Field(
         None,
-        description="Largest step [s]; default unlimited. For generalized_alpha it sets the "
+        description="Largest step [s]; default unlimited (GA: as for the scipy methods). For "
+        "generalized_alpha it sets the "
         "fixed step: each output interval is divided into the fewest equal steps not larger "
         "than max_step (default: one step per output_step).",
     )
     spectral_radius: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] = Field(
         0.9,
-        description="generalized_alpha only: spectral radius at infinity rho_inf [-]; 1 = no "
+        description="GA and generalized_alpha only: spectral radius at infinity rho_inf [-]; 1 = no "
         "numerical dissipation (trapezoidal rule), 0 = the highest modes are annihilated in a "
         "few steps. Low modes stay second-order accurate for any value.",
     )

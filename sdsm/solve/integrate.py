@@ -1,8 +1,10 @@
 """Time integration of an assembled model.
 
-The loop drives one of scipy's ``OdeSolver`` classes step by step (what ``solve_ivp`` does
-internally), evaluates its dense output at the output times, checks the state after each step
-and reports progress; implicit methods get the analytic Jacobian of :func:`first_order`.
+The loop drives one of scipy's ``OdeSolver`` classes, or the error-controlled
+generalized-alpha integrator ``GA`` (:mod:`sdsm.solve.adaptive_alpha`, the same interface),
+step by step (what ``solve_ivp`` does internally), evaluates its dense output at the output
+times, checks the state after each step and reports progress; implicit methods get the analytic
+Jacobian of :func:`first_order`.
 """
 from __future__ import annotations
 
@@ -27,6 +29,9 @@ not load scipy.integrate)."""
 IMPLICIT = {"Radau", "BDF", "LSODA"}
 # Fixed-step structural integrators on M z'' + G z' + K z = f (not scipy OdeSolver classes).
 STRUCTURAL = {"generalized_alpha"}
+# Error-controlled structural integrators with the OdeSolver interface, driven by the same loop
+# as the scipy methods; their checkpoint state is ``(z, z', a)``.
+ADAPTIVE = {"GA"}
 
 
 def initial_state(model: Model, initial=None) -> tuple[np.ndarray, np.ndarray]:
@@ -158,11 +163,35 @@ def _check_resumable(ckpt: Checkpoint, model: Model, settings, times) -> None:
 
 
 def _march_ode(model, settings, loop: _Loop, stop, progress) -> None:
-    """The scipy ``OdeSolver`` loop, segment by segment (a law breakpoint ends a segment)."""
+    """The ``OdeSolver`` loop (scipy's methods and ``GA``), segment by segment (a law
+    breakpoint ends a segment)."""
     times, end = loop.times, loop.end
     t_end = float(times[end - 1])
     if not t_end > times[0]:
         return
+    make = _adaptive_factory(model, settings, times) if settings.method in ADAPTIVE else \
+        _scipy_factory(model, settings)
+    bounds = [b for b in model.meta.get("breakpoints", ()) if b < t_end] + [t_end]
+    segment, ta, ya, first = 0, float(times[0]), loop.y[0].copy(), None
+    if loop.resume is not None:
+        r = loop.resume
+        segment, ta, ya, first = r.segment, r.time, np.array(r.state, dtype=float), r.step
+    for s in range(segment, len(bounds)):
+        tb = bounds[s]
+        integrator = make(ta, ya, tb, min(first, tb - ta) if first is not None and tb > ta
+                          else None)
+        first = None
+        try:
+            _advance(integrator, times, loop, settings.method, progress, stop)
+        except _Stop:
+            raise loop.interrupted(integrator.t, np.array(getattr(integrator, "state",
+                                                                   integrator.y)),
+                                   segment=s, step=getattr(integrator, "h_abs", None)) from None
+        ta, ya = tb, integrator.y.copy()
+
+
+def _scipy_factory(model, settings):
+    """``make(t0, y0, t_bound, first_step)``: scipy's ``OdeSolver`` of ``settings.method``."""
     import scipy.integrate
 
     fun, jac = first_order(model)
@@ -171,24 +200,27 @@ def _march_ode(model, settings, loop: _Loop, stop, progress) -> None:
         options["max_step"] = settings.max_step
     if settings.method in IMPLICIT:
         options["jac"] = jac
-    bounds = [b for b in model.meta.get("breakpoints", ()) if b < t_end] + [t_end]
-    segment, ta, ya, first = 0, float(times[0]), loop.y[0].copy(), None
-    if loop.resume is not None:
-        r = loop.resume
-        segment, ta, ya, first = r.segment, r.time, np.array(r.state, dtype=float), r.step
-    for s in range(segment, len(bounds)):
-        tb = bounds[s]
-        opts = dict(options)
-        if first is not None and tb > ta:
-            opts["first_step"] = min(first, tb - ta)
-        first = None
-        integrator = getattr(scipy.integrate, settings.method)(fun, ta, ya, tb, **opts)
-        try:
-            _advance(integrator, times, loop, settings.method, progress, stop)
-        except _Stop:
-            raise loop.interrupted(integrator.t, integrator.y.copy(), segment=s,
-                                   step=getattr(integrator, "h_abs", None)) from None
-        ta, ya = tb, integrator.y.copy()
+    cls = getattr(scipy.integrate, settings.method)
+
+    def make(t0, y0, t_bound, first_step):
+        opts = options if first_step is None else dict(options, first_step=first_step)
+        return cls(fun, t0, y0, t_bound, **opts)
+
+    return make
+
+
+def _adaptive_factory(model, settings, times):
+    """``make(t0, y0, t_bound, first_step)``: :mod:`sdsm.solve.adaptive_alpha` with the
+    error per unit step of the whole run (its span ``T``)."""
+    from sdsm.solve import adaptive_alpha
+
+    span = float(times[-1] - times[0])
+
+    def make(t0, y0, t_bound, first_step):
+        return adaptive_alpha.solver(model, settings, t0, y0, t_bound, span=span,
+                                     first_step=first_step)
+
+    return make
 
 
 class _Stop(Exception):

@@ -17,7 +17,8 @@ whole step, as from a digital controller with a sample-and-hold output). ``B`` c
 case's ``actuators`` (:mod:`sdsm.assembly.actuators`); an actuator not named in ``inputs`` is
 zero. The integrator is the case's: an ``OdeSolver`` restarted at every step (the input jumps
 there) and at the law breakpoints inside it, through the same loop as :func:`sdsm.run`
-(:func:`sdsm.solve.integrate._advance`), or the generalized-alpha integrator on the step.
+(:func:`sdsm.solve.integrate._advance`; the error-controlled generalized-alpha ``GA`` in the
+same way), or the fixed-step generalized-alpha integrator on the step.
 With zero inputs and steps equal to ``output_step`` the stepped run equals :func:`sdsm.run`
 to the solver tolerance.
 """
@@ -35,9 +36,9 @@ from sdsm.assembly.actuators import Control
 from sdsm.assembly.model import Model, first_order
 from sdsm.errors import InputError
 from sdsm.post.channels import ChannelError
-from sdsm.solve import generalized_alpha
+from sdsm.solve import adaptive_alpha, generalized_alpha
 from sdsm.solve.integrate import (
-    IMPLICIT, STRUCTURAL, _advance, check_configuration, initial_state, output_times,
+    ADAPTIVE, IMPLICIT, STRUCTURAL, _advance, check_configuration, initial_state, output_times,
 )
 from sdsm.solve.result import InputSeries, Result
 
@@ -257,7 +258,14 @@ class Simulation:
         ta, ya = t0, self._y.copy()
         buffer = np.empty((2, ya.size))
         for tb in inside + [t1]:
-            integrator = getattr(scipy.integrate, s.method)(self._fun, ta, ya, tb, **options)
+            if s.method in ADAPTIVE:
+                # the tolerance is spent per unit step of the whole run, as in sdsm.run
+                integrator = adaptive_alpha.solver(
+                    self.model, s, ta, ya, tb, span=self.end_time - self.start_time,
+                    load=self._load)
+            else:
+                integrator = getattr(scipy.integrate, s.method)(self._fun, ta, ya, tb,
+                                                                **options)
             segment = SimpleNamespace(counts=self._counts, y=buffer, end=2, k=1)
             _advance(integrator, np.array([ta, tb]), segment, s.method, None, _never)
             ta, ya = tb, integrator.y.copy()
