@@ -104,7 +104,7 @@ def _weighted_error(result, reference):
 
 
 def test_error_is_within_a_few_tolerances_and_scales_with_it(string_runs):
-    """Measured 2.6 .. 3.3 tolerances over four decades (rho_inf 0.9): the error of the run is
+    """Measured 2.4 .. 3.1 tolerances over four decades (rho_inf 0.9): the error of the run is
     proportional to the tolerance, at most 10 tolerances and not wastefully below it."""
     _, reference, runs = string_runs
     errors = np.array([_weighted_error(runs[tol], reference) for tol in TOLERANCES])
@@ -118,9 +118,10 @@ def test_error_is_within_a_few_tolerances_and_scales_with_it(string_runs):
 
 def test_steps_grow_as_the_inverse_square_root_of_the_tolerance(string_runs):
     """Second order with the error per unit step: steps ~ tol^(-1/2) (measured slope -0.50),
-    at most 12 tol^(-1/2) steps here (measured 8.3 .. 8.6), and one matrix evaluation and
-    one LU solve per attempted step (rejections included) plus two per segment for the
-    start (the acceleration and the probe of the first step): measured under 2 % rejected."""
+    at most 12 tol^(-1/2) steps here (measured 9.2 .. 9.3), and one matrix evaluation and
+    one LU solve per attempted step (rejections included) plus two evaluations per segment
+    for the start (the acceleration and the probe of the first step); at most 10 % of the
+    attempts rejected (measured 0 .. 4 %)."""
     _, _, runs = string_runs
     steps = np.array([runs[t].stats["steps"] for t in TOLERANCES])
     slope = np.polyfit(np.log(TOLERANCES), np.log(steps), 1)[0]
