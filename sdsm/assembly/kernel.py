@@ -74,6 +74,9 @@ class Kernel:
         self._pos_all = np.concatenate([self.pos[k] for k in "MGK"])
         self._flat_all = np.concatenate([self._flat[k] for k in "MGK"])
         self._scale = {}
+        # indicators of the M, G and K entries of _pos_all (the weights of one step system)
+        self._kinds = tuple(np.concatenate([np.full(self.pos[j].size, float(j == k))
+                                            for j in "MGK"]) for k in "MGK")
         self._mass(model)
 
     # ------------------------------------------------------------------ assembly (once)
@@ -225,11 +228,10 @@ class Kernel:
         c, n = self.fill(t), self.n
         scale = self._scale.get((wm, wg, wk))
         if scale is None:
-            if len(self._scale) >= 16:  # adaptive steps: new weights at nearly every step
-                self._scale.clear()
-            scale = np.concatenate([np.full(self.pos[k].size, w) for k, w in
-                                    zip("MGK", (wm, wg, wk))])
-            self._scale[(wm, wg, wk)] = scale
+            mm, mg, mk = self._kinds
+            scale = wm * mm + wg * mg + wk * mk
+            if len(self._scale) < 16:  # fixed steps reuse their weights; adaptive ones do not
+                self._scale[(wm, wg, wk)] = scale
         A = ((c[self._pos_all] * scale) @ self._flat_all).reshape(n, n)
         self.e[: 3 * n] = state
         return A, self.Ha @ (c[self.ria] * self.e[self.cia])

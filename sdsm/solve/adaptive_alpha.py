@@ -93,7 +93,7 @@ def error_constant(rho_inf: float) -> float:
 
 
 def _rms(x: np.ndarray) -> float:
-    return float(np.sqrt(np.mean(x * x))) if x.size else 0.0
+    return math.sqrt(float(np.dot(x, x)) / x.size) if x.size else 0.0
 
 
 class AdaptiveAlpha:
