@@ -29,10 +29,11 @@ and ``h z''' = a_{n+1} - a_n + O(h^2)``, hence the estimate
 
 For Newmark's average acceleration (``rho_inf = 1``: ``alpha_m = alpha_f``, ``beta = 1/4``)
 ``C = 1/12``, Zienkiewicz and Xie's ``(beta - 1/6)``; ``C = 0.084`` for ``rho_inf = 0.9`` and
-``1/3`` for ``rho_inf = 0`` (:func:`error_constant`). (The velocity update
-``h [(1 - gamma) a_n + gamma a_{n+1}] = h z'' + h^2/2 z''' + O(h^3)`` holds for
-``gamma = 1/2 - alpha_m + alpha_f``: velocities are one order better per step and follow the
-displacements, so the estimate is on ``z``.)
+``1/3`` for ``rho_inf = 0`` (:func:`error_constant`). The velocity update
+``h [(1 - gamma) a_n + gamma a_{n+1}] = h z'' + h^2/2 z''' + O(h^3)`` is consistent to the
+same order for ``gamma = 1/2 - alpha_m + alpha_f``; its error follows that of the
+displacements, which the estimate measures (the tests find the velocity error proportional to
+the tolerance as well).
 
 Error norm and tolerance. As in scipy's ``solve_ivp``: the weighted RMS norm
 ``||e / (atol + rtol max(|d_n|, |d_{n+1}|))||``. A second-order method whose local error were
