@@ -205,3 +205,12 @@ def test_simulation_steps_with_ga_agree_with_run(travel):
     assert got.time[-1] == pytest.approx(0.6)
     scale = 1e-6 + 1e-4 * np.abs(result.z[k])
     assert np.sqrt(np.mean(((got.z[-1] - result.z[k]) / scale) ** 2)) < 10.0
+
+
+def test_doctests():
+    import doctest
+
+    from sdsm.solve import adaptive_alpha
+
+    result = doctest.testmod(adaptive_alpha)
+    assert result.attempted == 2 and result.failed == 0
