@@ -213,4 +213,4 @@ def test_doctests():
     from sdsm.solve import adaptive_alpha
 
     result = doctest.testmod(adaptive_alpha)
-    assert result.attempted == 2 and result.failed == 0
+    assert result.attempted >= 2 and result.failed == 0
