@@ -510,15 +510,14 @@ class Solver(_Model):
     max_step: Positive | None = Field(
         None,
         description="Largest step [s]; default unlimited (GA: as for the scipy methods). For "
-        "generalized_alpha it sets the "
-        "fixed step: each output interval is divided into the fewest equal steps not larger "
-        "than max_step (default: one step per output_step).",
+        "generalized_alpha it sets the fixed step: each output interval is divided into the "
+        "fewest equal steps not larger than max_step (default: one step per output_step).",
     )
     spectral_radius: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] = Field(
         0.9,
-        description="GA and generalized_alpha only: spectral radius at infinity rho_inf [-]; 1 = no "
-        "numerical dissipation (trapezoidal rule), 0 = the highest modes are annihilated in a "
-        "few steps. Low modes stay second-order accurate for any value.",
+        description="GA and generalized_alpha only: spectral radius at infinity rho_inf [-]; "
+        "1 = no numerical dissipation (trapezoidal rule), 0 = the highest modes are annihilated "
+        "in a few steps. Low modes stay second-order accurate for any value.",
     )
 
 
