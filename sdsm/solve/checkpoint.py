@@ -293,7 +293,7 @@ def _fits(ckpt: Checkpoint, path, model) -> None:
         raise _bad(path, "times", f"{ckpt.times}, this run has the output times "
                    f"({grid[0]:g}, {grid[-1]:g}, {grid.size})")
     n = model.n
-    width = 3 * n if s.method == "generalized_alpha" else 2 * n
+    width = 3 * n if s.method in ("generalized_alpha", "GA") else 2 * n
     if ckpt.state.size != width:
         raise _bad(path, "state", f"{ckpt.state.size} values, this model needs {width} "
                    f"({width // n} x {n} coordinates)")
