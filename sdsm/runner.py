@@ -7,20 +7,34 @@ task do (:func:`run_case`).
   the checkpoint ``<output>.ckpt`` is written, then the partial result (``complete = False``,
   ``outcome = interrupted``, ``time_reached``), and :class:`~sdsm.errors.Interrupted` is raised
   (exit code 75). ``resume=True`` continues from the checkpoint.
+- ``SIGTERM`` while the finished run is written (modes, result, post-processing) stops the
+  write within a block of rows: the temporary is removed, the whole integration is saved as a
+  *finished* checkpoint (seconds, not the minutes a large result can take, so it fits a
+  scheduler's grace time) and :class:`~sdsm.errors.Interrupted` is raised (exit code 75);
+  ``resume=True`` then only writes the result. ``SIGINT`` there stops the write the same way
+  and leaves nothing (exit code 130). Before the integration (building the model) both end the
+  process at once (143, 130): nothing is written yet.
 - A physics error during the run (integrator failure, non-finite state, a rope going slack or a
   length reaching zero later in the run) keeps the result up to that point (``complete =
   False``, ``outcome = failed``, the message) and re-raises the :class:`~sdsm.errors.PhysicsError`
   (exit code 3).
+- An existing checkpoint is never silently replaced: without ``resume`` a run refuses to start
+  while ``<output>.ckpt`` exists (continue it with ``resume=True``, or give ``force=True`` to
+  start again; the old checkpoint is then replaced by the next one, or removed when the run
+  completes). Paths are checked before the run: a symlink, special file or a file that is not
+  ours at the result or checkpoint path is refused (:mod:`sdsm.output.atomic`).
 """
 from __future__ import annotations
 
 import contextlib
 import os
+import signal
 import sys
 from pathlib import Path
 from typing import Callable, Optional
 
 from sdsm.errors import CaseError, Interrupted, OutputError, PhysicsError
+from sdsm.output.atomic import check_target
 from sdsm.solve import checkpoint as _checkpoint
 from sdsm.solve import stop as _stop
 
@@ -30,7 +44,8 @@ AUTO = "auto"
 
 def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str = False,
              progress: Optional[Callable[[float], None]] = None, modes_at: Optional[float] = None,
-             extra_attrs: Optional[dict] = None, handle_signals: bool = True):
+             extra_attrs: Optional[dict] = None, handle_signals: bool = True,
+             force: bool = False):
     """Build, integrate and write the case ``doc``; returns ``(path written, result)``.
 
     Parameters
@@ -49,30 +64,66 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
         :func:`sdsm.output.hdf5.write_result`.
     handle_signals : bool
         Catch ``SIGTERM`` during the run (main thread only) to stop with a checkpoint.
+    force : bool
+        Replace a regular file at the result or checkpoint path that is not ours, and start
+        again although a checkpoint exists (without ``resume``).
     """
     import sdsm.api as api  # looked up at call time: tests may stand in for api.run
     from sdsm.output.hdf5 import resolve_output, write_result
 
+    model = api.build(doc)
+    target = resolve_output(doc, path, force=force)
+    ckpt_path = _checkpoint.path_for(target)
+    check_target(ckpt_path, _checkpoint.CHECKPOINT, force=force)
+    start = _start(doc, ckpt_path, resume, force)
     armed = _stop.armed() if handle_signals else contextlib.nullcontext()
     with armed:
-        model = api.build(doc)
-        target = resolve_output(doc, path)
-        ckpt_path = _checkpoint.path_for(target)
-        start = _start(doc, ckpt_path, resume)
         try:
             result = api.run(model, progress=progress, resume_from=start)
         except Interrupted as exc:
-            _checkpoint.save(exc.checkpoint, ckpt_path, doc)
-            write_result(exc.partial, doc, target, extra_attrs=extra_attrs)
-            raise Interrupted(f"{exc}; checkpoint {ckpt_path}, partial result {target} "
-                              "(complete = false); continue with --resume", time=exc.time,
-                              partial=exc.partial, checkpoint=exc.checkpoint) from None
+            raise _interrupted(exc, doc, target, ckpt_path, extra_attrs, force) from None
         except PhysicsError as exc:
-            raise _kept(exc, doc, target, extra_attrs) from None
-        frozen = api.modes(model, at=modes_at) if modes_at is not None else None
-        written = write_result(result, doc, target, modes=frozen, extra_attrs=extra_attrs)
+            raise _kept(exc, doc, target, extra_attrs, force) from None
+        try:
+            with _stop.deferred():  # signals stop the write between blocks (sdsm.solve.stop)
+                frozen = api.modes(model, at=modes_at) if modes_at is not None else None
+                _stop.poll()
+                written = write_result(result, doc, target, modes=frozen,
+                                       extra_attrs=extra_attrs, force=force)
+        except _stop.Terminated as exc:
+            ckpt = _checkpoint.finished(result)
+            _save_now(ckpt, ckpt_path, doc, force)
+            raise Interrupted(f"terminated ({signal.Signals(exc.signum).name}) while writing "
+                              f"the result of the finished run: nothing written to {target}; "
+                              f"the whole integration is in the checkpoint {ckpt_path}, "
+                              "continue with --resume (which only writes the result)",
+                              time=ckpt.time, partial=None, checkpoint=ckpt) from None
         _checkpoint.remove(ckpt_path)
     return written, result
+
+
+def _save_now(ckpt, ckpt_path: Path, doc, force: bool) -> None:
+    """Save a checkpoint to its end: a further signal meanwhile is noted and dropped (the
+    process is stopping anyway, and the checkpoint is what it keeps)."""
+    with contextlib.suppress(_stop.Terminated, KeyboardInterrupt), _stop.deferred():
+        _checkpoint.save(ckpt, ckpt_path, doc, force=force)
+
+
+def _interrupted(exc: Interrupted, doc, target: Path, ckpt_path: Path, extra_attrs,
+                 force: bool) -> Interrupted:
+    """Save the checkpoint of an interrupted integration, then its partial result (which a
+    further signal stops, the checkpoint being kept); the error saying what is where."""
+    from sdsm.output.hdf5 import write_result
+
+    _save_now(exc.checkpoint, ckpt_path, doc, force)
+    partial = f"partial result {target} (complete = false)"
+    try:
+        with _stop.deferred():
+            write_result(exc.partial, doc, target, extra_attrs=extra_attrs, force=force)
+    except (_stop.Terminated, KeyboardInterrupt):
+        partial = "no partial result (stopped again while it was written)"
+    return Interrupted(f"{exc}; checkpoint {ckpt_path}, {partial}; continue with --resume",
+                       time=exc.time, partial=exc.partial, checkpoint=exc.checkpoint)
 
 
 def progress_lines(t0: float, t1: float, prefix: str = "") -> Callable[[float], None]:
@@ -91,16 +142,22 @@ def progress_lines(t0: float, t1: float, prefix: str = "") -> Callable[[float], 
     return update
 
 
-def _start(doc, ckpt_path: Path, resume):
+def _start(doc, ckpt_path: Path, resume, force: bool = False):
     if resume is True:
         return _checkpoint.load(ckpt_path, doc)
     if resume == AUTO and ckpt_path.exists():
         with contextlib.suppress(CaseError):
             return _checkpoint.load(ckpt_path, doc)
+        return None
+    if os.path.lexists(ckpt_path) and not force:
+        raise OutputError(f"{ckpt_path}: a checkpoint of an interrupted run is there; continue "
+                          "it with --resume, or give --force to start again (the checkpoint "
+                          "is replaced by the new run's)")
     return None
 
 
-def _kept(exc: PhysicsError, doc, target: Path, extra_attrs) -> PhysicsError:
+def _kept(exc: PhysicsError, doc, target: Path, extra_attrs, force: bool = False
+          ) -> PhysicsError:
     """Write the partial result of a failed run; the error, saying where the output is."""
     from sdsm.output.hdf5 import write_result
 
@@ -108,7 +165,8 @@ def _kept(exc: PhysicsError, doc, target: Path, extra_attrs) -> PhysicsError:
     if partial is None:
         return exc
     try:
-        write_result(partial, doc, target, extra_attrs=extra_attrs)
+        with _stop.deferred():
+            write_result(partial, doc, target, extra_attrs=extra_attrs, force=force)
     except OutputError:
         return exc
     kept = PhysicsError(f"{exc}; the result up to t = {partial.time[-1]:.6g} s is kept in "

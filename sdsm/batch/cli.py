@@ -26,6 +26,9 @@ StudyArg = typer.Argument(..., help="The YAML study file.", show_default=False)
 DirArg = typer.Argument(..., help="The batch directory (holds manifest.json).",
                         show_default=False)
 DebugOpt = typer.Option(False, "--debug", help="Show the traceback of errors.")
+ForceOpt = typer.Option(False, "--force",
+                        help="Replace an existing file there that sdsm did not write (a symlink, "
+                        "directory or device is refused even so).")
 
 
 def _cli():
@@ -124,6 +127,7 @@ def plan_command(
     study: Path = StudyArg,
     output: Path = typer.Option(..., "-o", "--output", metavar="DIR",
                                 help="Batch directory to write manifest.json into (created)."),
+    force: bool = ForceOpt,
     debug: bool = DebugOpt,
 ) -> None:
     """Validate every case of a study and write the manifest of its tasks (nothing runs).
@@ -135,7 +139,7 @@ def plan_command(
         from sdsm.batch.sweep import prepare
 
         doc = load_study(study)
-        manifest = prepare(doc, output)
+        manifest = prepare(doc, output, force=force)
         typer.echo(f"{_shown(output / 'manifest.json')}: {len(manifest.tasks)} tasks of study "
                    f"{doc.name}")
 
@@ -212,12 +216,15 @@ def slurm_command(
                                         help="K tasks per array task (fewer, longer jobs)."),
     output: Optional[Path] = typer.Option(None, "-o", "--output", metavar="SCRIPT",
                                           help="Script path (default DIR/job.sbatch)."),
+    force: bool = ForceOpt,
     debug: bool = DebugOpt,
 ) -> None:
-    """Write a ready sbatch script running the planned study as a SLURM job array."""
+    """Write a ready sbatch script running the planned study as a SLURM job array (replacing
+    only a script sdsm wrote, never through a symlink; mode 0777 & ~umask)."""
     with _guard(ctx, debug):
-        from sdsm.batch.manifest import load_manifest, slurm_script
+        from sdsm.batch.manifest import SCRIPT, load_manifest, slurm_script
         from sdsm.errors import OutputError
+        from sdsm.output.atomic import write_text
 
         manifest = load_manifest(directory)
         text = slurm_script(manifest, throttle=throttle, time=time_limit, mem=mem,
@@ -225,8 +232,7 @@ def slurm_command(
         target = output if output is not None else directory / "job.sbatch"
         try:
             (directory / "logs").mkdir(parents=True, exist_ok=True)
-            target.write_text(text, encoding="utf-8")
-            target.chmod(0o755)
+            write_text(target, text, SCRIPT, force=force, executable=True)
         except OSError as exc:
             raise OutputError(f"cannot write {target}: {exc.strerror or exc}") from None
         typer.echo(str(target))

@@ -25,9 +25,14 @@ from typing import Any, Optional
 
 from sdsm.batch.study import Study, StudyDocument, StudyPlan
 from sdsm.batch.tasks import ManifestError, TaskSpec, _write_json, case_paths
+from sdsm.output.atomic import Artefact, text_starting
 
 MANIFEST_NAME = "manifest.json"
 MANIFEST_FORMAT = "sdsm-batch-manifest"
+MANIFEST = Artefact("batch manifest", text_starting(r'\{\s*"format": "' + MANIFEST_FORMAT + '"'))
+"""A manifest sdsm wrote (its first key is the format)."""
+SCRIPT = Artefact("job script", text_starting(r"#![^\n]*\n# sdsm job array"))
+"""A job script sdsm wrote (its second line says so)."""
 MANIFEST_VERSION = 1
 
 # (variable, offset added to get a 0-based index), in the order they are looked at
@@ -118,11 +123,13 @@ def _json_value(v: Any) -> Any:
     return v
 
 
-def write_manifest(plan: StudyPlan, directory: str | os.PathLike) -> Manifest:
+def write_manifest(plan: StudyPlan, directory: str | os.PathLike, *,
+                   force: bool = False) -> Manifest:
     """Write ``DIR/manifest.json`` for ``plan`` (creating DIR and DIR/cases) and return it.
 
-    Re-planning into a directory replaces its manifest; existing case outputs stay and are
-    reused when their case sha256 still matches.
+    Re-planning into a directory replaces its manifest (another file at that path only with
+    ``force``); existing case outputs stay and are reused when their case sha256 still
+    matches.
     """
     from sdsm.errors import OutputError
 
@@ -130,7 +137,7 @@ def write_manifest(plan: StudyPlan, directory: str | os.PathLike) -> Manifest:
     data = manifest_data(plan)
     try:
         (directory / "cases").mkdir(parents=True, exist_ok=True)
-        _write_json(directory / MANIFEST_NAME, data)
+        _write_json(directory / MANIFEST_NAME, data, MANIFEST, force)
     except OSError as exc:
         raise OutputError(f"cannot write the manifest to {directory / MANIFEST_NAME}: "
                           f"{exc.strerror or exc}") from None

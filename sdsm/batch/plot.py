@@ -17,6 +17,7 @@ from typing import Optional
 import numpy as np
 
 from sdsm.errors import SdsmError
+from sdsm.output.atomic import Artefact, atomic_path, file_mode, head
 
 
 class PlotError(SdsmError):
@@ -40,9 +41,20 @@ def _safe(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_\-]+", "_", text).strip("_")
 
 
+PNG = Artefact("plot", lambda path: head(path).startswith(b"\x89PNG")
+               and b"Software\x00sdsm" in head(path))
+"""A PNG sdsm wrote (its ``Software`` text chunk says sdsm)."""
+
+
 def _save(fig, path: Path) -> Path:
+    """Save ``fig`` as PNG through :func:`sdsm.output.atomic.atomic_path` (replacing only a
+    plot of sdsm)."""
+    import sdsm
+
     try:
-        fig.savefig(path, dpi=100)
+        with atomic_path(path, file_mode(), artefact=PNG) as tmp, open(tmp, "wb") as fh:
+            fig.savefig(fh, dpi=100, format="png",
+                        metadata={"Software": f"sdsm {sdsm.__version__}"})
     except OSError as exc:
         from sdsm.errors import OutputError
 

@@ -663,7 +663,8 @@ def study_schema_text() -> str:
     return json.dumps(study_json_schema(), indent=2) + "\n"
 
 
-def write_study_schema(path: str | Path) -> Path:
-    path = Path(path)
-    path.write_text(study_schema_text(), encoding="utf-8")
-    return path
+def write_study_schema(path: str | Path, *, force: bool = False) -> Path:
+    """Write the study JSON Schema to ``path`` (:func:`sdsm.output.atomic.write_text`)."""
+    from sdsm.output.atomic import SCHEMA, write_text
+
+    return write_text(path, study_schema_text(), SCHEMA, force=force)

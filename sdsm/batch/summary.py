@@ -24,10 +24,15 @@ from sdsm.batch.metrics import compute_metrics
 from sdsm.batch.tasks import (DONE, FAILED, INTERRUPTED, MISSING, PARTIAL, RUNNING, task_state,
                               write_text_atomic)
 from sdsm.errors import OutputError, SdsmError
-from sdsm.output.atomic import atomic_path, remove_stale
+from sdsm.output.atomic import (Artefact, atomic_path, file_mode, hdf5_file, hdf5_with,
+                                remove_stale, text_starting)
 
 SUMMARY_CSV = "summary.csv"
 SUMMARY_H5 = "summary.h5"
+SUMMARY_CSV_FILE = Artefact("summary table", text_starting(r"index,status(,|\n)"))
+SUMMARY_H5_FILE = Artefact("summary", hdf5_with(lambda a: "study_sha256" in a
+                                                and "sdsm_version" in a))
+"""Summaries sdsm wrote: what gathering again may replace."""
 
 
 class IncompleteError(SdsmError):
@@ -155,7 +160,7 @@ def write_summary(manifest: Manifest, rows: list[dict]) -> tuple[Path, Path]:
     csv_path = directory / SUMMARY_CSV
     h5_path = directory / SUMMARY_H5
     try:
-        write_text_atomic(csv_path, buffer.getvalue())
+        write_text_atomic(csv_path, buffer.getvalue(), SUMMARY_CSV_FILE)
         _write_h5(h5_path, manifest, rows)
     except OSError as exc:
         raise OutputError(f"cannot write the summary in {directory}: "
@@ -169,7 +174,8 @@ def _write_h5(path: Path, manifest: Manifest, rows: list[dict]) -> None:
     import sdsm
 
     string = h5py.string_dtype()
-    with atomic_path(path, 0o644) as tmp, h5py.File(tmp, "w", track_order=True) as f:
+    with atomic_path(path, file_mode(), artefact=SUMMARY_H5_FILE) as tmp, \
+            hdf5_file(tmp, track_order=True) as f:
         study = manifest.data["study"]
         f.attrs.update(sdsm_version=sdsm.__version__, study_name=study["name"],
                        study_path=study["path"], study_sha256=study["sha256"],

@@ -53,11 +53,11 @@ class SweepReport:
                 f"{len(self.failed)} failed")
 
 
-def prepare(doc: StudyDocument, directory: str | Path) -> Manifest:
+def prepare(doc: StudyDocument, directory: str | Path, *, force: bool = False) -> Manifest:
     """Validate every case and write the manifest into ``directory``."""
     check_same_study(directory, doc)
     plan = plan_study(doc)
-    return write_manifest(plan, directory)
+    return write_manifest(plan, directory, force=force)
 
 
 def sweep(doc: StudyDocument, directory: str | Path, *, workers: int = 1,

@@ -24,13 +24,15 @@ from pathlib import Path
 from typing import Optional
 
 from sdsm.errors import SdsmError
-from sdsm.output.atomic import atomic_path
+from sdsm.output.atomic import ANY, Artefact, text_starting, write_text
 
 EXIT_INTERNAL = 70
 
 DONE, MISSING, FAILED, PARTIAL = "done", "missing", "failed", "partial"
 RUNNING, INTERRUPTED, SKIPPED = "running", "interrupted", "skipped"
 LOCK_TRIES = 10
+TASK_RECORD = Artefact("task record", text_starting(r'\{\s*"index": -?[0-9]+,\s*"case_sha256": "'))
+"""A task's error record ``<index>.error.json`` (its first keys are the index and case hash)."""
 
 
 class ManifestError(SdsmError):
@@ -288,16 +290,17 @@ def error_record(spec: TaskSpec) -> Optional[dict]:
     return _error_record(spec)
 
 
-def _write_json(path: Path, data) -> None:
+def _write_json(path: Path, data, artefact: Artefact = TASK_RECORD, force: bool = False) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(path, json.dumps(data, indent=2) + "\n")
+    write_text_atomic(path, json.dumps(data, indent=2) + "\n", artefact, force=force)
 
 
-def write_text_atomic(path: Path, text: str) -> None:
+def write_text_atomic(path: Path, text: str, artefact: Artefact = ANY, *,
+                      force: bool = False) -> None:
     """Write ``text`` to a temporary file beside ``path`` and rename it onto ``path``, so
-    concurrent readers never see a partial file (mode 0644)."""
-    with atomic_path(path, 0o644) as tmp:
-        tmp.write_text(text, encoding="utf-8", newline="")
+    concurrent readers never see a partial file (:func:`sdsm.output.atomic.write_text`: only
+    an ``artefact`` of the same kind is replaced without ``force``; mode ``0666 & ~umask``)."""
+    write_text(path, text, artefact, force=force)
 
 
 def outcome_dict(outcome: TaskOutcome) -> dict:

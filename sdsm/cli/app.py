@@ -72,6 +72,10 @@ SetOpt = typer.Option(
     "or --set components.hoist.linear_density=1.3.",
 )
 DebugOpt = typer.Option(False, "--debug", help="Show the traceback of errors.")
+ForceOpt = typer.Option(
+    False, "--force",
+    help="Replace an existing regular file at the output path that sdsm did not write (a "
+    "symlink, directory or device is refused even so).")
 
 
 def _version(value: bool) -> None:
@@ -162,6 +166,10 @@ def run(
         False, "--log-progress",
         help="Print a plain progress line on stderr every 10 % of the simulated time (for "
         "batch logs)."),
+    force: bool = typer.Option(
+        False, "--force",
+        help="Replace an existing regular file at OUT.h5 (or OUT.h5.ckpt) that is not an sdsm "
+        "result (checkpoint), and start again although a checkpoint exists."),
     debug: bool = DebugOpt,
 ) -> None:
     """Integrate a case and write the HDF5 result.
@@ -171,8 +179,10 @@ def run(
     when it is a terminal.
     SIGTERM (a scheduler's time limit or preemption) stops the integration between two steps,
     writes the checkpoint OUT.h5.ckpt and the partial result (complete = false) and exits 75;
-    `--resume` continues. A physics error keeps the result up to that point (complete =
-    false) and exits 3.
+    `--resume` continues; SIGTERM while the result is written saves the finished integration
+    as the checkpoint (exit 75; `--resume` only writes the result). A physics error keeps the
+    result up to that point (complete = false) and exits 3. An existing checkpoint is not
+    replaced without --resume or --force; only sdsm results are replaced without --force.
     """
     with _guard(_debug(ctx, debug)):
         import sdsm.api as api
@@ -183,7 +193,8 @@ def run(
         with located(doc), _progress(settings.start_time, settings.end_time,
                                      enabled=not quiet and sys.stderr.isatty(),
                                      log=log_progress) as progress:
-            written, result = api.run_case(doc, output, resume=resume, progress=progress)
+            written, result = api.run_case(doc, output, resume=resume, progress=progress,
+                                           force=force)
         stats = result.stats
         shown = output if output is not None else _relative(written)
         typer.echo(
@@ -327,6 +338,7 @@ def modes(
     output: Optional[Path] = typer.Option(
         None, "-o", "--output", metavar="OUT.h5",
         help="Also write an HDF5 file with the root attributes and /modes (or /frequency_map)."),
+    force: bool = ForceOpt,
     debug: bool = DebugOpt,
 ) -> None:
     """Natural frequencies of the system frozen at one instant, or along the trip."""
@@ -339,12 +351,12 @@ def modes(
         model = api.build(doc)
         t0, t1 = model.t_span
         if along is not None:
-            _modes_along(doc, model, along, at, count, as_json, output)
+            _modes_along(doc, model, along, at, count, as_json, output, force)
             return
         if at is not None and not t0 <= at <= t1:
             raise CaseError(f"--at {at:g}: outside the run [{t0:g}, {t1:g}] s of the case "
                             "(change it with --set solver.end_time=... or solver.start_time)")
-        target = resolve_output(doc, output) if output is not None else None
+        target = resolve_output(doc, output, force=force) if output is not None else None
         from sdsm.case.locate import located
 
         with located(doc):
@@ -363,7 +375,7 @@ def modes(
             for k, (fr, om) in enumerate(zip(result.frequency, result.omega), start=1):
                 typer.echo(f"{k:>4}  {fr:>16.8g}  {om:>16.8g}")
         if target is not None:
-            write_modes(result, doc, target)
+            write_modes(result, doc, target, force=force)
             _err(f"wrote {output}")
 
 
@@ -383,7 +395,7 @@ def _along_times(text: str, span) -> "list[float]":
     return [a + (b - a) * k / (n - 1) for k in range(n)]
 
 
-def _modes_along(doc, model, along, at, count, as_json, output) -> None:
+def _modes_along(doc, model, along, at, count, as_json, output, force=False) -> None:
     from sdsm.errors import CaseError
     from sdsm.output.hdf5 import resolve_output, write_frequency_map
     from sdsm.solve.modal import frequency_map
@@ -391,7 +403,7 @@ def _modes_along(doc, model, along, at, count, as_json, output) -> None:
     if at is not None:
         raise CaseError("--at and --along exclude each other: give one")
     times = _along_times(along, model.t_span)
-    target = resolve_output(doc, output) if output is not None else None
+    target = resolve_output(doc, output, force=force) if output is not None else None
     omega = frequency_map(model, times, count)
     hz = omega / (2.0 * math.pi)
     if as_json:
@@ -404,7 +416,7 @@ def _modes_along(doc, model, along, at, count, as_json, output) -> None:
         for t, row in zip(times, hz):
             typer.echo(f"{t:>10.4g}  " + "  ".join(f"{v:>12.6g}" for v in row))
     if target is not None:
-        write_frequency_map(times, omega, doc, target)
+        write_frequency_map(times, omega, doc, target, force=force)
         _err(f"wrote {output}")
 
 
@@ -414,16 +426,19 @@ def schema(
     ctx: typer.Context,
     output: Path = typer.Option(DEFAULT_SCHEMA_PATH, "-o", "--output", metavar="PATH",
                                 help="Where to write the JSON Schema (directories are created)."),
+    force: bool = ForceOpt,
     debug: bool = DebugOpt,
 ) -> None:
-    """Write the JSON Schema of case files (for editors) and print its path."""
+    """Write the JSON Schema of case files (for editors) and print its path (replacing only a
+    schema sdsm wrote, unless --force)."""
     with _guard(_debug(ctx, debug)):
-        from sdsm.case import write_case_schema
+        from sdsm.case.jsonschema import case_schema_text
         from sdsm.errors import OutputError
+        from sdsm.output.atomic import SCHEMA, write_text
 
         try:
             output.parent.mkdir(parents=True, exist_ok=True)
-            write_case_schema(output)
+            write_text(output, case_schema_text(), SCHEMA, force=force)
         except OSError as exc:
             raise OutputError(f"cannot write the schema to {output}: "
                               f"{exc.strerror or exc}") from None

@@ -4,7 +4,9 @@ Channel names are those of :mod:`sdsm.post.channels` (``car.acceleration.lateral
 ``hoist.tension@top``, ``hoist.tension@0.5``, ...). The CSV has one row per output time; its
 header names each column ``<channel> [<units>]``, the first being ``time [s]``. Without
 channels every channel of the file is written (grid fields at ``@top`` and ``@end``). With
-``-o`` the file is written to a temporary file and renamed when complete; otherwise to stdout.
+``-o`` the file is written to a temporary file and renamed when complete (mode ``0666 &
+~umask``, like a result), replacing only a CSV export of sdsm (its first column is ``time
+[s]``) unless ``force``; otherwise to stdout.
 """
 import csv
 import io
@@ -12,6 +14,9 @@ from pathlib import Path
 from typing import List, Optional
 
 import typer
+
+CSV_EXPORT_HEAD = r"time \[s\](,|\n)"
+"""How the header of a CSV export begins (what recognises an existing export as ours)."""
 
 
 def channel_units(path, names) -> dict[str, str]:
@@ -32,7 +37,7 @@ def channel_units(path, names) -> dict[str, str]:
     return out
 
 
-def export_csv(result, channels=(), output=None, *, stream=None) -> list[str]:
+def export_csv(result, channels=(), output=None, *, stream=None, force=False) -> list[str]:
     """Write ``channels`` (default: all) of the result file ``result`` as CSV to ``output``
     (atomically) or to ``stream``; returns the channel names written.
 
@@ -45,12 +50,15 @@ def export_csv(result, channels=(), output=None, *, stream=None) -> list[str]:
         ``output`` cannot be written.
     """
     from sdsm.errors import CaseError, OutputError
-    from sdsm.output.atomic import atomic_path
+    from sdsm.output.atomic import Artefact, check_target, text_starting, write_text
     from sdsm.post.channels import ChannelError, list_channels, read_channels
 
     result = Path(result)
     if not result.is_file():
         raise CaseError(f"{result}: no such result file")
+    artefact = Artefact("CSV export", text_starting(CSV_EXPORT_HEAD))
+    if output is not None:  # refused before anything is read
+        check_target(output, artefact, force=force)
     try:
         names = [n for n in (list(channels) or list_channels(result)) if n != "time"]
         data = read_channels(result, ["time"] + names)
@@ -68,10 +76,8 @@ def export_csv(result, channels=(), output=None, *, stream=None) -> list[str]:
     if output is None:
         (stream or typer.get_text_stream("stdout")).write(text.getvalue())
         return names
-    target = Path(output)
     try:
-        with atomic_path(target) as tmp:
-            tmp.write_text(text.getvalue(), encoding="utf-8", newline="")
+        write_text(output, text.getvalue(), artefact, force=force)
     except OSError as exc:
         raise OutputError(f"cannot write {output}: {exc.strerror or exc}") from None
     return names
@@ -86,6 +92,9 @@ def export_command(
     as_csv: bool = typer.Option(False, "--csv", help="Write CSV (the export format)."),
     output: Optional[Path] = typer.Option(None, "-o", "--output", metavar="FILE",
                                           help="Write to FILE instead of stdout."),
+    force: bool = typer.Option(False, "--force",
+                               help="Replace an existing FILE that is not a CSV export of sdsm "
+                               "(a symlink, directory or device is refused even so)."),
     debug: bool = typer.Option(False, "--debug", help="Show the traceback of errors."),
 ) -> None:
     """Export named channels of a result file (CSV: one row per output time)."""
@@ -96,7 +105,7 @@ def export_command(
 
         if not as_csv:
             raise CaseError("give the format: --csv (the only export format)")
-        names = export_csv(result, channels or (), output)
+        names = export_csv(result, channels or (), output, force=force)
         if output is not None:
             cli._err(f"wrote {len(names)} channels to {output}")
 

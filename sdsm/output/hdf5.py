@@ -18,7 +18,11 @@ authoritative description; ``tests/test_output.py`` checks written files against
 Every dataset has the string attributes ``units`` and ``description``; the time series are
 chunked and gzip-compressed. The file is written to a temporary file in the target directory
 and renamed onto the target only when complete, so a failed or interrupted write never leaves
-a partial result under the target name.
+a partial result under the target name; only a regular file that is an sdsm result is replaced
+(:data:`RESULT`; anything else only with ``force``, a symlink or special file never, see
+:mod:`sdsm.output.atomic`). Between blocks of rows the writer looks for a stop request
+(:func:`sdsm.solve.stop.poll`) and for a failed write (a full disk), so either ends the write
+within a block.
 """
 from __future__ import annotations
 
@@ -33,7 +37,8 @@ from typing import Any
 import numpy as np
 
 from sdsm.errors import OutputError
-from sdsm.output.atomic import atomic_path, temporary
+from sdsm.output.atomic import (Artefact, atomic_path, check_target, file_mode, hdf5_file,
+                                hdf5_with, raise_write_error, temporary)
 from sdsm.output.coordinates import common_unit, coordinate_units
 
 DEFAULT_DIRECTORY = "outputs"
@@ -82,6 +87,10 @@ ROTATION_INFO: dict[str, tuple[str, str]] = {
 }
 STATS_PREFIX = "solver_"
 
+RESULT = Artefact("result", hdf5_with(lambda a: "case_sha256" in a and "sdsm_version" in a
+                                      and "kind" not in a))
+"""An sdsm result file (also a modes-only file): what a result write may replace."""
+
 
 # --------------------------------------------------------------------------- paths
 def default_path(doc) -> Path:
@@ -97,23 +106,26 @@ def target_path(doc, path: str | os.PathLike | None = None) -> tuple[Path, bool]
     return default_path(doc), doc.case.output.path is None
 
 
-def check_writable(path: str | os.PathLike, *, create_parents: bool = False) -> Path:
+def check_writable(path: str | os.PathLike, *, create_parents: bool = False,
+                   force: bool = False) -> Path:
     """Check that a result can be written to ``path`` and return it as an absolute path.
 
-    The directory must exist (or, with ``create_parents``, be creatable) and accept a new file:
+    What is at ``path`` must be nothing or a regular file that is an sdsm result (another
+    regular file only with ``force``; see :func:`sdsm.output.atomic.check_target`). The
+    directory must exist (or, with ``create_parents``, be creatable) and accept a new file:
     this creates and removes a temporary file there, which is a real test also for root (for
     whom permission bits do not count) and for read-only file systems.
 
     Raises
     ------
     OutputError
-        When ``path`` is a directory, its directory is missing, not a directory or not
+        When ``path`` is a symlink, directory, device, FIFO or socket, a file that is not an
+        sdsm result (without ``force``), or its directory is missing, not a directory or not
         writable; the one-line message names the path.
     """
     target = Path(os.path.abspath(os.fspath(path)))
     shown = os.fspath(path)
-    if target.is_dir():
-        raise OutputError(f"cannot write result to {shown}: it is a directory")
+    check_target(target, RESULT, force=force, shown=shown)
     parent = target.parent
     if create_parents:
         try:
@@ -139,16 +151,16 @@ def check_writable(path: str | os.PathLike, *, create_parents: bool = False) -> 
     return target
 
 
-def resolve_output(doc, path: str | os.PathLike | None = None) -> Path:
+def resolve_output(doc, path: str | os.PathLike | None = None, *, force: bool = False) -> Path:
     """:func:`check_writable` for the target of ``doc`` (creating ``outputs/`` for the default
     path; a path given by the user or the case must be in an existing directory)."""
     target, is_default = target_path(doc, path)
-    return check_writable(target, create_parents=is_default)
+    return check_writable(target, create_parents=is_default, force=force)
 
 
 # --------------------------------------------------------------------------- writing
 def write_result(result, doc, path: str | os.PathLike | None = None, *, modes=None,
-                 extra_attrs=None) -> Path:
+                 extra_attrs=None, force: bool = False) -> Path:
     """Write ``result`` (a :class:`~sdsm.solve.result.Result`) of the case ``doc`` to HDF5.
 
     Parameters
@@ -167,6 +179,9 @@ def write_result(result, doc, path: str | os.PathLike | None = None, *, modes=No
         Additional root attributes (name -> str, number, bool; other values as JSON), written
         after the standard ones (which they may not replace) and before ``complete``; parameter
         studies record the study text, task index and overrides this way.
+    force : bool
+        Also replace a regular file at ``path`` that is not an sdsm result (never a symlink,
+        directory or special file).
 
     Returns
     -------
@@ -176,34 +191,38 @@ def write_result(result, doc, path: str | os.PathLike | None = None, *, modes=No
     Raises
     ------
     OutputError
-        When the file cannot be written (names the path); nothing is left behind.
+        When the file cannot be written or what is at ``path`` may not be replaced (names the
+        path); nothing is left behind.
     """
-    return _write_file(doc, path, result=result, modes=modes, extra_attrs=extra_attrs)
+    return _write_file(doc, path, result=result, modes=modes, extra_attrs=extra_attrs,
+                       force=force)
 
 
-def write_modes(modes, doc, path: str | os.PathLike | None = None) -> Path:
+def write_modes(modes, doc, path: str | os.PathLike | None = None, *,
+                force: bool = False) -> Path:
     """Write a file with the root attributes and only ``/modes`` (what ``sdsm modes -o`` does).
 
     ``status`` is 0 and ``message`` is ``modes only``; there are no ``solver_*`` attributes.
     """
-    return _write_file(doc, path, result=None, modes=modes)
+    return _write_file(doc, path, result=None, modes=modes, force=force)
 
 
-def write_frequency_map(times, omega, doc, path: str | os.PathLike | None = None) -> Path:
+def write_frequency_map(times, omega, doc, path: str | os.PathLike | None = None, *,
+                        force: bool = False) -> Path:
     """Write a file with the root attributes and only ``/frequency_map``: the natural
     frequencies of the frozen system at a series of times along the trip (``sdsm modes
     --along T0:T1:N -o``)."""
-    return _write_file(doc, path, result=None, modes=None, frequency_map=(times, omega))
+    return _write_file(doc, path, result=None, modes=None, frequency_map=(times, omega),
+                       force=force)
 
 
-def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=None) -> Path:
-    import h5py
-
-    target = resolve_output(doc, path)
+def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=None,
+                force=False) -> Path:
+    target = resolve_output(doc, path, force=force)
     shown = os.fspath(path) if path is not None else os.fspath(target_path(doc)[0])
     try:
-        with atomic_path(target, 0o666 & ~_umask()) as tmp, \
-                h5py.File(tmp, "w", track_order=True, rdcc_nbytes=CHUNK_CACHE) as f:
+        with atomic_path(target, file_mode(), artefact=RESULT, force=force, shown=shown) as tmp, \
+                hdf5_file(tmp, track_order=True, rdcc_nbytes=CHUNK_CACHE) as f:
             _write_root(f, doc, result)
             for key, value in (extra_attrs or {}).items():
                 if key in f.attrs or key == "complete":
@@ -211,17 +230,29 @@ def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=Non
                 f.attrs[key] = _attr_value(value)
             if result is not None:
                 _write_run(f, result, doc.case.output)
+                _poll(f)
                 _write_engineering(f, doc.case)
+                _poll(f)
             if modes is not None:
                 _write_modes_group(f, modes)
             if frequency_map is not None:
                 _write_frequency_map_group(f, *frequency_map)
             _add_dimension_scales(f)
+            _poll(f)
             # a partial run (interrupted or failed) is kept but never looks complete
             f.attrs["complete"] = result is None or f.attrs["outcome"] == "completed"
     except OSError as exc:
-        raise OutputError(f"cannot write result to {shown}: {_reason(exc)}") from exc
+        raise OutputError(f"cannot write result to {shown}: {_reason(exc)}") from None
     return target
+
+
+def _poll(f) -> None:
+    """Between two blocks of the write: stop for a signal (:func:`sdsm.solve.stop.poll`) or a
+    write that failed (a full disk)."""
+    from sdsm.solve import stop
+
+    raise_write_error(f)
+    stop.poll()
 
 
 def _write_engineering(f, case) -> None:
@@ -295,6 +326,7 @@ def _write_run(f, result, output) -> None:
             created = _create_run_datasets(f, model, grids, arrays, nt, block)
         for path, values in arrays.items():
             created[path][start:stop] = values
+            _poll(f)
     created.update(_write_inputs(f, result))
     for ds in created.values():
         ds.dims[0].attach_scale(ts)
@@ -472,26 +504,6 @@ def _attr_value(value):
     return json.dumps(value, default=str)
 
 
-def _chmod_default(path: Path) -> None:
-    """mkstemp creates 0600 files; give the result the usual ``0666 & ~umask``."""
-    umask = _umask()
-    with contextlib.suppress(OSError):
-        os.chmod(path, 0o666 & ~umask)
-
-
-def _umask() -> int:
-    """The process umask, read from ``/proc`` where possible (``os.umask`` can only be read by
-    setting it, which races with other threads creating files)."""
-    with contextlib.suppress(OSError, ValueError):
-        with open("/proc/self/status", encoding="ascii") as status:
-            for line in status:
-                if line.startswith("Umask:"):
-                    return int(line.split()[1], 8)
-    umask = os.umask(0o022)
-    os.umask(umask)
-    return umask
-
-
 def _reason(exc: OSError) -> str:
     return exc.strerror or str(exc) or type(exc).__name__
 
@@ -520,5 +532,5 @@ def _plain(value):
     return value
 
 
-__all__ = ["check_writable", "default_path", "read_summary", "resolve_output", "write_modes",
+__all__ = ["RESULT", "check_writable", "default_path", "read_summary", "resolve_output", "write_modes",
            "write_result"]

@@ -4,7 +4,10 @@ continue, and the case it belongs to.
 A checkpoint file (HDF5, default ``<output>.ckpt`` beside the result) holds the state at the
 time reached, the output rows already computed, the integrator's step size and counters, and
 the case hash and sdsm version; it is written to a temporary file and renamed, like the
-results. Continuing an explicit Runge-Kutta method (DOP853, RK45, RK23) or generalized-alpha
+results, with the same file mode, and replaces only a checkpoint (:data:`CHECKPOINT`). A
+*finished* checkpoint (``next_index`` = every output time, :func:`finished`) holds a whole
+integration whose result could not be written (``SIGTERM`` during the write): resuming from it
+only writes the result. Continuing an explicit Runge-Kutta method (DOP853, RK45, RK23) or generalized-alpha
 from a checkpoint repeats the uninterrupted run exactly; implicit methods (Radau, BDF, LSODA)
 restart their step-size and Newton history and agree to the solver tolerance.
 """
@@ -12,17 +15,20 @@ from __future__ import annotations
 
 import contextlib
 import os
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from sdsm.errors import CaseError, OutputError
-from sdsm.output.atomic import atomic_path
+from sdsm.output.atomic import Artefact, atomic_path, file_mode, hdf5_file, hdf5_with
 
 SUFFIX = ".ckpt"
 KIND = "sdsm checkpoint"
 FORMAT = 1
+CHECKPOINT = Artefact("checkpoint", hdf5_with(lambda a: a.get("kind") == KIND))
+"""An sdsm checkpoint: what a checkpoint write may replace."""
 
 
 @dataclass(frozen=True)
@@ -56,15 +62,32 @@ def path_for(output: str | os.PathLike) -> Path:
     return output.with_name(output.name + SUFFIX)
 
 
-def save(checkpoint: Checkpoint, path: str | os.PathLike, doc) -> Path:
-    """Write ``checkpoint`` of the case ``doc`` to ``path`` atomically; returns the path."""
-    import h5py
+def finished(result) -> Checkpoint:
+    """The checkpoint of a completed integration ``result`` (every output row; its state is
+    the last row and is never integrated from: resuming only writes the result)."""
+    stats = result.stats
+    z, zdot = np.asarray(result.z, dtype=float), np.asarray(result.zdot, dtype=float)
+    state = [z[-1], zdot[-1]]
+    if stats.get("method") == "generalized_alpha":
+        state.append(np.zeros_like(z[-1]))  # the (z, z', a) shape of that method's state
+    counts = {k: int(stats[k]) for k in ("nfev", "njev", "nlu", "steps") if k in stats}
+    return Checkpoint(method=str(stats.get("method", "")), time=float(result.time[-1]),
+                      state=np.concatenate(state), next_index=int(result.time.size), z=z,
+                      zdot=zdot, segment=max(0, int(stats.get("segments", 1)) - 1),
+                      counts=counts, wall_time=float(stats.get("wall_time", 0.0)),
+                      times=(float(result.time[0]), float(result.time[-1]),
+                             int(result.time.size)))
 
+
+def save(checkpoint: Checkpoint, path: str | os.PathLike, doc, *, force: bool = False) -> Path:
+    """Write ``checkpoint`` of the case ``doc`` to ``path`` atomically (replacing only a
+    checkpoint, or with ``force`` another regular file); returns the path."""
     import sdsm
 
     path = Path(path)
     try:
-        with atomic_path(path, 0o644) as tmp, h5py.File(tmp, "w") as f:
+        with atomic_path(path, file_mode(), artefact=CHECKPOINT, force=force) as tmp, \
+                hdf5_file(tmp) as f:
             a = f.attrs
             a.update(kind=KIND, format=FORMAT, sdsm_version=sdsm.__version__,
                      case_name=doc.case.name, case_sha256=doc.sha256, method=checkpoint.method,
@@ -125,9 +148,12 @@ def load(path: str | os.PathLike, doc) -> Checkpoint:
 
 
 def remove(path: str | os.PathLike) -> None:
-    """Delete a checkpoint (after the run it belongs to completed)."""
-    with contextlib.suppress(FileNotFoundError):
-        os.unlink(path)
+    """Delete a checkpoint (after the run it belongs to completed); anything else at ``path``
+    (another file, a symlink) is left alone."""
+    path = Path(path)
+    with contextlib.suppress(OSError):
+        if stat.S_ISREG(os.lstat(path).st_mode) and CHECKPOINT.recognise(path):
+            os.unlink(path)
 
 
 def _plain(value):
@@ -138,4 +164,4 @@ def _plain(value):
     return value
 
 
-__all__ = ["Checkpoint", "load", "path_for", "remove", "save"]
+__all__ = ["CHECKPOINT", "Checkpoint", "finished", "load", "path_for", "remove", "save"]

@@ -77,7 +77,8 @@ def run(model: Model, solver=None, *, progress: Callable[[float], None] | None =
     stop = stop if stop is not None else _stop.requested
     march = _march_structural if settings.method in STRUCTURAL else _march_ode
     try:
-        march(model, settings, loop, stop, progress)
+        if loop.k < times.size:  # a finished checkpoint (sdsm.solve.checkpoint.finished): done
+            march(model, settings, loop, stop, progress)
     except PhysicsError as exc:
         locate(exc, model, times[:loop.k], loop.y[:loop.k])  # the component and quantity
         exc.partial = loop.result(status=PhysicsError.exit_code, message=str(exc),

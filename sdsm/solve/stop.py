@@ -6,6 +6,13 @@ handler only sets a flag; the integration loops of :mod:`sdsm.solve.integrate` l
 between steps and stop with :class:`sdsm.errors.Interrupted` carrying a checkpoint. Outside an
 armed run (start-up, validation, writing) the handler raises :class:`Terminated`, which the CLI
 turns into exit code 143 after the writers have removed their temporary files.
+
+While files are written (inside :func:`deferred`) ``SIGTERM`` and ``SIGINT`` are only noted:
+an exception raised at an arbitrary point inside h5py could leave the HDF5 library with
+half-made objects. The writers call :func:`poll` between blocks and datasets, which raises the
+noted signal there (:class:`Terminated` or :class:`KeyboardInterrupt`), and the end of the
+block raises it at the latest; the write then removes its temporary. So a signal is honoured
+within one block of output, however long the whole write takes.
 """
 from __future__ import annotations
 
@@ -14,8 +21,9 @@ import signal
 import threading
 
 SIGNALS = (signal.SIGTERM,)
+DEFERRED = (signal.SIGTERM, signal.SIGINT)
 
-_state = {"requested": 0, "armed": 0, "received": 0}
+_state = {"requested": 0, "armed": 0, "received": 0, "deferred": 0, "pending": 0}
 
 
 class Terminated(BaseException):
@@ -27,11 +35,57 @@ class Terminated(BaseException):
 
 
 def _handler(signum, frame) -> None:
+    if signum == signal.SIGINT:
+        if _state["deferred"]:
+            _state["pending"] = _state["pending"] or signum
+            return
+        raise KeyboardInterrupt
     _state["received"] = signum
+    if _state["deferred"]:
+        _state["pending"] = _state["pending"] or signum
     if _state["armed"]:
         _state["requested"] = signum
         return
-    raise Terminated(signum)
+    if not _state["deferred"]:
+        raise Terminated(signum)
+
+
+def poll() -> None:
+    """Raise the signal noted inside :func:`deferred` (:class:`Terminated` for ``SIGTERM``,
+    :class:`KeyboardInterrupt` for ``SIGINT``); nothing when none came. Writers call it
+    between blocks."""
+    signum = _state["pending"]
+    if signum and _state["deferred"]:
+        _state["pending"] = 0
+        if signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        raise Terminated(signum)
+
+
+@contextlib.contextmanager
+def deferred():
+    """Within the block ``SIGTERM`` and ``SIGINT`` are noted, and raised by :func:`poll` (or
+    at the end of the block, when no poll came after them). Inside :func:`armed`, ``SIGTERM``
+    also requests the stop as there."""
+    previous = {}
+    if threading.current_thread() is threading.main_thread():
+        previous = {s: signal.getsignal(s) for s in DEFERRED}
+        for signum in DEFERRED:
+            signal.signal(signum, _handler)
+    if not _state["deferred"]:
+        _state["pending"] = 0
+    _state["deferred"] += 1
+    try:
+        yield
+    finally:
+        _state["deferred"] -= 1
+        for signum, handler in previous.items():
+            signal.signal(signum, handler if handler is not None else signal.SIG_DFL)
+    if not _state["deferred"] and _state["pending"]:
+        signum, _state["pending"] = _state["pending"], 0
+        if signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        raise Terminated(signum)
 
 
 def requested() -> bool:
@@ -90,5 +144,5 @@ def armed():
             signal.signal(signum, handler if handler is not None else signal.SIG_DFL)
 
 
-__all__ = ["SIGNALS", "Terminated", "armed", "install", "received", "request", "requested",
-           "signal_name"]
+__all__ = ["DEFERRED", "SIGNALS", "Terminated", "armed", "deferred", "install", "poll",
+           "received", "request", "requested", "signal_name"]
