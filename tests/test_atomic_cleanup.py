@@ -15,13 +15,18 @@ import pytest
 from typer.testing import CliRunner
 
 from sdsm.cli.app import app
-from sdsm.output.atomic import alive, atomic_path, host_tag, remove_stale, writer
+from sdsm.output.atomic import (Artefact, alive, atomic_path, host_tag, remove_stale,
+                                text_starting, writer)
 
 ROOT = Path(__file__).resolve().parents[1]
+# the files these writers write, so that each may replace the other's (a file that is not
+# recognised as the same kind of artefact is never replaced)
+OURS = Artefact("test file", text_starting("first|whole|next"))
 WRITER = """\
 import sys
-from sdsm.output.atomic import atomic_path
-with atomic_path(sys.argv[1]) as tmp:
+from sdsm.output.atomic import Artefact, atomic_path, text_starting
+OURS = Artefact("test file", text_starting("first|whole|next"))
+with atomic_path(sys.argv[1], artefact=OURS) as tmp:
     tmp.write_text("partial")
     print(tmp, flush=True)
     sys.stdin.readline()  # writing until told to finish
@@ -80,7 +85,7 @@ def test_a_live_writers_temporary_is_left_alone(tmp_path):
     proc, live = start_writer(target)
     try:
         assert alive(proc.pid)
-        with atomic_path(target) as tmp:  # a concurrent writer of the same target
+        with atomic_path(target, artefact=OURS) as tmp:  # a concurrent writer of the target
             tmp.write_text("first")
         assert remove_stale(tmp_path) == [] and live.exists()
         assert target.read_text() == "first"

@@ -292,9 +292,14 @@ def test_output_path_from_the_case(tmp_path, monkeypatch, rod_run):
 def test_existing_file_is_replaced_whole(rod_run, tmp_path):
     doc, _, result = rod_run
     target = tmp_path / "r.h5"
-    target.write_bytes(b"old")
-    write_result(result, doc, target)
+    target.write_bytes(b"old")  # not an sdsm result: replaced only when forced
+    with pytest.raises(OutputError, match=r"r\.h5: refusing to replace a file that is not an "
+                       r"sdsm result \(remove it, choose another path, or give --force\)"):
+        write_result(result, doc, target)
+    assert target.read_bytes() == b"old"
+    write_result(result, doc, target, force=True)
     assert read_summary(target)["complete"] is True
+    write_result(result, doc, target)  # an sdsm result is replaced without force
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.h5"]
     umask = os.umask(0)
     os.umask(umask)
@@ -304,7 +309,8 @@ def test_existing_file_is_replaced_whole(rod_run, tmp_path):
 def test_failure_leaves_no_file(rod_run, tmp_path, monkeypatch):
     doc, _, result = rod_run
     target = tmp_path / "r.h5"
-    target.write_bytes(b"previous result")
+    write_result(result, doc, target)
+    previous = target.read_bytes()
 
     def boom(*args, **kwargs):
         raise RuntimeError("disk on fire")
@@ -313,7 +319,7 @@ def test_failure_leaves_no_file(rod_run, tmp_path, monkeypatch):
     with pytest.raises(RuntimeError, match="disk on fire"):
         write_result(result, doc, target)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.h5"]
-    assert target.read_bytes() == b"previous result"
+    assert target.read_bytes() == previous
 
     def disk_full(*args, **kwargs):
         raise OSError(28, "No space left on device")
@@ -336,6 +342,7 @@ def test_check_writable(tmp_path):
     with pytest.raises(OutputError, match=r"nope/x\.h5: directory .*nope does not exist"):
         check_writable(tmp_path / "nope" / "x.h5")
     assert check_writable(tmp_path / "new" / "x.h5", create_parents=True).parent.is_dir()
-    with pytest.raises(OutputError, match="is a directory"):
+    with pytest.raises(OutputError, match=r"new: refusing to write to a directory \(give a "
+                       r"regular file path\)"):
         check_writable(tmp_path / "new")
     assert not any(p.name.startswith(".") for p in tmp_path.rglob("*"))

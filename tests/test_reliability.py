@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 
 import sdsm
 from sdsm.cli.app import app
-from sdsm.errors import CaseError, Interrupted, PhysicsError
+from sdsm.errors import CaseError, Interrupted, OutputError, PhysicsError
 from sdsm.output.integrity import check_file
 from sdsm.solve import checkpoint, stop
 
@@ -125,14 +125,21 @@ def test_resume_refuses_a_checkpoint_of_another_case_or_version(tmp_path):
         sdsm.run_case(other, out, resume=True)
     assert str(err.value) == (
         f"{checkpoint.path_for(out)}: the checkpoint belongs to another case text (case_sha256 "
-        f"{doc.sha256[:12]}, this case {other.sha256[:12]}); run without --resume to start "
-        "again")
+        f"{doc.sha256[:12]}, this case {other.sha256[:12]}); start again with --force (without "
+        "--resume)")
     with h5py.File(checkpoint.path_for(out), "a") as f:
         f.attrs["sdsm_version"] = "0.0.1"
     with pytest.raises(CaseError, match=r"written by sdsm 0\.0\.1, this is sdsm "):
         sdsm.run_case(doc, out, resume=True)
-    # a run without --resume starts again and removes the stale checkpoint
-    sdsm.run_case(doc, out)
+    # a run without --resume is refused while the checkpoint is there; --force starts again
+    # and removes the stale checkpoint
+    with pytest.raises(OutputError) as err:
+        sdsm.run_case(doc, out)
+    assert str(err.value) == (
+        f"{checkpoint.path_for(out)}: a checkpoint of an interrupted run is there; continue it "
+        "with --resume, or give --force to start again (the checkpoint is replaced by the new "
+        "run's)")
+    sdsm.run_case(doc, out, force=True)
     assert check_file(out).ok and not checkpoint.path_for(out).exists()
 
 

@@ -1,6 +1,7 @@
 """One task of a study: run one case and write its own files (never another task's).
 
-A task writes ``<dir>/cases/<index>.h5`` (atomically, by :func:`sdsm.runner.run_case`) when it
+A task writes ``<dir>/cases/<index>.h5`` (atomically, by :func:`sdsm.runner.run_case`; a
+damaged file of that name is replaced, a symlink or special file refused) when it
 succeeds, or ``<dir>/cases/<index>.error.json`` (message and exit code, beside the result up to
 the failure) when it fails, so concurrent tasks never collide. While it runs it holds an
 exclusive ``flock`` on ``<dir>/cases/<index>.lock`` (released by the kernel however the process
@@ -201,8 +202,10 @@ def _run(spec: TaskSpec, start: float, log_progress: bool = False) -> TaskOutcom
     solver = doc.case.solver
     progress = (progress_lines(solver.start_time, solver.end_time, f"task {spec.index}: ")
                 if log_progress else None)
+    # force: <dir>/cases/<index>.h5 is this task's own file in the batch directory sdsm made,
+    # so a damaged one there is run again (a symlink or special file is refused even so)
     _, result = run_case(doc, output, resume=AUTO, progress=progress, modes_at=spec.modes_at,
-                         extra_attrs={
+                         force=True, extra_attrs={
         "study_text": spec.study_text,
         "study_sha256": spec.study_sha256,
         "study_path": spec.study_path,

@@ -165,7 +165,7 @@ def check_target(path: str | os.PathLike, artefact: Artefact = ANY, *, force: bo
     shown = os.fspath(path) if shown is None else shown
     try:
         st = os.lstat(path)
-    except FileNotFoundError:
+    except (FileNotFoundError, NotADirectoryError):  # the caller words a missing directory
         return None
     except OSError as exc:
         raise OutputError(f"{shown}: cannot be written ({exc.strerror or exc})") from None

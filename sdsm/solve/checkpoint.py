@@ -133,10 +133,10 @@ def load(path: str | os.PathLike, doc) -> Checkpoint:
     if a.get("case_sha256") != doc.sha256:
         raise CaseError(f"{path}: the checkpoint belongs to another case text (case_sha256 "
                         f"{str(a.get('case_sha256'))[:12]}, this case {doc.sha256[:12]}); "
-                        "run without --resume to start again")
+                        "start again with --force (without --resume)")
     if a.get("sdsm_version") != sdsm.__version__:
         raise CaseError(f"{path}: the checkpoint was written by sdsm {a.get('sdsm_version')}, "
-                        f"this is sdsm {sdsm.__version__}; run without --resume to start again")
+                        f"this is sdsm {sdsm.__version__}; start again with --force (without --resume)")
     step = float(a["step"])
     counts = {k[len("count_"):]: int(v) for k, v in a.items() if k.startswith("count_")}
     return Checkpoint(method=str(a["method"]), time=float(a["time"]), state=arrays["state"],
