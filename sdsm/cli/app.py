@@ -8,8 +8,10 @@ after the command name) adds the traceback.
 
 Exit codes: 0 success, 1 other sdsm error (and files that fail ``sdsm check``), 2 invalid case
 or model (and command-line usage errors), 3 physics error during the run, 4 output not
-writable, 70 internal error, 75 run stopped by SIGTERM with a checkpoint (continue with
-``--resume``), 130 interrupted (Ctrl-C), 143 terminated by SIGTERM outside an integration.
+writable (or refused: a symlink, special file or file not ours at the path), 70 internal
+error, 75 run stopped by SIGTERM with a checkpoint (continue with ``--resume``), 130
+interrupted (Ctrl-C), 141 stdout closed by its reader (``| head``), 143 terminated by SIGTERM
+outside an integration.
 """
 import contextlib
 import json
@@ -52,9 +54,10 @@ app = typer.Typer(
     help="Vibration of length-variant structures (elevator ropes, cars, sheaves) by the spatial "
     "discretization and substructure method, driven by YAML case files.",
     epilog="Exit codes: 0 ok; 1 other error or a file failing `sdsm check`; 2 invalid case; "
-    "3 physics error (the result up to it is kept, complete = false); 4 output not writable; "
+    "3 physics error (the result up to it is kept, complete = false); 4 output not writable or "
+    "refused; "
     "70 internal error; 75 stopped by SIGTERM with a checkpoint (continue with `sdsm run "
-    "--resume`); 130 Ctrl-C; 143 SIGTERM outside an integration.",
+    "--resume`); 130 Ctrl-C; 141 stdout closed (`| head`); 143 SIGTERM outside an integration.",
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
@@ -136,6 +139,8 @@ def _guard(debug: bool, every: bool = False):
     except _Terminated:
         _err("terminated (SIGTERM)")
         raise typer.Exit(EXIT_TERMINATED) from None
+    except BrokenPipeError:  # `sdsm ... | head`: the reader stopped reading (sdsm.cli.process)
+        raise typer.Exit(process.pipe_closed()) from None
     except Exception as exc:  # noqa: BLE001 - the last line of defence
         if debug:
             traceback.print_exc()
@@ -285,7 +290,10 @@ def validate(
             continue
         finally:
             process.started()  # the rest of the cases with garbage collection
-        typer.echo(f"ok  {path}")
+        try:
+            typer.echo(f"ok  {path}")
+        except BrokenPipeError:  # `| head`: the reader has what it wanted (sdsm.cli.process)
+            raise typer.Exit(process.pipe_closed()) from None
     if code:
         raise typer.Exit(code)
 

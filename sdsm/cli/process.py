@@ -14,18 +14,45 @@ for nothing: the process is ending. :func:`exit_now` runs the ``atexit`` handler
 stdout and stderr and leaves with :func:`os._exit`, which skips only that teardown. It is
 allowed after ``--help``, ``--version``, command-line usage errors and ``validate``; the CLI
 calls :func:`forbid_quick_exit` before any other command, so commands that write files end the
-normal way, and so does a process with another thread alive or a failed flush (a closed pipe
-is then reported as Python reports it).
+normal way, and so does a process with another thread alive or a failed flush.
+
+**A closed pipe** (``sdsm ... | head -1``): the reader has what it wanted, so the command stops
+quietly with exit status 141 (128 + SIGPIPE, what the shell reports for other tools stopped
+by a closed pipe, so ``set -o pipefail`` sees the same as for them): :func:`pipe_closed`
+points stdout at ``/dev/null`` so that the interpreter's last flush has nowhere to fail.
 """
 from __future__ import annotations
 
 import atexit
+import contextlib
 import gc
 import os
 import sys
 import threading
 
 _state = {"quick_exit": True}
+EXIT_PIPE = 141
+
+
+def pipe_closed() -> int:
+    """After a :class:`BrokenPipeError` on stdout: stdout becomes ``/dev/null`` (nothing more
+    is written, the final flush cannot fail); returns the exit status, 141."""
+    with contextlib.suppress(OSError, ValueError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    return EXIT_PIPE
+
+
+def flush_or_pipe_closed(code):
+    """``code``, or 141 when flushing stdout finds the pipe closed (:func:`pipe_closed`)."""
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        return pipe_closed()
+    except (OSError, ValueError):
+        pass
+    return code
 
 
 def start() -> None:
@@ -62,6 +89,7 @@ def _status(code) -> int:
 
 def exit_now(code) -> None:
     """``sys.exit(code)``, without the interpreter's teardown when that is allowed."""
+    code = flush_or_pipe_closed(code)
     if not _state["quick_exit"] or threading.active_count() > 1:
         sys.exit(code)
     status = _status(code)
