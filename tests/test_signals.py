@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import random
+import shutil
 import signal
 import subprocess
 import sys
@@ -153,3 +154,159 @@ def test_sigkill_at_random_moments_never_leaves_a_complete_looking_file(case, ca
               f"killed runs, {len(temporaries)} temporaries left (all removed)")
     assert looked_complete == 0
     assert killed >= KILLS // 4  # the moments are spread over building, integrating, writing
+
+
+# --------------------------------------------------------------------------- every phase
+# A case whose result takes seconds to write (3001 rows on a grid of 401 points), so that
+# random moments fall in start-up, loading, building, integrating and writing alike.
+WRITE_HEAVY = ["solver.end_time=3", "solver.output_step=0.001", "output.grid_points=401"]
+RESPONSE = float(os.environ.get("SDSM_SIGNAL_RESPONSE", "3.0"))  # [s], generous: not a benchmark
+TRIALS = int(os.environ.get("SDSM_SIGNAL_TRIALS", "6"))
+# a signal before sdsm installed its handlers (interpreter start-up) ends the process as the
+# signal's default action does: nothing has been written then either
+EXITS = {signal.SIGTERM: {0, 75, 143, -signal.SIGTERM}, signal.SIGINT: {0, 130, -signal.SIGINT}}
+
+
+def sets(overrides) -> list[str]:
+    return [a for o in overrides for a in ("--set", o)]
+
+
+def hidden() -> list[str]:
+    return sorted(p.name for p in Path(".").rglob(".*"))
+
+
+def signalled(proc: subprocess.Popen, signum: int) -> tuple[float, str]:
+    """Send ``signum``; the seconds until the process ended, and its stderr."""
+    sent = time.monotonic()
+    proc.send_signal(signum)
+    _, stderr = proc.communicate(timeout=120)
+    return time.monotonic() - sent, stderr
+
+
+def test_sigterm_while_writing_keeps_the_finished_integration(case):
+    """SIGTERM after the integration finished, while the result is written: the write stops
+    within a block, nothing is left at the output path, the whole integration is the
+    checkpoint (exit 75), and --resume only writes the result, the same as an uninterrupted
+    run's."""
+    proc = sdsm_run(case, "-o", "x.h5", "--log-progress", *sets(WRITE_HEAVY))
+    for line in proc.stderr:
+        if line.rstrip().endswith("(100 %)"):
+            break
+    time.sleep(0.3)  # into the write
+    elapsed, stderr = signalled(proc, signal.SIGTERM)
+    assert proc.returncode == 75, stderr
+    assert elapsed < RESPONSE
+    assert stderr.strip().splitlines()[-1] == (
+        f"error: terminated (SIGTERM) while writing the result of the finished run: nothing "
+        f"written to {Path('x.h5').resolve()}; the whole integration is in the checkpoint "
+        f"{Path('x.h5.ckpt').resolve()}, continue with --resume (which only writes the result)")
+    assert not Path("x.h5").exists() and hidden() == []
+    doc = sdsm.load_case(case, WRITE_HEAVY)
+    assert checkpoint.load("x.h5.ckpt", doc).next_index == 3001  # every output row
+    done = subprocess.run(CLI + ["run", str(case), "-o", "x.h5", "--resume", *sets(WRITE_HEAVY)],
+                          env=ENV, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[0].endswith("(resumed)")
+    assert check_file("x.h5").ok and not Path("x.h5.ckpt").exists()
+    ref = reference(case, WRITE_HEAVY, Path("ref.h5"))
+    assert assert_same_datasets("x.h5", ref, ignore=RESUME_COUNTS) > 20
+
+
+def test_sigterm_and_sigint_at_random_moments_of_a_run(case, capsys):
+    """Seeded random moments over the whole run: the process ends within RESPONSE seconds
+    with a documented exit code, and what is on disk is a complete result, a valid checkpoint
+    (with the partial result of an interrupted integration), or nothing; no temporaries."""
+    doc = sdsm.load_case(case, WRITE_HEAVY)
+    rng = random.Random(SEED + 11)
+    seen = []
+    for i in range(TRIALS):
+        signum = (signal.SIGTERM, signal.SIGINT)[i % 2]
+        out, ckpt = Path(f"s{i}.h5"), Path(f"s{i}.h5.ckpt")
+        proc = sdsm_run(case, "-o", out, "-q", *sets(WRITE_HEAVY))
+        time.sleep(rng.uniform(0.15, 6.0))  # from after the interpreter started
+        elapsed, stderr = signalled(proc, signum)
+        code = proc.returncode
+        seen.append(code)
+        assert code in EXITS[signum], (i, code, stderr)
+        assert elapsed < RESPONSE or code == 0, (i, elapsed, stderr)
+        assert "Traceback" not in stderr, stderr
+        if code == 0:
+            assert check_file(out).ok and not ckpt.exists()
+        elif code == 75:
+            assert checkpoint.load(ckpt, doc).next_index >= 1
+            assert not out.exists() or check_file(out).status == "incomplete"
+        else:
+            assert not out.exists() and not ckpt.exists(), (i, code, stderr)
+        assert hidden() == [], (i, code)
+    with capsys.disabled():
+        print(f"\n[signals] seed {SEED + 11}: exit codes {seen}")
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory) -> Path:
+    """A result of the write-heavy case (for the commands that read one)."""
+    directory = tmp_path_factory.mktemp("written")
+    path = directory / "case.yaml"
+    path.write_text(BASE_CASE.read_text(encoding="utf-8"), encoding="utf-8")
+    out, _ = sdsm.run_case(sdsm.load_case(path, WRITE_HEAVY), directory / "big.h5")
+    return out
+
+
+PNG_END = b"IEND\xaeB`\x82"
+
+
+@pytest.mark.parametrize("command", ["export", "check", "plot"])
+def test_signals_while_exporting_checking_and_plotting(case, written, command):
+    """SIGTERM and SIGINT at seeded random moments of export, check and plot: a documented
+    exit code within RESPONSE seconds; a CSV or PNG is whole or absent, no temporaries."""
+    args = {"export": ["export", str(written), "--csv", "-o", "e.csv"],
+            "check": ["check", str(written)],
+            "plot": ["plot", str(written), "-o", "plots"]}[command]
+    Path("plots").mkdir()
+    rows = 3001 + 1
+    rng = random.Random(SEED + len(command))
+    for i in range(4):
+        signum = (signal.SIGTERM, signal.SIGINT)[i % 2]
+        proc = subprocess.Popen(CLI + args, env=ENV, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
+        time.sleep(rng.uniform(0.2, 3.0))
+        elapsed, stderr = signalled(proc, signum)
+        assert proc.returncode in EXITS[signum] - {75}, (proc.returncode, stderr)
+        assert elapsed < RESPONSE or proc.returncode == 0, (elapsed, stderr)
+        assert "Traceback" not in stderr, stderr
+        if Path("e.csv").exists():
+            assert len(Path("e.csv").read_text().splitlines()) == rows
+            Path("e.csv").unlink()
+        for png in Path("plots").iterdir():
+            assert png.read_bytes().endswith(PNG_END), png
+            png.unlink()
+        assert hidden() == []
+
+
+def test_sigkill_never_leaves_a_complete_looking_export_or_script(case, written):
+    """A killed export or `batch slurm` leaves its output whole or absent (and a temporary,
+    which the next writer removes)."""
+    shutil.copy(ROOT / "cases" / "studies" / "hanging_sweep.yaml", "study.yaml")
+    shutil.copy(BASE_CASE, BASE_CASE.name)
+    assert subprocess.run(CLI + ["batch", "plan", "study.yaml", "-o", "arr"], env=ENV,
+                          capture_output=True, timeout=120).returncode == 0
+    rng = random.Random(SEED + 3)
+    for i in range(KILLS):
+        csv, script = Path(f"k{i}.csv"), Path(f"arr/k{i}.sbatch")
+        export = subprocess.Popen(CLI + ["export", str(written), "--csv", "-o", str(csv)],
+                                  env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        slurm = subprocess.Popen(CLI + ["batch", "slurm", "arr", "-o", str(script)], env=ENV,
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(rng.uniform(0.0, 2.5))
+        for proc in (export, slurm):
+            proc.kill()
+            proc.wait()
+        if csv.exists():
+            assert export.returncode == 0 and len(csv.read_text().splitlines()) == 3002
+        if script.exists():
+            assert slurm.returncode == 0 and script.read_text().rstrip().endswith("arr")
+        else:
+            assert slurm.returncode != 0
+    for directory in (Path("."), Path("arr")):
+        left = {p for p in directory.iterdir() if p.name.startswith(".k")}
+        assert set(remove_stale(directory)) == left

@@ -21,10 +21,14 @@ import traceback
 from pathlib import Path
 from typing import List, Optional
 
-import typer
-from typer.core import TyperGroup
-
 from sdsm.cli import process
+
+if __name__ == "__main__":  # `python -m sdsm.cli.app`: a signal while starting ends quietly
+    process.early_signals()
+
+import typer  # noqa: E402
+from typer.core import TyperGroup  # noqa: E402
+
 from sdsm.solve.stop import Terminated as _Terminated
 
 EXIT_INTERNAL = 70
@@ -487,6 +491,7 @@ def main() -> None:
     from sdsm.solve import stop
 
     stop.install()  # SIGTERM: a clean stop with a checkpoint inside a run, else exit 143
+    process.main_signals()
     try:
         app(prog_name="sdsm")
     except KeyboardInterrupt:  # outside a command (while parsing)

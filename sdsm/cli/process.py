@@ -27,11 +27,30 @@ import atexit
 import contextlib
 import gc
 import os
+import signal
 import sys
 import threading
 
 _state = {"quick_exit": True}
 EXIT_PIPE = 141
+
+
+def early_signals() -> None:
+    """While the command line is imported (before :func:`sdsm.solve.stop.install`), end at
+    once on ``SIGINT`` (130) or ``SIGTERM`` (143), with one line and no traceback: nothing
+    has been written yet. :func:`main_signals` ends this."""
+    def end(signum, frame):
+        code = 130 if signum == signal.SIGINT else 143
+        os.write(2, b"interrupted\n" if code == 130 else b"terminated (SIGTERM)\n")
+        os._exit(code)
+
+    signal.signal(signal.SIGINT, end)
+    signal.signal(signal.SIGTERM, end)
+
+
+def main_signals() -> None:
+    """``SIGINT`` raises :class:`KeyboardInterrupt` again (the commands' handling)."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def pipe_closed() -> int:

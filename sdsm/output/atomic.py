@@ -215,11 +215,15 @@ def atomic_path(path: str | os.PathLike, mode: int | None = None, *,
     is refused; an :class:`OSError` (creating, writing or renaming) propagates for the caller
     to word.
     """
+    from sdsm.solve import stop
+
     path = Path(path)
     before = check_target(path, artefact, force=force, shown=shown)
-    tmp = temporary(path)
+    tmp = None
     try:
-        created = os.lstat(tmp)
+        with stop.deferred():  # a signal waits until the temporary is known, to be removed
+            tmp = temporary(path)
+            created = os.lstat(tmp)
         yield tmp
         now = os.lstat(tmp)
         if not stat.S_ISREG(now.st_mode) or (now.st_dev, now.st_ino) != (created.st_dev,
@@ -229,8 +233,9 @@ def atomic_path(path: str | os.PathLike, mode: int | None = None, *,
         os.chmod(tmp, file_mode() if mode is None else mode, follow_symlinks=False)
         _put_in_place(tmp, path, before, artefact, force, shown)
     except BaseException:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
         raise
 
 
@@ -311,7 +316,21 @@ class _Guarded(io.FileIO):
 def hdf5_file(tmp: str | os.PathLike, **options):
     """``h5py.File`` writing the temporary ``tmp`` (see :func:`atomic_path`) through a file
     object that keeps I/O failures away from HDF5; a failure raises :class:`OSError` after
-    the file was closed (also when only a dataset's close hit it)."""
+    the file was closed (also when only a dataset's close hit it).
+
+    While the file is open, ``SIGTERM`` and ``SIGINT`` are deferred
+    (:func:`sdsm.solve.stop.deferred`): the writer's :func:`sdsm.solve.stop.poll` between
+    blocks raises them, or the end of the block does, after the file was closed.
+    """
+    from sdsm.solve import stop
+
+    with stop.deferred():
+        with _hdf5_file(tmp, **options) as f:
+            yield f
+
+
+@contextlib.contextmanager
+def _hdf5_file(tmp, **options):
     import h5py
 
     fd = os.open(tmp, os.O_RDWR | os.O_NOFOLLOW | os.O_CLOEXEC)

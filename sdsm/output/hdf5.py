@@ -40,6 +40,7 @@ from sdsm.errors import OutputError
 from sdsm.output.atomic import (Artefact, atomic_path, check_target, file_mode, hdf5_file,
                                 hdf5_with, raise_write_error, temporary)
 from sdsm.output.coordinates import common_unit, coordinate_units
+from sdsm.solve import stop
 
 DEFAULT_DIRECTORY = "outputs"
 """Directory of the default result path ``outputs/<case name>.h5`` (relative to the cwd)."""
@@ -141,13 +142,14 @@ def check_writable(path: str | os.PathLike, *, create_parents: bool = False,
                           "(create it first)")
     if not parent.is_dir():
         raise OutputError(f"cannot write result to {shown}: {parent} is not a directory")
-    try:
-        probe = temporary(target, ".probe")
-    except OSError as exc:
-        raise OutputError(f"cannot write result to {shown}: directory {parent} is not "
-                          f"writable ({_reason(exc)})") from None
-    with contextlib.suppress(OSError):
-        os.unlink(probe)
+    with stop.deferred():  # a signal now waits until the probe is removed again
+        try:
+            probe = temporary(target, ".probe")
+        except OSError as exc:
+            raise OutputError(f"cannot write result to {shown}: directory {parent} is not "
+                              f"writable ({_reason(exc)})") from None
+        with contextlib.suppress(OSError):
+            os.unlink(probe)
     return target
 
 
@@ -249,8 +251,6 @@ def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=Non
 def _poll(f) -> None:
     """Between two blocks of the write: stop for a signal (:func:`sdsm.solve.stop.poll`) or a
     write that failed (a full disk)."""
-    from sdsm.solve import stop
-
     raise_write_error(f)
     stop.poll()
 
