@@ -87,6 +87,8 @@ def sweep_command(
         help="Dask scheduler address (tcp://host:8786); without it --executor dask starts a "
         "local cluster of --workers processes."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
+    force: bool = typer.Option(False, "--force",
+                               help="Replace a manifest.json in DIR that sdsm did not write."),
     debug: bool = DebugOpt,
 ) -> None:
     """Run every case of a study and write one HDF5 per case plus the summary table.
@@ -108,7 +110,7 @@ def sweep_command(
         directory = output if output is not None else Path("outputs") / doc.name
         with _bar(not quiet and sys.stderr.isatty()) as (start, advance):
             report = sweep(doc, directory, workers=workers, executor=executor,
-                           scheduler=scheduler, progress=advance, on_start=start)
+                           scheduler=scheduler, progress=advance, on_start=start, force=force)
         cli = _cli()
         for index in sorted(report.failed):
             outcome = report.failed[index]

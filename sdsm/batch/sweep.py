@@ -63,7 +63,8 @@ def prepare(doc: StudyDocument, directory: str | Path, *, force: bool = False) -
 def sweep(doc: StudyDocument, directory: str | Path, *, workers: int = 1,
           executor: str = "process", scheduler: Optional[str] = None,
           progress: Optional[Callable[[TaskOutcome], None]] = None,
-          on_start: Optional[Callable[[int], None]] = None) -> SweepReport:
+          on_start: Optional[Callable[[int], None]] = None,
+          force: bool = False) -> SweepReport:
     """Run every case of the study not already done in ``directory`` and write the summary.
 
     Parameters
@@ -84,7 +85,7 @@ def sweep(doc: StudyDocument, directory: str | Path, *, workers: int = 1,
 
         raise CaseError(f"--executor {executor}: expected one of {', '.join(EXECUTORS)}")
     start = time.perf_counter()
-    manifest = prepare(doc, directory)
+    manifest = prepare(doc, directory, force=force)
     specs = manifest.specs()
     report = SweepReport(directory=Path(directory), total=len(specs))
     pending = []

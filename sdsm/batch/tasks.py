@@ -97,7 +97,13 @@ def task_lock(spec: TaskSpec):
     path.parent.mkdir(parents=True, exist_ok=True)
     fd = None
     for attempt in range(LOCK_TRIES):
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:  # never through a symlink planted at the lock's path (it would open its target)
+            fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+        except OSError as exc:
+            from sdsm.errors import OutputError
+
+            raise OutputError(f"{path}: cannot take the task's lock ({exc.strerror or exc}; a "
+                              "symlink there is refused)") from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:  # another task, or a reader's shared lock for a moment
