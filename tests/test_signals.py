@@ -301,10 +301,13 @@ def test_sigkill_never_leaves_a_complete_looking_export_or_script(case, written)
         for proc in (export, slurm):
             proc.kill()
             proc.wait()
+        # a file there is whole (a writer may be killed after its rename, before it exits)
         if csv.exists():
-            assert export.returncode == 0 and len(csv.read_text().splitlines()) == 3002
+            assert len(csv.read_text().splitlines()) == 3002
+        else:
+            assert export.returncode != 0
         if script.exists():
-            assert slurm.returncode == 0 and script.read_text().rstrip().endswith("arr")
+            assert script.read_text().rstrip().endswith("arr")
         else:
             assert slurm.returncode != 0
     for directory in (Path("."), Path("arr")):
