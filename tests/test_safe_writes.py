@@ -202,7 +202,8 @@ def test_export_keeps_a_symlink_and_its_target(case):
     Path("out.csv").symlink_to("target.csv")
     res = invoke("export", "r.h5", "--csv", "-o", "out.csv", "--force")
     assert res.exit_code == 4
-    assert res.stderr == "error: out.csv: refusing to replace a symlink (give a regular file path)\n"
+    assert res.stderr == ("error: out.csv: refusing to replace a symlink (give a regular file "
+                          "path)\n")
     assert Path("out.csv").is_symlink() and Path("target.csv").read_text() == "somebody's data\n"
     res = invoke("export", "r.h5", "--csv", "-o", "target.csv")
     assert res.exit_code == 4 and res.stderr == (

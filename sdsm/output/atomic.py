@@ -244,7 +244,10 @@ def _put_in_place(tmp: Path, path: Path, before, artefact, force, shown) -> None
     test when the same file is still there); a new target by ``link``, so a file that
     appeared since is never replaced unchecked."""
     for _ in range(3):
-        st = os.lstat(path) if os.path.lexists(path) else None
+        try:
+            st = os.lstat(path)
+        except FileNotFoundError:
+            st = None
         if st is not None and not (before is not None and stat.S_ISREG(st.st_mode)
                                    and _identity(st) == _identity(before)):
             before = check_target(path, artefact, force=force, shown=shown)
@@ -407,6 +410,6 @@ def remove_stale(directory: str | os.PathLike, name: str | None = None) -> list[
     return removed
 
 
-__all__ = ["ANY", "Artefact", "SCHEMA", "alive", "atomic_path", "check_target", "file_mode", "hdf5_file",
-           "hdf5_with", "head", "host_tag", "raise_write_error", "remove_stale", "temporary", "text_starting",
-           "umask", "write_text", "writer"]
+__all__ = ["ANY", "Artefact", "SCHEMA", "alive", "atomic_path", "check_target", "file_mode",
+           "hdf5_file", "hdf5_with", "head", "host_tag", "raise_write_error", "remove_stale",
+           "temporary", "text_starting", "umask", "write_text", "writer"]

@@ -532,5 +532,6 @@ def _plain(value):
     return value
 
 
-__all__ = ["RESULT", "check_writable", "default_path", "read_summary", "resolve_output", "write_modes",
+__all__ = ["RESULT", "check_writable", "default_path", "read_summary", "resolve_output",
+           "write_modes",
            "write_result"]

@@ -7,9 +7,10 @@ the case hash and sdsm version; it is written to a temporary file and renamed, l
 results, with the same file mode, and replaces only a checkpoint (:data:`CHECKPOINT`). A
 *finished* checkpoint (``next_index`` = every output time, :func:`finished`) holds a whole
 integration whose result could not be written (``SIGTERM`` during the write): resuming from it
-only writes the result. Continuing an explicit Runge-Kutta method (DOP853, RK45, RK23) or generalized-alpha
-from a checkpoint repeats the uninterrupted run exactly; implicit methods (Radau, BDF, LSODA)
-restart their step-size and Newton history and agree to the solver tolerance.
+only writes the result. Continuing an explicit Runge-Kutta method (DOP853, RK45, RK23) or
+generalized-alpha from a checkpoint repeats the uninterrupted run exactly; implicit methods
+(Radau, BDF, LSODA) restart their step-size and Newton history and agree to the solver
+tolerance.
 """
 from __future__ import annotations
 
@@ -136,7 +137,8 @@ def load(path: str | os.PathLike, doc) -> Checkpoint:
                         "start again with --force (without --resume)")
     if a.get("sdsm_version") != sdsm.__version__:
         raise CaseError(f"{path}: the checkpoint was written by sdsm {a.get('sdsm_version')}, "
-                        f"this is sdsm {sdsm.__version__}; start again with --force (without --resume)")
+                        f"this is sdsm {sdsm.__version__}; start again with --force (without "
+                        "--resume)")
     step = float(a["step"])
     counts = {k[len("count_"):]: int(v) for k, v in a.items() if k.startswith("count_")}
     return Checkpoint(method=str(a["method"]), time=float(a["time"]), state=arrays["state"],
