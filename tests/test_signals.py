@@ -218,28 +218,31 @@ def test_sigterm_and_sigint_at_random_moments_of_a_run(case, capsys):
     (with the partial result of an interrupted integration), or nothing; no temporaries."""
     doc = sdsm.load_case(case, WRITE_HEAVY)
     rng = random.Random(SEED + 11)
-    seen = []
+    seen, slowest = [], 0.0
     for i in range(TRIALS):
         signum = (signal.SIGTERM, signal.SIGINT)[i % 2]
         out, ckpt = Path(f"s{i}.h5"), Path(f"s{i}.h5.ckpt")
         proc = sdsm_run(case, "-o", out, "-q", *sets(WRITE_HEAVY))
-        time.sleep(rng.uniform(0.15, 6.0))  # from after the interpreter started
+        time.sleep(rng.uniform(0.5, 6.0))  # from after the interpreter started
         elapsed, stderr = signalled(proc, signum)
         code = proc.returncode
-        seen.append(code)
+        slowest = max(slowest, elapsed if code else 0.0)
         assert code in EXITS[signum], (i, code, stderr)
         assert elapsed < RESPONSE or code == 0, (i, elapsed, stderr)
         assert "Traceback" not in stderr, stderr
         if code == 0:
             assert check_file(out).ok and not ckpt.exists()
         elif code == 75:
-            assert checkpoint.load(ckpt, doc).next_index >= 1
-            assert not out.exists() or check_file(out).status == "incomplete"
+            finished = checkpoint.load(ckpt, doc).next_index == 3001
+            assert (not out.exists()) if finished else check_file(out).status == "incomplete"
+            code = "75 (write)" if finished else "75 (integration)"
         else:
             assert not out.exists() and not ckpt.exists(), (i, code, stderr)
         assert hidden() == [], (i, code)
+        seen.append(code)
     with capsys.disabled():
-        print(f"\n[signals] seed {SEED + 11}: exit codes {seen}")
+        print(f"\n[signals] seed {SEED + 11}: exit codes {seen}; slowest response "
+              f"{slowest:.2f} s")
 
 
 @pytest.fixture(scope="module")

@@ -13,18 +13,18 @@ error, 75 run stopped by SIGTERM with a checkpoint (continue with ``--resume``),
 interrupted (Ctrl-C), 141 stdout closed by its reader (``| head``), 143 terminated by SIGTERM
 outside an integration.
 """
-import contextlib
-import json
-import math
-import sys
-import traceback
-from pathlib import Path
-from typing import List, Optional
-
 from sdsm.cli import process
 
 if __name__ == "__main__":  # `python -m sdsm.cli.app`: a signal while starting ends quietly
     process.early_signals()
+
+import contextlib  # noqa: E402
+import json  # noqa: E402
+import math  # noqa: E402
+import sys  # noqa: E402
+import traceback  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import List, Optional  # noqa: E402
 
 import typer  # noqa: E402
 from typer.core import TyperGroup  # noqa: E402
