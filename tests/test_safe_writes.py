@@ -374,3 +374,22 @@ def test_the_writers_use_one_atomic_writer():
                 offenders.append(f"{path.relative_to(ROOT)}:{n}: {line.strip()}")
     assert offenders == []
     assert atomic.write_text is write_text
+
+
+def test_sweep_and_gather_refuse_a_foreign_summary(case):
+    shutil.copy(STUDY, "study.yaml")
+    shutil.copy(BASE_CASE, BASE_CASE.name)
+    Path("out").mkdir()
+    Path("out/summary.csv").write_text("my,own,table\n")
+    res = invoke("sweep", "study.yaml", "-o", "out", "-q")
+    assert res.exit_code == 4
+    assert res.stderr.splitlines()[-1] == (
+        "error: out/summary.csv: refusing to replace a file that is not an sdsm summary table "
+        "(remove it, choose another path, or give --force)")
+    assert Path("out/summary.csv").read_text() == "my,own,table\n"
+    assert invoke("batch", "gather", "out").exit_code == 4
+    res = invoke("batch", "gather", "out", "--force")
+    assert res.exit_code == 0, res.output
+    assert Path("out/summary.csv").read_text().startswith("index,status,")
+    assert invoke("batch", "gather", "out").exit_code == 0  # ours now
+    assert hidden(Path("out")) == []

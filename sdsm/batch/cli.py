@@ -88,7 +88,7 @@ def sweep_command(
         "local cluster of --workers processes."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
     force: bool = typer.Option(False, "--force",
-                               help="Replace a manifest.json in DIR that sdsm did not write."),
+                               help="Replace a manifest.json or summary in DIR that sdsm did not write."),
     debug: bool = DebugOpt,
 ) -> None:
     """Run every case of a study and write one HDF5 per case plus the summary table.
@@ -273,6 +273,7 @@ def status_command(
 def gather_command(
     ctx: typer.Context,
     directory: Path = DirArg,
+    force: bool = ForceOpt,
     debug: bool = DebugOpt,
 ) -> None:
     """Build summary.csv and summary.h5 of a batch directory.
@@ -284,7 +285,7 @@ def gather_command(
         from sdsm.batch.manifest import load_manifest, ranges
         from sdsm.batch.summary import gather
 
-        status, rows, (csv_path, _) = gather(load_manifest(directory))
+        status, rows, (csv_path, _) = gather(load_manifest(directory), force=force)
         failed = [r for r in rows if r["status"] == "failed"]
         typer.echo(f"{_shown(csv_path)}: {len(rows)} rows, {len(rows) - len(failed)} done, "
                    f"{len(failed)} failed")

@@ -148,7 +148,8 @@ def _cell(value) -> str:
     return str(value)
 
 
-def write_summary(manifest: Manifest, rows: list[dict]) -> tuple[Path, Path]:
+def write_summary(manifest: Manifest, rows: list[dict], *, force: bool = False
+                  ) -> tuple[Path, Path]:
     """Write ``summary.csv`` and ``summary.h5`` into the batch directory (atomically)."""
     directory = Path(manifest.directory)
     cols = columns(manifest)
@@ -160,21 +161,21 @@ def write_summary(manifest: Manifest, rows: list[dict]) -> tuple[Path, Path]:
     csv_path = directory / SUMMARY_CSV
     h5_path = directory / SUMMARY_H5
     try:
-        write_text_atomic(csv_path, buffer.getvalue(), SUMMARY_CSV_FILE)
-        _write_h5(h5_path, manifest, rows)
+        write_text_atomic(csv_path, buffer.getvalue(), SUMMARY_CSV_FILE, force=force)
+        _write_h5(h5_path, manifest, rows, force)
     except OSError as exc:
         raise OutputError(f"cannot write the summary in {directory}: "
                           f"{exc.strerror or exc}") from None
     return csv_path, h5_path
 
 
-def _write_h5(path: Path, manifest: Manifest, rows: list[dict]) -> None:
+def _write_h5(path: Path, manifest: Manifest, rows: list[dict], force: bool = False) -> None:
     import h5py
 
     import sdsm
 
     string = h5py.string_dtype()
-    with atomic_path(path, file_mode(), artefact=SUMMARY_H5_FILE) as tmp, \
+    with atomic_path(path, file_mode(), artefact=SUMMARY_H5_FILE, force=force) as tmp, \
             hdf5_file(tmp, track_order=True) as f:
         study = manifest.data["study"]
         f.attrs.update(sdsm_version=sdsm.__version__, study_name=study["name"],
@@ -231,8 +232,10 @@ def read_summary_csv(path: str | os.PathLike) -> list[dict]:
     return out
 
 
-def gather(manifest: Manifest) -> tuple[Status, list[dict], tuple[Path, Path]]:
-    """Build the summary of a batch directory.
+def gather(manifest: Manifest, *, force: bool = False
+           ) -> tuple[Status, list[dict], tuple[Path, Path]]:
+    """Build the summary of a batch directory (``force``: also replace summary files there
+    that sdsm did not write).
 
     Raises
     ------
@@ -241,4 +244,4 @@ def gather(manifest: Manifest) -> tuple[Status, list[dict], tuple[Path, Path]]:
     """
     status = batch_status(manifest)
     rows = summary_rows(manifest, status)
-    return status, rows, write_summary(manifest, rows)
+    return status, rows, write_summary(manifest, rows, force=force)

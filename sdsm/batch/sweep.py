@@ -136,7 +136,7 @@ def sweep(doc: StudyDocument, directory: str | Path, *, workers: int = 1,
             for group in (report.ran, report.skipped):
                 if index in group:
                     group.remove(index)
-    report.summary = write_summary(manifest, rows)
+    report.summary = write_summary(manifest, rows, force=force)
     report.elapsed = time.perf_counter() - start
     return report
 
