@@ -316,3 +316,47 @@ def test_sigkill_never_leaves_a_complete_looking_export_or_script(case, written)
     for directory in (Path("."), Path("arr")):
         left = {p for p in directory.iterdir() if p.name.startswith(".k")}
         assert set(remove_stale(directory)) == left
+
+
+STUCK = """\
+import sys
+import scipy.integrate
+
+step = scipy.integrate.DOP853.step
+
+
+def stuck(self):  # an integrator that never returns from one step
+    if self.t > 0.2:
+        print("stuck", file=sys.stderr, flush=True)
+        while True:
+            pass
+    return step(self)
+
+
+scipy.integrate.DOP853.step = stuck
+sys.argv = ["sdsm", "run", "case.yaml", "-o", "x.h5", "-q"]
+from sdsm.cli import main
+main()
+"""
+
+
+@pytest.mark.parametrize("twice", [False, True])
+def test_sigterm_ends_an_integrator_stuck_in_one_step(case, twice):
+    """The stop flag is looked at between steps; a step that never returns is ended where it
+    is, GRACE seconds after SIGTERM or at once on a second one: exit 143, nothing written."""
+    from sdsm.solve.stop import GRACE
+
+    proc = subprocess.Popen([sys.executable, "-c", STUCK], env=ENV, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    assert proc.stderr.readline() == "stuck\n"
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGTERM)
+    if twice:
+        time.sleep(0.2)
+        proc.send_signal(signal.SIGTERM)
+    _, stderr = proc.communicate(timeout=60)
+    elapsed = time.monotonic() - sent
+    assert proc.returncode == 143, stderr
+    assert stderr == "terminated (SIGTERM)\n"
+    assert elapsed < (0.2 + RESPONSE if twice else GRACE + RESPONSE)
+    assert sorted(p.name for p in Path(".").iterdir()) == ["case.yaml"]

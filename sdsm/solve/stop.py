@@ -13,6 +13,13 @@ half-made objects. The writers call :func:`poll` between blocks and datasets, wh
 noted signal there (:class:`Terminated` or :class:`KeyboardInterrupt`), and the end of the
 block raises it at the latest; the write then removes its temporary. So a signal is honoured
 within one block of output, however long the whole write takes.
+
+A step that does not return (an integrator stuck inside one step, where the flag is never
+looked at) must not keep a stop request waiting: when the integration has not taken up a
+request within :data:`GRACE` seconds, or on a second ``SIGTERM``, :class:`Terminated` is
+raised where the step is (exit 143, no checkpoint: the state inside the step is not one to
+continue from). Outside a written file only; inside :func:`deferred` the writers' polls
+answer.
 """
 from __future__ import annotations
 
@@ -23,7 +30,11 @@ import threading
 SIGNALS = (signal.SIGTERM,)
 DEFERRED = (signal.SIGTERM, signal.SIGINT)
 
-_state = {"requested": 0, "armed": 0, "received": 0, "deferred": 0, "pending": 0}
+_state = {"requested": 0, "armed": 0, "received": 0, "deferred": 0, "pending": 0,
+          "taken": False}
+GRACE = 5.0
+"""[s] after a stop request, how long an integration may take to see it before it is ended
+where it is (well inside the 30 s a scheduler such as SLURM leaves before SIGKILL)."""
 
 
 class Terminated(BaseException):
@@ -44,10 +55,40 @@ def _handler(signum, frame) -> None:
     if _state["deferred"]:
         _state["pending"] = _state["pending"] or signum
     if _state["armed"]:
+        again = bool(_state["requested"]) and not _state["taken"]
         _state["requested"] = signum
+        if not _state["deferred"]:
+            if again:  # a second SIGTERM: the first was not taken up
+                raise Terminated(signum)
+            _watch()
         return
     if not _state["deferred"]:
         raise Terminated(signum)
+
+
+def _watch() -> None:
+    """End the integration where it is (:class:`Terminated`) when it has not taken up the
+    stop request within :data:`GRACE` seconds (``SIGALRM``; main thread only)."""
+    if not hasattr(signal, "setitimer") or threading.current_thread() is not \
+            threading.main_thread():
+        return
+    _state["taken"] = False
+    if "alarm" not in _state:
+        _state["alarm"] = signal.signal(signal.SIGALRM, _overdue)
+    signal.setitimer(signal.ITIMER_REAL, GRACE)
+
+
+def _overdue(signum, frame) -> None:
+    if _state["armed"] and _state["requested"] and not _state["taken"] \
+            and not _state["deferred"]:
+        raise Terminated(_state["requested"] if _state["requested"] > 0 else signal.SIGTERM)
+
+
+def _unwatch() -> None:
+    if "alarm" in _state and threading.current_thread() is threading.main_thread():
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        previous = _state.pop("alarm")
+        signal.signal(signal.SIGALRM, previous if previous is not None else signal.SIG_DFL)
 
 
 def poll() -> None:
@@ -90,8 +131,13 @@ def deferred():
 
 def requested() -> bool:
     """Whether a stop was requested since the current armed run began (always False outside
-    an armed run)."""
-    return bool(_state["requested"]) and _state["armed"] > 0
+    an armed run). True means the caller takes the request up (it stops now)."""
+    if bool(_state["requested"]) and _state["armed"] > 0:
+        if not _state["taken"]:
+            _state["taken"] = True
+            _unwatch()
+        return True
+    return False
 
 
 def received() -> bool:
@@ -135,14 +181,17 @@ def armed():
             signal.signal(signum, _handler)
     if not _state["armed"]:
         _state["requested"] = 0
+        _state["taken"] = False
     _state["armed"] += 1
     try:
         yield
     finally:
         _state["armed"] -= 1
+        if not _state["armed"]:
+            _unwatch()
         for signum, handler in previous.items():
             signal.signal(signum, handler if handler is not None else signal.SIG_DFL)
 
 
-__all__ = ["DEFERRED", "SIGNALS", "Terminated", "armed", "deferred", "install", "poll",
+__all__ = ["DEFERRED", "GRACE", "SIGNALS", "Terminated", "armed", "deferred", "install", "poll",
            "received", "request", "requested", "signal_name"]
