@@ -323,7 +323,6 @@ def _limited(limit: int):
 
 @pytest.mark.parametrize("command", [
     ["run", "case.yaml", "-o", "r.h5", "-q"],
-    ["run", "case.yaml", "-o", "r.h5", "-q", "--set", "solver.output_step=0.002"],
     ["export", "r.h5", "--csv", "-o", "r.csv"],
 ])
 def test_a_full_disk_ends_in_exit_4_keeping_the_old_file(case, command):

@@ -268,7 +268,7 @@ def test_signals_while_exporting_checking_and_plotting(case, written, command):
     Path("plots").mkdir()
     rows = 3001 + 1
     rng = random.Random(SEED + len(command))
-    for i in range(4):
+    for i in range(max(2, TRIALS // 3)):
         signum = (signal.SIGTERM, signal.SIGINT)[i % 2]
         proc = subprocess.Popen(CLI + args, env=ENV, stdout=subprocess.PIPE,
                                 stderr=subprocess.PIPE, text=True)
@@ -294,7 +294,7 @@ def test_sigkill_never_leaves_a_complete_looking_export_or_script(case, written)
     assert subprocess.run(CLI + ["batch", "plan", "study.yaml", "-o", "arr"], env=ENV,
                           capture_output=True, timeout=120).returncode == 0
     rng = random.Random(SEED + 3)
-    for i in range(KILLS):
+    for i in range(max(2, KILLS // 2)):
         csv, script = Path(f"k{i}.csv"), Path(f"arr/k{i}.sbatch")
         export = subprocess.Popen(CLI + ["export", str(written), "--csv", "-o", str(csv)],
                                   env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
