@@ -112,7 +112,12 @@ def head(path: str | os.PathLike, size: int = HEAD_BYTES) -> bytes:
 def text_starting(*patterns: str) -> Callable[[Path], bool]:
     """A recogniser of text files whose beginning matches one of the regular expressions."""
     compiled = [re.compile(p.encode()) for p in patterns]
-    return lambda path: any(c.match(head(path)) for c in compiled)
+
+    def recognise(path: Path) -> bool:
+        start = head(path)
+        return any(c.match(start) for c in compiled)
+
+    return recognise
 
 
 def hdf5_with(test: Callable[[dict], bool]) -> Callable[[Path], bool]:
@@ -120,17 +125,26 @@ def hdf5_with(test: Callable[[dict], bool]) -> Callable[[Path], bool]:
     decoded) satisfy ``test``."""
 
     def recognise(path: Path) -> bool:
-        if not head(path, len(HDF5_SIGNATURE)) == HDF5_SIGNATURE:
+        try:  # read through the descriptor checked to be a regular file, never by name again
+            fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC)
+        except OSError:
             return False
         try:
-            import h5py
+            with io.FileIO(fd, "rb", closefd=False) as raw:
+                if not stat.S_ISREG(os.fstat(fd).st_mode) or \
+                        raw.read(len(HDF5_SIGNATURE)) != HDF5_SIGNATURE:
+                    return False
+                raw.seek(0)
+                import h5py
 
-            with h5py.File(path, "r", locking=False) as f:
-                attrs = {k: v.decode("utf-8", "replace") if isinstance(v, bytes) else v
-                         for k, v in f.attrs.items()}
+                with h5py.File(raw, "r") as f:
+                    attrs = {k: v.decode("utf-8", "replace") if isinstance(v, bytes) else v
+                             for k, v in f.attrs.items()}
             return bool(test(attrs))
         except Exception:  # noqa: BLE001 - unreadable: not recognised
             return False
+        finally:
+            os.close(fd)
 
     return recognise
 
