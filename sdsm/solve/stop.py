@@ -115,6 +115,11 @@ def deferred():
             signal.signal(signum, _handler)
     if not _state["deferred"]:
         _state["pending"] = 0
+    if _state["armed"] and _state["requested"] and not _state["taken"]:
+        # a request that came after the integration's last look: this block answers it
+        _state["pending"] = signal.SIGTERM if _state["requested"] < 0 else _state["requested"]
+        _state["taken"] = True
+        _unwatch()
     _state["deferred"] += 1
     try:
         yield
