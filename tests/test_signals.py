@@ -362,25 +362,38 @@ def test_sigterm_ends_an_integrator_stuck_in_one_step(case, twice):
     assert sorted(p.name for p in Path(".").iterdir()) == ["case.yaml"]
 
 
-def test_a_sigterm_after_the_last_step_still_stops_the_write(case, monkeypatch):
+LATE = """\
+import os
+import signal
+import sys
+
+import sdsm.api as api
+
+run = api.run
+
+
+def run_then_signal(*args, **kwargs):  # SIGTERM after the integration's last look at the flag
+    result = run(*args, **kwargs)
+    os.kill(os.getpid(), signal.SIGTERM)
+    return result
+
+
+api.run = run_then_signal
+sys.argv = ["sdsm", "run", "case.yaml", "-o", "w.h5", "-q"]
+from sdsm.cli import main
+main()
+"""
+
+
+def test_a_sigterm_after_the_last_step_still_stops_the_write(case):
     """SIGTERM between the integration's last look at the flag and the write: the write
     answers it (a finished checkpoint, exit 75), it does not go on to exit 0."""
-    import sdsm.api as api
-    from sdsm.errors import Interrupted
-
-    run = api.run
-
-    def run_then_signal(*args, **kwargs):
-        result = run(*args, **kwargs)
-        os.kill(os.getpid(), signal.SIGTERM)
-        return result
-
-    monkeypatch.setattr(api, "run", run_then_signal)
+    done = subprocess.run([sys.executable, "-c", LATE], env=ENV, capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 75, done.stderr
+    assert "while writing the result of the finished run" in done.stderr
     doc = sdsm.load_case(case)
-    with pytest.raises(Interrupted, match="while writing the result of the finished run"):
-        sdsm.run_case(doc, "w.h5")
     assert not Path("w.h5").exists()
     assert checkpoint.load("w.h5.ckpt", doc).next_index == 51
-    monkeypatch.setattr(api, "run", run)
     written, _ = sdsm.run_case(doc, "w.h5", resume=True)
     assert check_file(written).ok and not Path("w.h5.ckpt").exists()
