@@ -236,8 +236,11 @@ def test_sigterm_and_sigint_at_random_moments_of_a_run(case, capsys):
             finished = checkpoint.load(ckpt, doc).next_index == 3001
             assert (not out.exists()) if finished else check_file(out).status == "incomplete"
             code = "75 (write)" if finished else "75 (integration)"
-        else:
-            assert not out.exists() and not ckpt.exists(), (i, code, stderr)
+        else:  # nothing, or the whole result when the signal came after its rename
+            assert not ckpt.exists(), (i, code, stderr)
+            assert not out.exists() or check_file(out).ok, (i, code, stderr)
+            if out.exists():
+                code = f"{code} (after the write)"
         assert hidden() == [], (i, code)
         seen.append(code)
     with capsys.disabled():
