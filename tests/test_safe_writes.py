@@ -348,12 +348,14 @@ def test_a_full_disk_ends_in_exit_4_keeping_the_old_file(case, command):
 @pytest.mark.parametrize("command", [
     ["modes", "case.yaml", "--along", "0:1:300"],
     ["validate", "case.yaml", "case.yaml", "case.yaml"],
+    ["verify", "--trials", "4"],
 ])
 def test_a_closed_stdout_ends_quietly_with_141(case, command):
+    """The reader is gone before the command prints (as after `| head -1` has its line; closed
+    at once, so that no output fits into the pipe before the close)."""
     proc = subprocess.Popen(CLI + command, env=ENV, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
-    proc.stdout.readline()
-    proc.stdout.close()  # `| head -1`
+    proc.stdout.close()
     stderr = proc.stderr.read()
     assert proc.wait(timeout=120) == 141 and stderr == ""
 
