@@ -349,6 +349,7 @@ def test_a_full_disk_ends_in_exit_4_keeping_the_old_file(case, command):
     ["modes", "case.yaml", "--along", "0:1:300"],
     ["validate", "case.yaml", "case.yaml", "case.yaml"],
     ["verify", "--trials", "4"],
+    ["run", "--help"],
 ])
 def test_a_closed_stdout_ends_quietly_with_141(case, command):
     """The reader is gone before the command prints (as after `| head -1` has its line; closed

@@ -501,7 +501,10 @@ def main() -> None:
         _err("terminated (SIGTERM)")
         sys.exit(EXIT_TERMINATED)
     except SystemExit as exc:  # how typer ends: skip the teardown after help and validate
-        process.exit_now(exc.code)
+        code = exc.code
+        if code == 1 and type(sys.stdout).__name__ == "PacifyFlushWrapper":
+            code = process.pipe_closed()  # click met a closed stdout (its wrapper says so)
+        process.exit_now(code)
 
 
 if __name__ == "__main__":
