@@ -244,7 +244,11 @@ def atomic_path(path: str | os.PathLike, mode: int | None = None, *,
                                                                          created.st_ino):
             raise OutputError(f"{shown or path}: the temporary {tmp.name} was replaced while "
                               "it was written; nothing written")
-        os.chmod(tmp, file_mode() if mode is None else mode, follow_symlinks=False)
+        fd = os.open(tmp, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)
+        try:
+            os.fchmod(fd, file_mode() if mode is None else mode)
+        finally:
+            os.close(fd)
         _put_in_place(tmp, path, before, artefact, force, shown)
     except BaseException:
         if tmp is not None:
