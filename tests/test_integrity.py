@@ -327,7 +327,7 @@ def test_resume_refuses_a_tampered_checkpoint_naming_the_field(interrupted, tmp_
         sdsm.run_case(_doc(), out, resume=True)
     message = str(err.value)
     assert message.startswith(f"{ckpt}: ") and reason in message, message
-    assert message.endswith("run without --resume to start again") and "\n" not in message
+    assert message.endswith("start again with --force (without --resume)") and "\n" not in message
     assert not out.exists()  # refused before anything is written
     assert check_file(ckpt).status == "corrupt"
 
@@ -397,7 +397,7 @@ def test_resume_refuses_a_checkpoint_of_an_edited_table(tmp_path):
     assert str(err.value) == (
         f"{checkpoint.path_for(out)}: the checkpoint was computed from other inputs: sway.csv "
         f"(laws.sway.file) changed (inputs_sha256 {doc.inputs.sha256[:12]}, now "
-        f"{edited.inputs.sha256[:12]}); run without --resume to start again")
+        f"{edited.inputs.sha256[:12]}); start again with --force (without --resume)")
     _csv_case(tmp_path, 0.05)  # the table restored: the checkpoint fits again
     written, _ = sdsm.run_case(sdsm.load_case(case, [*SHORT, *CSV_SWAY]), out, resume=True)
     assert check_file(written).ok
@@ -504,4 +504,4 @@ def test_resume_refuses_a_segment_that_does_not_hold_the_checkpoint_time(tmp_pat
         sdsm.run_case(doc, out, resume=True)
     assert str(err.value) == (
         f"{ckpt}: checkpoint field segment: {len(bounds) - 1} spans [{bounds[-2]:g}, 1] s, the "
-        f"checkpoint time {time:g} s is outside it; run without --resume to start again")
+        f"checkpoint time {time:g} s is outside it; start again with --force (without --resume)")

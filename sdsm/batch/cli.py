@@ -26,6 +26,9 @@ StudyArg = typer.Argument(..., help="The YAML study file.", show_default=False)
 DirArg = typer.Argument(..., help="The batch directory (holds manifest.json).",
                         show_default=False)
 DebugOpt = typer.Option(False, "--debug", help="Show the traceback of errors.")
+ForceOpt = typer.Option(False, "--force",
+                        help="Replace an existing file there that sdsm did not write (a symlink, "
+                        "directory or device is refused even so).")
 
 
 def _cli():
@@ -92,6 +95,8 @@ def sweep_command(
         help="Dask scheduler address (tcp://host:8786); without it --executor dask starts a "
         "local cluster of --workers processes."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
+    force: bool = typer.Option(False, "--force",
+                               help="Replace a manifest.json or summary in DIR that sdsm did not write."),
     debug: bool = DebugOpt,
 ) -> None:
     """Run every case of a study and write one HDF5 per case plus the summary table.
@@ -113,7 +118,7 @@ def sweep_command(
         directory = output if output is not None else Path("outputs") / doc.name
         with _bar(not quiet and sys.stderr.isatty()) as (start, advance):
             report = sweep(doc, directory, workers=workers, executor=executor,
-                           scheduler=scheduler, progress=advance, on_start=start)
+                           scheduler=scheduler, progress=advance, on_start=start, force=force)
         cli = _cli()
         _notes(report.problems)
         for outcome in sorted(report.outcomes, key=lambda o: o.index):
@@ -136,6 +141,7 @@ def plan_command(
     study: Path = StudyArg,
     output: Path = typer.Option(..., "-o", "--output", metavar="DIR",
                                 help="Batch directory to write manifest.json into (created)."),
+    force: bool = ForceOpt,
     debug: bool = DebugOpt,
 ) -> None:
     """Validate every case of a study and write the manifest of its tasks (nothing runs).
@@ -147,7 +153,7 @@ def plan_command(
         from sdsm.batch.sweep import prepare
 
         doc = load_study(study)
-        manifest = prepare(doc, output)
+        manifest = prepare(doc, output, force=force)
         _notes(manifest.problems)
         typer.echo(f"{_shown(output / 'manifest.json')}: {len(manifest.tasks)} tasks of study "
                    f"{doc.name}")
@@ -227,12 +233,15 @@ def slurm_command(
                                         help="K tasks per array task (fewer, longer jobs)."),
     output: Optional[Path] = typer.Option(None, "-o", "--output", metavar="SCRIPT",
                                           help="Script path (default DIR/job.sbatch)."),
+    force: bool = ForceOpt,
     debug: bool = DebugOpt,
 ) -> None:
-    """Write a ready sbatch script running the planned study as a SLURM job array."""
+    """Write a ready sbatch script running the planned study as a SLURM job array (replacing
+    only a script sdsm wrote, never through a symlink; mode 0777 & ~umask)."""
     with _guard(ctx, debug):
-        from sdsm.batch.manifest import load_manifest, slurm_script
+        from sdsm.batch.manifest import SCRIPT, load_manifest, slurm_script
         from sdsm.errors import OutputError
+        from sdsm.output.atomic import write_text
 
         manifest = load_manifest(directory)
         text = slurm_script(manifest, throttle=throttle, time=time_limit, mem=mem,
@@ -240,8 +249,7 @@ def slurm_command(
         target = output if output is not None else directory / "job.sbatch"
         try:
             (directory / "logs").mkdir(parents=True, exist_ok=True)
-            target.write_text(text, encoding="utf-8")
-            target.chmod(0o755)
+            write_text(target, text, SCRIPT, force=force, executable=True)
         except OSError as exc:
             raise OutputError(f"cannot write {target}: {exc.strerror or exc}") from None
         typer.echo(str(target))
@@ -280,6 +288,7 @@ def status_command(
 def gather_command(
     ctx: typer.Context,
     directory: Path = DirArg,
+    force: bool = ForceOpt,
     debug: bool = DebugOpt,
 ) -> None:
     """Build summary.csv and summary.h5 of a batch directory.
@@ -291,7 +300,7 @@ def gather_command(
         from sdsm.batch.manifest import load_manifest, ranges
         from sdsm.batch.summary import gather
 
-        status, rows, (csv_path, _) = gather(load_manifest(directory))
+        status, rows, (csv_path, _) = gather(load_manifest(directory), force=force)
         failed = [r for r in rows if r["status"] == "failed"]
         typer.echo(f"{_shown(csv_path)}: {len(rows)} rows, {len(rows) - len(failed)} done, "
                    f"{len(failed)} failed")

@@ -24,10 +24,15 @@ from sdsm.batch.metrics import compute_metrics
 from sdsm.batch.tasks import (DONE, FAILED, INTERRUPTED, MISSING, PARTIAL, RUNNING, task_state,
                               write_text_atomic)
 from sdsm.errors import OutputError, SdsmError
-from sdsm.output.atomic import atomic_path, remove_stale
+from sdsm.output.atomic import (Artefact, atomic_path, file_mode, hdf5_file, hdf5_with,
+                                remove_stale, text_starting)
 
 SUMMARY_CSV = "summary.csv"
 SUMMARY_H5 = "summary.h5"
+SUMMARY_CSV_FILE = Artefact("summary table", text_starting(r"index,status(,|\n)"))
+SUMMARY_H5_FILE = Artefact("summary", hdf5_with(lambda a: "study_sha256" in a
+                                                and "sdsm_version" in a))
+"""Summaries sdsm wrote: what gathering again may replace."""
 
 
 class IncompleteError(SdsmError):
@@ -143,7 +148,8 @@ def _cell(value) -> str:
     return str(value)
 
 
-def write_summary(manifest: Manifest, rows: list[dict]) -> tuple[Path, Path]:
+def write_summary(manifest: Manifest, rows: list[dict], *, force: bool = False
+                  ) -> tuple[Path, Path]:
     """Write ``summary.csv`` and ``summary.h5`` into the batch directory (atomically)."""
     directory = Path(manifest.directory)
     cols = columns(manifest)
@@ -155,15 +161,15 @@ def write_summary(manifest: Manifest, rows: list[dict]) -> tuple[Path, Path]:
     csv_path = directory / SUMMARY_CSV
     h5_path = directory / SUMMARY_H5
     try:
-        write_text_atomic(csv_path, buffer.getvalue())
-        _write_h5(h5_path, manifest, rows)
+        write_text_atomic(csv_path, buffer.getvalue(), SUMMARY_CSV_FILE, force=force)
+        _write_h5(h5_path, manifest, rows, force)
     except OSError as exc:
         raise OutputError(f"cannot write the summary in {directory}: "
                           f"{exc.strerror or exc}") from None
     return csv_path, h5_path
 
 
-def _write_h5(path: Path, manifest: Manifest, rows: list[dict]) -> None:
+def _write_h5(path: Path, manifest: Manifest, rows: list[dict], force: bool = False) -> None:
     """The summary as HDF5: every column a dataset along the dimension ``index`` (the task
     index, an HDF5 dimension scale, so netCDF readers such as xarray see a named dimension),
     each with its units: a parameter's from the case schema, a metric's from the dataset it
@@ -184,8 +190,9 @@ def _write_h5(path: Path, manifest: Manifest, rows: list[dict]) -> None:
     with contextlib.ExitStack() as stack:
         result = (stack.enter_context(h5py.File(manifest.spec(manifest.tasks[done]).output, "r"))
                   if done is not None else None)
-        tmp = stack.enter_context(atomic_path(path, 0o644))
-        f = stack.enter_context(h5py.File(tmp, "w", track_order=True))
+        tmp = stack.enter_context(atomic_path(path, file_mode(), artefact=SUMMARY_H5_FILE,
+                                              force=force))
+        f = stack.enter_context(hdf5_file(tmp, track_order=True))
         study = manifest.data["study"]
         f.attrs.update(sdsm_version=sdsm.__version__, study_name=study["name"],
                        study_path=study["path"], study_sha256=study["sha256"],
@@ -249,8 +256,10 @@ def read_summary_csv(path: str | os.PathLike) -> list[dict]:
     return out
 
 
-def gather(manifest: Manifest) -> tuple[Status, list[dict], tuple[Path, Path]]:
-    """Build the summary of a batch directory.
+def gather(manifest: Manifest, *, force: bool = False
+           ) -> tuple[Status, list[dict], tuple[Path, Path]]:
+    """Build the summary of a batch directory (``force``: also replace summary files there
+    that sdsm did not write).
 
     Raises
     ------
@@ -259,4 +268,4 @@ def gather(manifest: Manifest) -> tuple[Status, list[dict], tuple[Path, Path]]:
     """
     status = batch_status(manifest)
     rows = summary_rows(manifest, status)
-    return status, rows, write_summary(manifest, rows)
+    return status, rows, write_summary(manifest, rows, force=force)

@@ -55,17 +55,18 @@ class SweepReport:
                 f"{len(self.failed)} failed")
 
 
-def prepare(doc: StudyDocument, directory: str | Path) -> Manifest:
+def prepare(doc: StudyDocument, directory: str | Path, *, force: bool = False) -> Manifest:
     """Validate every case and write the manifest into ``directory``."""
     check_same_study(directory, doc)
     plan = plan_study(doc)
-    return write_manifest(plan, directory)
+    return write_manifest(plan, directory, force=force)
 
 
 def sweep(doc: StudyDocument, directory: str | Path, *, workers: int = 1,
           executor: str = "process", scheduler: Optional[str] = None,
           progress: Optional[Callable[[TaskOutcome], None]] = None,
-          on_start: Optional[Callable[[int], None]] = None) -> SweepReport:
+          on_start: Optional[Callable[[int], None]] = None,
+          force: bool = False) -> SweepReport:
     """Run every case of the study not already done in ``directory`` and write the summary.
 
     Parameters
@@ -89,7 +90,7 @@ def sweep(doc: StudyDocument, directory: str | Path, *, workers: int = 1,
     # absolute here, on the client: the workers of a Dask cluster run in directories of their
     # own, where a relative path would name other files
     given, directory = directory, Path(os.path.abspath(directory))
-    manifest = prepare(doc, directory)
+    manifest = prepare(doc, directory, force=force)
     specs = manifest.specs()
     report = SweepReport(directory=directory, total=len(specs), problems=manifest.problems)
     pending = []
@@ -140,7 +141,7 @@ def sweep(doc: StudyDocument, directory: str | Path, *, workers: int = 1,
             for group in (report.ran, report.skipped):
                 if index in group:
                     group.remove(index)
-    report.summary = write_summary(manifest, rows)
+    report.summary = write_summary(manifest, rows, force=force)
     report.elapsed = time.perf_counter() - start
     return report
 

@@ -1,6 +1,7 @@
 """One task of a study: run one case and write its own files (never another task's).
 
-A task writes ``<dir>/cases/<index>.h5`` (atomically, by :func:`sdsm.runner.run_case`) when it
+A task writes ``<dir>/cases/<index>.h5`` (atomically, by :func:`sdsm.runner.run_case`; a
+damaged file of that name is replaced, a symlink or special file refused) when it
 succeeds, or ``<dir>/cases/<index>.error.json`` (message and exit code, beside the result up to
 the failure) when it fails, so concurrent tasks never collide. While it runs it holds an
 exclusive ``flock`` on ``<dir>/cases/<index>.lock`` (released by the kernel however the process
@@ -28,13 +29,15 @@ from pathlib import Path
 from typing import Optional
 
 from sdsm.errors import SdsmError
-from sdsm.output.atomic import atomic_path
+from sdsm.output.atomic import ANY, Artefact, text_starting, write_text
 
 EXIT_INTERNAL = 70
 
 DONE, MISSING, FAILED, PARTIAL = "done", "missing", "failed", "partial"
 RUNNING, INTERRUPTED, SKIPPED = "running", "interrupted", "skipped"
 LOCK_TRIES = 10
+TASK_RECORD = Artefact("task record", text_starting(r'\{\s*"index": -?[0-9]+,\s*"case_sha256": "'))
+"""A task's error record ``<index>.error.json`` (its first keys are the index and case hash)."""
 
 
 class ManifestError(SdsmError):
@@ -112,7 +115,13 @@ def task_lock(spec: TaskSpec):
     fd = None
     note = ""
     for attempt in range(LOCK_TRIES):
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:  # never through a symlink planted at the lock's path (it would open its target)
+            fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+        except OSError as exc:
+            from sdsm.errors import OutputError
+
+            raise OutputError(f"{path}: cannot take the task's lock ({exc.strerror or exc}; a "
+                              "symlink there is refused)") from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:  # another task, or a reader's shared lock for a moment
@@ -289,8 +298,10 @@ def _run(spec: TaskSpec, start: float, log_progress: bool = False) -> TaskOutcom
     solver = doc.case.solver
     progress = (progress_lines(solver.start_time, solver.end_time, f"task {spec.index}: ")
                 if log_progress else None)
+    # force: <dir>/cases/<index>.h5 is this task's own file in the batch directory sdsm made,
+    # so a damaged one there is run again (a symlink or special file is refused even so)
     _, result = run_case(doc, output, resume=AUTO, progress=progress, modes_at=spec.modes_at,
-                         extra_attrs={
+                         force=True, extra_attrs={
         "study_text": spec.study_text,
         "study_sha256": spec.study_sha256,
         "study_path": spec.study_path,
@@ -386,16 +397,17 @@ def error_record(spec: TaskSpec) -> Optional[dict]:
     return _error_record(spec)
 
 
-def _write_json(path: Path, data) -> None:
+def _write_json(path: Path, data, artefact: Artefact = TASK_RECORD, force: bool = False) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(path, json.dumps(data, indent=2) + "\n")
+    write_text_atomic(path, json.dumps(data, indent=2) + "\n", artefact, force=force)
 
 
-def write_text_atomic(path: Path, text: str) -> None:
+def write_text_atomic(path: Path, text: str, artefact: Artefact = ANY, *,
+                      force: bool = False) -> None:
     """Write ``text`` to a temporary file beside ``path`` and rename it onto ``path``, so
-    concurrent readers never see a partial file (mode 0644)."""
-    with atomic_path(path, 0o644) as tmp:
-        tmp.write_text(text, encoding="utf-8", newline="")
+    concurrent readers never see a partial file (:func:`sdsm.output.atomic.write_text`: only
+    an ``artefact`` of the same kind is replaced without ``force``; mode ``0666 & ~umask``)."""
+    write_text(path, text, artefact, force=force)
 
 
 def outcome_dict(outcome: TaskOutcome) -> dict:

@@ -8,21 +8,27 @@ after the command name) adds the traceback.
 
 Exit codes: 0 success, 1 other sdsm error (and files that fail ``sdsm check``), 2 invalid case
 or model (and command-line usage errors), 3 physics error during the run, 4 output not
-writable, 70 internal error, 75 run stopped by SIGTERM with a checkpoint (continue with
-``--resume``), 130 interrupted (Ctrl-C), 143 terminated by SIGTERM outside an integration.
+writable (or refused: a symlink, special file or file not ours at the path), 70 internal
+error, 75 run stopped by SIGTERM with a checkpoint (continue with ``--resume``), 130
+interrupted (Ctrl-C), 141 stdout closed by its reader (``| head``), 143 terminated by SIGTERM
+outside an integration.
 """
-import contextlib
-import json
-import math
-import sys
-import traceback
-from pathlib import Path
-from typing import List, Optional
-
-import typer
-from typer.core import TyperGroup
-
 from sdsm.cli import process
+
+if __name__ == "__main__":  # `python -m sdsm.cli.app`: a signal while starting ends quietly
+    process.early_signals()
+
+import contextlib  # noqa: E402
+import json  # noqa: E402
+import math  # noqa: E402
+import sys  # noqa: E402
+import traceback  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import List, Optional  # noqa: E402
+
+import typer  # noqa: E402
+from typer.core import TyperGroup  # noqa: E402
+
 from sdsm.solve.stop import Terminated as _Terminated
 
 EXIT_INTERNAL = 70
@@ -52,9 +58,10 @@ app = typer.Typer(
     help="Vibration of length-variant structures (elevator ropes, cars, sheaves) by the spatial "
     "discretization and substructure method, driven by YAML case files.",
     epilog="Exit codes: 0 ok; 1 other error or a file failing `sdsm check`; 2 invalid case; "
-    "3 physics error (the result up to it is kept, complete = false); 4 output not writable; "
+    "3 physics error (the result up to it is kept, complete = false); 4 output not writable or "
+    "refused; "
     "70 internal error; 75 stopped by SIGTERM with a checkpoint (continue with `sdsm run "
-    "--resume`); 130 Ctrl-C; 143 SIGTERM outside an integration.",
+    "--resume`); 130 Ctrl-C; 141 stdout closed (`| head`); 143 SIGTERM outside an integration.",
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
@@ -77,6 +84,10 @@ StrictOpt = typer.Option(
     help="Treat plausibility warnings (values far outside typical elevator ranges, a stiff "
     "model under an explicit method) as errors: exit 2.",
 )
+ForceOpt = typer.Option(
+    False, "--force",
+    help="Replace an existing regular file at the output path that sdsm did not write (a "
+    "symlink, directory or device is refused even so).")
 
 
 def _version(value: bool) -> None:
@@ -137,6 +148,8 @@ def _guard(debug: bool, every: bool = False):
     except _Terminated:
         _err("terminated (SIGTERM)")
         raise typer.Exit(EXIT_TERMINATED) from None
+    except BrokenPipeError:  # `sdsm ... | head`: the reader stopped reading (sdsm.cli.process)
+        raise typer.Exit(process.pipe_closed()) from None
     except Exception as exc:  # noqa: BLE001 - the last line of defence
         if debug:
             traceback.print_exc()
@@ -168,6 +181,10 @@ def run(
         help="Print a plain progress line on stderr every 10 % of the simulated time (for "
         "batch logs)."),
     strict: bool = StrictOpt,
+    force: bool = typer.Option(
+        False, "--force",
+        help="Replace an existing regular file at OUT.h5 (or OUT.h5.ckpt) that is not an sdsm "
+        "result (checkpoint), and start again although a checkpoint exists."),
     debug: bool = DebugOpt,
 ) -> None:
     """Integrate a case and write the HDF5 result.
@@ -177,10 +194,13 @@ def run(
     when it is a terminal.
     SIGTERM (a scheduler's time limit or preemption) stops the integration between two steps,
     writes the checkpoint OUT.h5.ckpt and the partial result (complete = false) and exits 75;
-    `--resume` continues. A physics error keeps the result up to that point (complete =
-    false) and exits 3. Plausibility warnings are printed on stderr (`warning: ...`) and
-    recorded in the result; `--strict` refuses the case instead (exit 2).
-    An invalid case gets every error on stderr, as `sdsm validate` prints them.
+    `--resume` continues; SIGTERM while the result is written saves the finished integration
+    as the checkpoint (exit 75; `--resume` only writes the result). A physics error keeps the
+    result up to that point (complete = false) and exits 3. An existing checkpoint is not
+    replaced without --resume or --force; only sdsm results are replaced without --force.
+    Plausibility warnings are printed on stderr (`warning: ...`) and recorded in the result;
+    `--strict` refuses the case instead (exit 2). An invalid case gets every error on stderr,
+    as `sdsm validate` prints them.
     """
     with _guard(_debug(ctx, debug), every=True):
         import sdsm.api as api
@@ -192,7 +212,7 @@ def run(
                                      enabled=not quiet and sys.stderr.isatty(),
                                      log=log_progress) as progress:
             written, result = api.run_case(
-                doc, output, resume=resume, progress=progress, strict=strict,
+                doc, output, resume=resume, progress=progress, strict=strict, force=force,
                 warn=lambda text: _err(f"warning: {_one_line(text)}"))
         stats = result.stats
         shown = output if output is not None else _relative(written)
@@ -304,7 +324,10 @@ def validate(
             continue
         finally:
             process.started()  # the rest of the cases with garbage collection
-        typer.echo(f"ok  {path}")
+        try:
+            typer.echo(f"ok  {path}")
+        except BrokenPipeError:  # `| head`: the reader has what it wanted (sdsm.cli.process)
+            raise typer.Exit(process.pipe_closed()) from None
     if code:
         raise typer.Exit(code)
 
@@ -357,6 +380,7 @@ def modes(
     output: Optional[Path] = typer.Option(
         None, "-o", "--output", metavar="OUT.h5",
         help="Also write an HDF5 file with the root attributes and /modes (or /frequency_map)."),
+    force: bool = ForceOpt,
     debug: bool = DebugOpt,
 ) -> None:
     """Natural frequencies of the system frozen at one instant, or along the trip."""
@@ -369,12 +393,12 @@ def modes(
         model = api.build(doc)
         t0, t1 = model.t_span
         if along is not None:
-            _modes_along(doc, model, along, at, count, as_json, output)
+            _modes_along(doc, model, along, at, count, as_json, output, force)
             return
         if at is not None and not t0 <= at <= t1:
             raise CaseError(f"--at {at:g}: outside the run [{t0:g}, {t1:g}] s of the case "
                             "(change it with --set solver.end_time=... or solver.start_time)")
-        target = resolve_output(doc, output) if output is not None else None
+        target = resolve_output(doc, output, force=force) if output is not None else None
         from sdsm.case.locate import located
 
         with located(doc):
@@ -393,7 +417,7 @@ def modes(
             for k, (fr, om) in enumerate(zip(result.frequency, result.omega), start=1):
                 typer.echo(f"{k:>4}  {fr:>16.8g}  {om:>16.8g}")
         if target is not None:
-            write_modes(result, doc, target)
+            write_modes(result, doc, target, force=force)
             _err(f"wrote {output}")
 
 
@@ -415,7 +439,7 @@ def _along_times(text: str, span, case, count: int) -> "list[float]":
     return [a + (b - a) * k / (n - 1) for k in range(n)]
 
 
-def _modes_along(doc, model, along, at, count, as_json, output) -> None:
+def _modes_along(doc, model, along, at, count, as_json, output, force=False) -> None:
     from sdsm.errors import CaseError
     from sdsm.output.hdf5 import resolve_output, write_frequency_map
     from sdsm.solve.modal import frequency_map
@@ -423,7 +447,7 @@ def _modes_along(doc, model, along, at, count, as_json, output) -> None:
     if at is not None:
         raise CaseError("--at and --along exclude each other: give one")
     times = _along_times(along, model.t_span, doc.case, count or doc.case.modes.count)
-    target = resolve_output(doc, output) if output is not None else None
+    target = resolve_output(doc, output, force=force) if output is not None else None
     omega = frequency_map(model, times, count)
     hz = omega / (2.0 * math.pi)
     if as_json:
@@ -436,7 +460,7 @@ def _modes_along(doc, model, along, at, count, as_json, output) -> None:
         for t, row in zip(times, hz):
             typer.echo(f"{t:>10.4g}  " + "  ".join(f"{v:>12.6g}" for v in row))
     if target is not None:
-        write_frequency_map(times, omega, doc, target)
+        write_frequency_map(times, omega, doc, target, force=force)
         _err(f"wrote {output}")
 
 
@@ -446,16 +470,19 @@ def schema(
     ctx: typer.Context,
     output: Path = typer.Option(DEFAULT_SCHEMA_PATH, "-o", "--output", metavar="PATH",
                                 help="Where to write the JSON Schema (directories are created)."),
+    force: bool = ForceOpt,
     debug: bool = DebugOpt,
 ) -> None:
-    """Write the JSON Schema of case files (for editors) and print its path."""
+    """Write the JSON Schema of case files (for editors) and print its path (replacing only a
+    schema sdsm wrote, unless --force)."""
     with _guard(_debug(ctx, debug)):
-        from sdsm.case import write_case_schema
+        from sdsm.case.jsonschema import case_schema_text
         from sdsm.errors import OutputError
+        from sdsm.output.atomic import SCHEMA, write_text
 
         try:
             output.parent.mkdir(parents=True, exist_ok=True)
-            write_case_schema(output)
+            write_text(output, case_schema_text(), SCHEMA, force=force)
         except OSError as exc:
             raise OutputError(f"cannot write the schema to {output}: "
                               f"{exc.strerror or exc}") from None
@@ -496,6 +523,7 @@ def main() -> None:
     from sdsm.solve import stop
 
     stop.install()  # SIGTERM: a clean stop with a checkpoint inside a run, else exit 143
+    process.main_signals()
     try:
         app(prog_name="sdsm")
     except KeyboardInterrupt:  # outside a command (while parsing)
@@ -505,7 +533,10 @@ def main() -> None:
         _err("terminated (SIGTERM)")
         sys.exit(EXIT_TERMINATED)
     except SystemExit as exc:  # how typer ends: skip the teardown after help and validate
-        process.exit_now(exc.code)
+        code = exc.code
+        if code == 1 and type(sys.stdout).__name__ == "PacifyFlushWrapper":
+            code = process.pipe_closed()  # click met a closed stdout (its wrapper says so)
+        process.exit_now(code)
 
 
 if __name__ == "__main__":

@@ -270,7 +270,7 @@ def _checkpoint(path: Path, a) -> tuple[str, str]:
         ckpt = read(path)
     except CaseError as exc:
         return CORRUPT, _one_line(exc).removeprefix(f"{path}: ").removesuffix(
-            "; run without --resume to start again")
+            "; start again with --force (without --resume)")
     return FOREIGN, (f"an sdsm checkpoint of case {_text(a.get('case_name'))} at t = "
                      f"{ckpt.time:g} s, not a result (sdsm run --resume)")
 

@@ -4,14 +4,19 @@ continue, and the case it belongs to.
 A checkpoint file (HDF5, default ``<output>.ckpt`` beside the result) holds the state at the
 time reached, the output rows already computed, the integrator's step size and counters, the
 case and inputs hashes (:mod:`sdsm.case.inputs`) and sdsm version, and the digests of its data
-(:mod:`sdsm.digest`); it is written to a temporary file and renamed, like the results. Loading
-checks every field (type, shape, finiteness, range, fit to the model) and the digests before
-anything is used: a damaged or edited checkpoint is a one-line :class:`CaseError` naming the
+(:mod:`sdsm.digest`); it is written to a temporary file and renamed, like the results, with
+the same file mode, and replaces only a checkpoint (:data:`CHECKPOINT`). Loading checks every
+field (type, shape, finiteness, range, fit to the model) and the digests before anything is
+used: a damaged or edited checkpoint is a one-line :class:`CaseError` naming the
 file and the field, never a run that spins or a result with rows missing.
 
 Continuing an explicit Runge-Kutta method (DOP853, RK45, RK23) or generalized-alpha from a
 checkpoint repeats the uninterrupted run exactly; implicit methods (Radau, BDF, LSODA) restart
 their step-size and Newton history and agree to the solver tolerance.
+
+A *finished* checkpoint (``next_index`` = every output time, :func:`finished`) holds a whole
+integration whose result could not be written (``SIGTERM`` during the write): resuming from it
+only writes the result.
 """
 from __future__ import annotations
 
@@ -28,13 +33,15 @@ import numpy as np
 
 from sdsm.digest import array_sha256, seal, verify
 from sdsm.errors import CaseError, OutputError
-from sdsm.output.atomic import atomic_path
+from sdsm.output.atomic import Artefact, atomic_path, file_mode, hdf5_file, hdf5_with
 
 SUFFIX = ".ckpt"
 KIND = "sdsm checkpoint"
 FORMAT = 2
 ARRAYS = ("state", "z", "zdot")
 HEX = re.compile(r"^[0-9a-f]{64}$")
+CHECKPOINT = Artefact("checkpoint", hdf5_with(lambda a: a.get("kind") == KIND))
+"""An sdsm checkpoint: what a checkpoint write may replace."""
 
 
 @dataclass(frozen=True)
@@ -70,18 +77,35 @@ def path_for(output: str | os.PathLike) -> Path:
     return output.with_name(output.name + SUFFIX)
 
 
-def save(checkpoint: Checkpoint, path: str | os.PathLike, doc) -> Path:
-    """Write ``checkpoint`` of the case ``doc`` to ``path`` atomically; returns the path. Every
-    dataset carries its SHA-256 and the root the digests of the datasets and attributes
-    (:func:`sdsm.digest.seal`), so that a changed bit is refused on resume."""
-    import h5py
+def finished(result) -> Checkpoint:
+    """The checkpoint of a completed integration ``result`` (every output row; its state is
+    the last row and is never integrated from: resuming only writes the result)."""
+    stats = result.stats
+    z, zdot = np.asarray(result.z, dtype=float), np.asarray(result.zdot, dtype=float)
+    state = [z[-1], zdot[-1]]
+    if stats.get("method") in ("generalized_alpha", "GA"):
+        state.append(np.zeros_like(z[-1]))  # the (z, z', a) shape of those methods' state
+    counts = {k: int(stats[k]) for k in ("nfev", "njev", "nlu", "steps") if k in stats}
+    return Checkpoint(method=str(stats.get("method", "")), time=float(result.time[-1]),
+                      state=np.concatenate(state), next_index=int(result.time.size), z=z,
+                      zdot=zdot, segment=max(0, int(stats.get("segments", 1)) - 1),
+                      counts=counts, wall_time=float(stats.get("wall_time", 0.0)),
+                      times=(float(result.time[0]), float(result.time[-1]),
+                             int(result.time.size)))
 
+
+def save(checkpoint: Checkpoint, path: str | os.PathLike, doc, *, force: bool = False) -> Path:
+    """Write ``checkpoint`` of the case ``doc`` to ``path`` atomically (replacing only a
+    checkpoint, or with ``force`` another regular file); returns the path. Every dataset
+    carries its SHA-256 and the root the digests of the datasets and attributes
+    (:func:`sdsm.digest.seal`), so that a changed bit is refused on resume."""
     import sdsm
 
     path = Path(path)
     arrays = {name: np.asarray(getattr(checkpoint, name), dtype=float) for name in ARRAYS}
     try:
-        with atomic_path(path, 0o644) as tmp, h5py.File(tmp, "w") as f:
+        with atomic_path(path, file_mode(), artefact=CHECKPOINT, force=force) as tmp, \
+                hdf5_file(tmp) as f:
             a = f.attrs
             a.update(kind=KIND, format=FORMAT, sdsm_version=sdsm.__version__,
                      case_name=doc.case.name, case_sha256=doc.sha256,
@@ -149,8 +173,8 @@ def read(path: str | os.PathLike) -> Checkpoint:
 
 def _refuse(path, problem: str) -> None:
     if problem:
-        raise CaseError(f"{path}: corrupt checkpoint: {problem}; run without --resume to start "
-                        "again")
+        raise CaseError(f"{path}: corrupt checkpoint: {problem}; start again with --force "
+                        "(without --resume)")
 
 
 def load(path: str | os.PathLike, doc, model=None) -> Checkpoint:
@@ -172,7 +196,7 @@ def load(path: str | os.PathLike, doc, model=None) -> Checkpoint:
     if ckpt.case_sha256 != doc.sha256:
         raise CaseError(f"{path}: the checkpoint belongs to another case text (case_sha256 "
                         f"{ckpt.case_sha256[:12]}, this case {doc.sha256[:12]}); "
-                        "run without --resume to start again")
+                        "start again with --force (without --resume)")
     if ckpt.inputs_sha256 != doc.inputs.sha256:
         raise CaseError(f"{path}: the checkpoint was computed from other inputs: "
                         f"{_changed(ckpt.input_files, doc.inputs)} (inputs_sha256 "
@@ -180,7 +204,8 @@ def load(path: str | os.PathLike, doc, model=None) -> Checkpoint:
                         "--resume to start again")
     if ckpt.sdsm_version != sdsm.__version__:
         raise CaseError(f"{path}: the checkpoint was written by sdsm {ckpt.sdsm_version}, "
-                        f"this is sdsm {sdsm.__version__}; run without --resume to start again")
+                        f"this is sdsm {sdsm.__version__}; start again with --force (without "
+                        "--resume)")
     if model is not None:
         _fits(ckpt, path, model)
     _refuse(path, problem)
@@ -188,8 +213,8 @@ def load(path: str | os.PathLike, doc, model=None) -> Checkpoint:
 
 
 def _bad(path, name: str, text: str) -> CaseError:
-    return CaseError(f"{path}: checkpoint field {name}: {text}; run without --resume to start "
-                     "again")
+    return CaseError(f"{path}: checkpoint field {name}: {text}; start again with --force "
+                     "(without --resume)")
 
 
 def _arrays(f, path, file_size: int) -> dict:
@@ -345,9 +370,12 @@ def _shown(value) -> str:
 
 
 def remove(path: str | os.PathLike) -> None:
-    """Delete a checkpoint (after the run it belongs to completed)."""
-    with contextlib.suppress(FileNotFoundError):
-        os.unlink(path)
+    """Delete a checkpoint (after the run it belongs to completed); anything else at ``path``
+    (another file, a symlink) is left alone."""
+    path = Path(path)
+    with contextlib.suppress(OSError):
+        if stat.S_ISREG(os.lstat(path).st_mode) and CHECKPOINT.recognise(path):
+            os.unlink(path)
 
 
 def _plain(value):
@@ -358,4 +386,4 @@ def _plain(value):
     return value
 
 
-__all__ = ["Checkpoint", "load", "path_for", "read", "remove", "save"]
+__all__ = ["CHECKPOINT", "Checkpoint", "finished", "load", "path_for", "read", "remove", "save"]

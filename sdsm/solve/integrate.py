@@ -127,7 +127,8 @@ def run(model: Model, solver=None, *, progress: Callable[[float], None] | None =
     stop = stop if stop is not None else _stop.requested
     march = _march_structural if settings.method in STRUCTURAL else _march_ode
     try:
-        march(model, settings, loop, stop, progress)
+        if loop.k < times.size:  # a finished checkpoint (sdsm.solve.checkpoint.finished): done
+            march(model, settings, loop, stop, progress)
     except PhysicsError as exc:
         locate(exc, model, times[:loop.k], loop.y[:loop.k])  # the component and quantity
         exc.partial = loop.result(status=PhysicsError.exit_code, message=str(exc),
@@ -140,7 +141,7 @@ def run(model: Model, solver=None, *, progress: Callable[[float], None] | None =
         if resume_from is None:
             raise RuntimeError(f"the integration {filled}")
         raise CaseError(f"continuing from the checkpoint at t = {resume_from.time:g} s {filled}; "
-                        "run without --resume to start again")
+                        "start again with --force (without --resume)")
     if failure is not None:
         failure.partial = loop.result(status=PhysicsError.exit_code, message=str(failure),
                                       outcome="failed")
