@@ -121,8 +121,8 @@ REPRODUCTIONS = [
      "end_time: 1e12\n  output_step: 1e11", check, 2,
      "{f}:21: solver.max_steps: the run needs at least "),
     ("stiffness-1e308", "stiffness: 5000", "stiffness: 1e308", check, 2,
-     "{f}:21: solver.max_steps: the run needs at least 1.47e+152 DOP853 steps (its highest "
-     "natural frequency 7.12e+151 Hz over 2 s: an explicit method's step stays below 6.1 / "
+     "{f}:21: solver.max_steps: the run needs at least 1.5e+152 DOP853 steps (its highest "
+     "natural frequency 7.12e+151 Hz over 2 s: an explicit method's step stays below 5.96 / "
      "omega), more than solver.max_steps 1000000; use an implicit method"),
     ("alpha-steps", "atol: 1.0e-10", "method: generalized_alpha\n  max_step: 1e-6", validate, 2,
      "{f}:21: solver.max_steps: the run needs at least 2010000 generalized_alpha steps (201 "

@@ -558,3 +558,15 @@ def test_schema_accepts_the_base_case_and_rejects_a_bad_one():
     validator.validate(yaml.safe_load(BASE))
     bad = yaml.safe_load(mutate("linear_density: 1.0", "linear_density: -1.2"))
     assert not validator.is_valid(bad)
+
+
+def test_every_schema_method_is_in_the_method_table():
+    """``solver.method``'s choices are the table of :mod:`sdsm.case.methods`, in its order, and
+    every explicit method has a stability extent."""
+    import typing
+
+    from sdsm.case.methods import EXPLICIT, METHODS
+    from sdsm.case.schema import Solver
+
+    assert typing.get_args(Solver.model_fields["method"].annotation) == tuple(METHODS)
+    assert all(METHODS[m].stability > 0 for m in EXPLICIT)

@@ -341,8 +341,8 @@ def test_a_nan_checkpoint_time_is_refused_at_once_by_the_command(interrupted, tm
     done = _sdsm("run", CASE, "-o", out, "--resume", *[a for s in SHORT for a in ("--set", s)])
     assert done.returncode == 2, done
     assert done.stderr.strip().splitlines()[-1] == (
-        f"error: {ckpt}: checkpoint field time: nan, expected a time in [0, 1] s; run without "
-        "--resume to start again")
+        f"error: {ckpt}: checkpoint field time: nan, expected a time in [0, 1] s; start again "
+        "with --force (without --resume)")
 
 
 # --------------------------------------------------------------------------- input files

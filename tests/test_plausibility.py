@@ -13,7 +13,8 @@ import pytest
 from typer.testing import CliRunner
 
 import sdsm
-from sdsm.assembly.plausibility import EXPLICIT_STABILITY, highest_frequency
+from sdsm.assembly.plausibility import highest_frequency
+from sdsm.case.methods import METHODS
 from sdsm.case import plausibility
 from sdsm.cli.app import app
 from sdsm.validation import validate
@@ -239,7 +240,7 @@ def test_the_frequency_and_step_estimates_are_lower_bounds_within_a_factor_of_th
     assert name == "hoist"
     exact = float(sdsm.modes(model, count=model.n).omega.max())
     assert omega <= exact < 3.0 * omega, (omega, exact)
-    estimate = omega * 0.05 / EXPLICIT_STABILITY["DOP853"]
+    estimate = omega * 0.05 / METHODS["DOP853"].stability
     steps = sdsm.run(model).stats["steps"]
     assert estimate <= steps < 3.0 * estimate, (estimate, steps)
 

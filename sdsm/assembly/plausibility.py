@@ -20,10 +20,8 @@ somewhat higher frequencies, so the estimate is a lower bound (1.4 times below t
 model's highest frequency for the shipped rod-and-car case with ``EA = 1e12 N``), as the step
 count that follows is.
 
-The extents ``c`` (:data:`EXPLICIT_STABILITY`) follow from scipy's Butcher tableaux
-(``|R(i y)| <= 1`` for ``R(z) = 1 + z b^T (I - z A)^-1 1``): 1.73 for ``RK23`` (``sqrt 3``),
-5.96 for ``DOP853``; ``RK45``'s region barely leaves the imaginary axis (``|R(iy)|`` is
-1.03 at ``y = 2``, 1.44 at 3), taken as 3.3 so as not to overstate its step count.
+The extents ``c`` are the methods' stability along the imaginary axis
+(:data:`sdsm.case.methods.METHODS`), the same numbers the run-size check uses.
 """
 from __future__ import annotations
 
@@ -31,11 +29,10 @@ import math
 
 import numpy as np
 
+from sdsm.case.methods import METHODS
 from sdsm.case.plausibility import CaseWarning, case_warnings, short_number as num
 from sdsm.case.schema import DISTRIBUTED
 
-EXPLICIT_STABILITY = {"RK23": 1.73, "RK45": 3.3, "DOP853": 5.96}
-"""Extent of each explicit method's stability region along the imaginary axis (h omega)."""
 
 MAX_EXPLICIT_STEPS = 1e5
 """Estimated stability-limited steps of an explicit method above which a case is warned
@@ -90,11 +87,12 @@ def stiffness_warnings(case, distributed: dict, t_span) -> tuple[CaseWarning, ..
     """A warning when the explicit ``solver.method`` needs more than
     :data:`MAX_EXPLICIT_STEPS` steps for stability alone (see the module docstring)."""
     method = case.solver.method
-    if method not in EXPLICIT_STABILITY:
+    limit = METHODS[method].stability
+    if limit is None:
         return ()
     omega, name, how = highest_frequency(case, distributed, t_span)
     span = t_span[1] - t_span[0]
-    steps = omega * span / EXPLICIT_STABILITY[method]
+    steps = omega * span / limit
     if not steps > MAX_EXPLICIT_STEPS:
         return ()
     return (CaseWarning(("solver", "method"), (

@@ -40,6 +40,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from sdsm.case.methods import FIXED_STEP
 from sdsm.case.schema import (BeamComponent, Case, PointMass, RigidBody, RodComponent, Sheave,
                               StringComponent)
 from sdsm.errors import CaseError
@@ -108,7 +109,7 @@ def estimate(case: Case, solver=None) -> Estimate:
             values += _BODY_VALUES * directions
             coordinates += directions
     steps = None
-    if s.method == "generalized_alpha":
+    if s.method in FIXED_STEP:
         per_output = math.ceil(s.output_step / s.max_step) if s.max_step else 1
         steps = (rows - 1) * per_output
     elif s.max_step is not None:
@@ -157,7 +158,7 @@ def check_budget(case: Case, solver=None) -> Estimate:
             f"{_size(limit)}; raise output.max_bytes or coarsen solver.output_step",
             key=("output", "max_bytes"))
     if e.steps is not None and e.steps > s.max_steps:
-        if s.method == "generalized_alpha":
+        if s.method in FIXED_STEP:
             how = (f"{_count(e.rows - 1)} output intervals"
                    + (f" x ceil(solver.output_step / solver.max_step {s.max_step:g} s)"
                       if s.max_step else ""))

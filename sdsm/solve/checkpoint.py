@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sdsm.case.methods import FIXED_STEP, METHODS
 from sdsm.digest import array_sha256, seal, verify
 from sdsm.errors import CaseError, OutputError
 from sdsm.output.atomic import Artefact, atomic_path, file_mode, hdf5_file, hdf5_with
@@ -83,7 +84,7 @@ def finished(result) -> Checkpoint:
     stats = result.stats
     z, zdot = np.asarray(result.z, dtype=float), np.asarray(result.zdot, dtype=float)
     state = [z[-1], zdot[-1]]
-    if stats.get("method") in ("generalized_alpha", "GA"):
+    if METHODS[stats["method"]].state_rows == 3:
         state.append(np.zeros_like(z[-1]))  # the (z, z', a) shape of those methods' state
     counts = {k: int(stats[k]) for k in ("nfev", "njev", "nlu", "steps") if k in stats}
     return Checkpoint(method=str(stats.get("method", "")), time=float(result.time[-1]),
@@ -200,8 +201,8 @@ def load(path: str | os.PathLike, doc, model=None) -> Checkpoint:
     if ckpt.inputs_sha256 != doc.inputs.sha256:
         raise CaseError(f"{path}: the checkpoint was computed from other inputs: "
                         f"{_changed(ckpt.input_files, doc.inputs)} (inputs_sha256 "
-                        f"{ckpt.inputs_sha256[:12]}, now {doc.inputs.sha256[:12]}); run without "
-                        "--resume to start again")
+                        f"{ckpt.inputs_sha256[:12]}, now {doc.inputs.sha256[:12]}); start again "
+                        "with --force (without --resume)")
     if ckpt.sdsm_version != sdsm.__version__:
         raise CaseError(f"{path}: the checkpoint was written by sdsm {ckpt.sdsm_version}, "
                         f"this is sdsm {sdsm.__version__}; start again with --force (without "
@@ -318,14 +319,14 @@ def _fits(ckpt: Checkpoint, path, model) -> None:
         raise _bad(path, "times", f"{ckpt.times}, this run has the output times "
                    f"({grid[0]:g}, {grid[-1]:g}, {grid.size})")
     n = model.n
-    width = 3 * n if s.method in ("generalized_alpha", "GA") else 2 * n
+    width = METHODS[s.method].state_rows * n
     if ckpt.state.size != width:
         raise _bad(path, "state", f"{ckpt.state.size} values, this model needs {width} "
                    f"({width // n} x {n} coordinates)")
     if ckpt.z.shape[1] != n:
         raise _bad(path, "z", f"{ckpt.z.shape[1]} columns, this model has {n} coordinates")
     tol = 1e-9 * max(1.0, abs(float(grid[-1])))
-    if s.method != "generalized_alpha":
+    if s.method not in FIXED_STEP:
         # the segments the scipy loop integrates: law breakpoints end them
         # (sdsm.solve.integrate._march_ode); the time lies in its segment
         t_end = float(grid[-1])

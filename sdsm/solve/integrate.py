@@ -17,26 +17,13 @@ import scipy.linalg
 from sdsm.assembly.model import Model, first_order
 from sdsm.case.schema import CoordinatesInitial, RestInitial
 from sdsm.errors import BuildError, CaseError, Interrupted, PhysicsError
+from sdsm.case.methods import ADAPTIVE, FIXED_STEP, IMPLICIT, METHODS
 from sdsm.solve import stop as _stop
 from sdsm.solve.checkpoint import Checkpoint
 from sdsm.solve.diagnose import locate
 from sdsm.solve.result import Result
 from sdsm.solve.timeline import check_configuration, output_times  # noqa: F401 (re-exported)
 
-METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
-"""scipy.integrate OdeSolver classes by name (imported on use: a generalized-alpha run does
-not load scipy.integrate)."""
-IMPLICIT = {"Radau", "BDF", "LSODA"}
-# Fixed-step structural integrators on M z'' + G z' + K z = f (not scipy OdeSolver classes).
-STRUCTURAL = {"generalized_alpha"}
-# Error-controlled structural integrators with the OdeSolver interface, driven by the same loop
-# as the scipy methods; their checkpoint state is ``(z, z', a)``.
-ADAPTIVE = {"GA"}
-STABILITY_LIMIT = {"RK23": 2.6, "RK45": 3.4, "DOP853": 6.1}
-"""Largest ``h |lambda|`` each explicit method is stable for (the extent of its stability
-region along the imaginary and negative real axes, Hairer and Wanner, Solving Ordinary
-Differential Equations II, sec. IV.2): its step stays below ``STABILITY_LIMIT / omega_max``
-whatever the tolerances."""
 
 
 def least_steps(model: Model, settings) -> tuple[float, float] | None:
@@ -44,7 +31,7 @@ def least_steps(model: Model, settings) -> tuple[float, float] | None:
     the highest natural frequency of the system at the start time (``omega_max^2`` the largest
     eigenvalue of ``M^-1 K``, ``omega_max`` at least the largest of ``M^-1 G``); None for an
     implicit or structural method, or when the matrices give no finite frequency."""
-    limit = STABILITY_LIMIT.get(settings.method)
+    limit = METHODS[settings.method].stability
     if limit is None or model.n == 0:
         return None
     M, G, K, _ = model.matrices(settings.start_time)
@@ -71,7 +58,7 @@ def check_steps(model: Model, settings) -> None:
     raise CaseError(
         f"the run needs at least {steps:.3g} {settings.method} steps (its highest natural "
         f"frequency {omega / (2 * np.pi):.3g} Hz over {settings.end_time - settings.start_time:g}"
-        f" s: an explicit method's step stays below {STABILITY_LIMIT[settings.method]:g} / "
+        f" s: an explicit method's step stays below {METHODS[settings.method].stability:g} / "
         f"omega), more than solver.max_steps {settings.max_steps}; use an implicit method "
         "(Radau, BDF, generalized_alpha), shorten the run or raise solver.max_steps",
         key=("solver", "max_steps"))
@@ -125,7 +112,7 @@ def run(model: Model, solver=None, *, progress: Callable[[float], None] | None =
     if resume_from is None:
         loop.y[0] = np.concatenate(initial_state(model))
     stop = stop if stop is not None else _stop.requested
-    march = _march_structural if settings.method in STRUCTURAL else _march_ode
+    march = _march_structural if settings.method in FIXED_STEP else _march_ode
     try:
         if loop.k < times.size:  # a finished checkpoint (sdsm.solve.checkpoint.finished): done
             march(model, settings, loop, stop, progress)
@@ -187,7 +174,7 @@ class _Loop:
                      wall_time=self.wall(), n_coordinates=n, status=status, message=message,
                      outcome=outcome, start_time=float(self.times[0]),
                      end_time=float(self.times[-1]))
-        if s.method not in STRUCTURAL:
+        if s.method not in FIXED_STEP:
             stats["segments"] = len(self.model.meta.get("breakpoints", ())) + 1
         return Result(model=self.model, time=self.times[:k], z=self.y[:k, :n],
                       zdot=self.y[:k, n:], stats=stats)

@@ -38,7 +38,7 @@ from sdsm.errors import InputError
 from sdsm.post.channels import ChannelError
 from sdsm.solve import adaptive_alpha, generalized_alpha
 from sdsm.solve.integrate import (
-    ADAPTIVE, IMPLICIT, STRUCTURAL, _advance, check_configuration, initial_state, output_times,
+    ADAPTIVE, FIXED_STEP, IMPLICIT, _advance, check_configuration, initial_state, output_times,
 )
 from sdsm.solve.result import InputSeries, Result
 
@@ -247,7 +247,7 @@ class Simulation:
 
     def _integrate(self, t0: float, t1: float) -> np.ndarray:
         s = self.settings
-        if s.method in STRUCTURAL:
+        if s.method in FIXED_STEP:
             return self._integrate_structural(t0, t1)
         options = dict(rtol=s.rtol, atol=s.atol)
         if s.max_step is not None:
