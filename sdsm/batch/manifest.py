@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any, Optional
 
 from sdsm.batch.study import NAME_PATTERN, Study, StudyDocument, StudyPlan
-from sdsm.batch.tasks import ManifestError, TaskSpec, _write_json, case_paths
+from sdsm.batch.tasks import ManifestError, TaskSpec, write_json, case_paths
 from sdsm.errors import PhysicsError
 from sdsm.output.atomic import Artefact, text_starting
 
@@ -315,7 +315,7 @@ def write_manifest(plan: StudyPlan, directory: str | os.PathLike, *,
     data = manifest_data(plan)
     try:
         (directory / "cases").mkdir(parents=True, exist_ok=True)
-        _write_json(directory / MANIFEST_NAME, data, MANIFEST, force)
+        write_json(directory / MANIFEST_NAME, data, MANIFEST, force)
     except OSError as exc:
         raise OutputError(f"cannot write the manifest to {directory / MANIFEST_NAME}: "
                           f"{exc.strerror or exc}") from None

@@ -223,11 +223,11 @@ def _end_soon(delay: float = 0.5) -> None:
 
 def _lost(spec: TaskSpec, message: str) -> TaskOutcome:
     """Record a task whose worker was lost (the task itself could not record its error)."""
-    from sdsm.batch.tasks import _write_json
+    from sdsm.batch.tasks import write_json
 
     text = f"internal error: {' '.join(message.split())}"
     try:
-        _write_json(Path(spec.error_path), {"index": spec.index, "case_sha256": spec.case_sha256,
+        write_json(Path(spec.error_path), {"index": spec.index, "case_sha256": spec.case_sha256,
                                             "overrides": list(spec.overrides), "message": text,
                                             "exit_code": EXIT_INTERNAL})
     except OSError:

@@ -9,8 +9,8 @@ ends), so a second process never runs the same task and readers see it in progre
 file records the owner's pid and host; a lock left by a killed task (the file still there, or
 its ``flock`` kept by a process that inherited the descriptor, while the recorded pid on this
 host no longer exists) is stale: the next run takes it over and says so
-(:attr:`TaskOutcome.note`). ``SIGTERM`` stops it with the checkpoint ``<index>.h5.ckpt`` and a partial result; running the task again
-continues from the checkpoint.
+(:attr:`TaskOutcome.note`). ``SIGTERM`` stops it with the checkpoint ``<index>.h5.ckpt`` and
+a partial result; running the task again continues from the checkpoint.
 
 :func:`task_state` tells from those files whether a task is done (its output's ``case_sha256``
 matches, the input files it records are unchanged and ``complete`` is true), running, failed,
@@ -279,7 +279,7 @@ def _locked_run(spec: TaskSpec, start: float, log_progress: bool, owned: bool) -
     record = {"index": spec.index, "case_sha256": spec.case_sha256,
               "overrides": list(spec.overrides), "message": message, "exit_code": code}
     with contextlib.suppress(OSError):
-        _write_json(Path(spec.error_path), record)
+        write_json(Path(spec.error_path), record)
     return TaskOutcome(spec.index, FAILED, message, code, time.perf_counter() - start)
 
 
@@ -397,7 +397,7 @@ def error_record(spec: TaskSpec) -> Optional[dict]:
     return _error_record(spec)
 
 
-def _write_json(path: Path, data, artefact: Artefact = TASK_RECORD, force: bool = False) -> None:
+def write_json(path: Path, data, artefact: Artefact = TASK_RECORD, force: bool = False) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     write_text_atomic(path, json.dumps(data, indent=2) + "\n", artefact, force=force)
 

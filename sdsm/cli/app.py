@@ -29,11 +29,12 @@ from typing import List, Optional  # noqa: E402
 import typer  # noqa: E402
 from typer.core import TyperGroup  # noqa: E402
 
-from sdsm.solve.stop import Terminated as _Terminated
+from sdsm.cli.common import (  # noqa: E402
+    EXIT_INTERRUPTED, EXIT_TERMINATED, DebugOpt, ForceOpt, SetOpt, StrictOpt,
+    debug_flag, err, guard, one_line, relative,
+)
 
-EXIT_INTERNAL = 70
-EXIT_INTERRUPTED = 130
-EXIT_TERMINATED = 143
+
 DEFAULT_SCHEMA_PATH = Path("schemas") / "case.schema.json"
 
 
@@ -73,21 +74,6 @@ app = typer.Typer(
 
 # --------------------------------------------------------------------------- options
 CaseArg = typer.Argument(..., help="The YAML case file.", show_default=False)
-SetOpt = typer.Option(
-    None, "--set", metavar="KEY.PATH=VALUE",
-    help="Override a case value before validation (repeatable), e.g. --set solver.end_time=5 "
-    "or --set components.hoist.linear_density=1.3.",
-)
-DebugOpt = typer.Option(False, "--debug", help="Show the traceback of errors.")
-StrictOpt = typer.Option(
-    False, "--strict",
-    help="Treat plausibility warnings (values far outside typical elevator ranges, a stiff "
-    "model under an explicit method) as errors: exit 2.",
-)
-ForceOpt = typer.Option(
-    False, "--force",
-    help="Replace an existing regular file at the output path that sdsm did not write (a "
-    "symlink, directory or device is refused even so).")
 
 
 def _version(value: bool) -> None:
@@ -109,55 +95,6 @@ def _main(
     if ctx.invoked_subcommand != "validate":  # the others may write files or start threads
         process.forbid_quick_exit()
         process.started()
-
-
-def _debug(ctx: typer.Context, debug: bool) -> bool:
-    return bool(debug or (ctx.obj or {}).get("debug"))
-
-
-def _err(message: str) -> None:
-    typer.echo(message, err=True)
-
-
-def _one_line(text: str) -> str:
-    return " ".join(str(text).split())
-
-
-@contextlib.contextmanager
-def _guard(debug: bool, every: bool = False):
-    """Turn errors into one line on stderr and the right exit code (``every``: one line for
-    each message of an error that carries several, as an invalid study does)."""
-    from sdsm.errors import SdsmError
-
-    try:
-        yield
-    except typer.Exit:
-        raise
-    except SdsmError as exc:
-        if debug:
-            traceback.print_exc()
-        messages = list(getattr(exc, "errors", None) or []) if every else []
-        for message in messages if len(messages) > 1 else [str(exc)]:
-            _err(f"error: {_one_line(message)}")
-        raise typer.Exit(exc.exit_code) from None
-    except KeyboardInterrupt:
-        if debug:
-            traceback.print_exc()
-        _err("interrupted")
-        raise typer.Exit(EXIT_INTERRUPTED) from None
-    except _Terminated:
-        _err("terminated (SIGTERM)")
-        raise typer.Exit(EXIT_TERMINATED) from None
-    except BrokenPipeError:  # `sdsm ... | head`: the reader stopped reading (sdsm.cli.process)
-        raise typer.Exit(process.pipe_closed()) from None
-    except Exception as exc:  # noqa: BLE001 - the last line of defence
-        if debug:
-            traceback.print_exc()
-            _err(f"internal error: {type(exc).__name__}: {_one_line(exc)}")
-        else:
-            _err(f"internal error: {type(exc).__name__}: {_one_line(exc)} "
-                 "(rerun with --debug for a traceback)")
-        raise typer.Exit(EXIT_INTERNAL) from None
 
 
 # --------------------------------------------------------------------------- run
@@ -202,7 +139,7 @@ def run(
     `--strict` refuses the case instead (exit 2). An invalid case gets every error on stderr,
     as `sdsm validate` prints them.
     """
-    with _guard(_debug(ctx, debug), every=True):
+    with guard(debug_flag(ctx, debug), every=True):
         import sdsm.api as api
         from sdsm.case.locate import located
 
@@ -213,9 +150,9 @@ def run(
                                      log=log_progress) as progress:
             written, result = api.run_case(
                 doc, output, resume=resume, progress=progress, strict=strict, force=force,
-                warn=lambda text: _err(f"warning: {_one_line(text)}"))
+                warn=lambda text: err(f"warning: {one_line(text)}"))
         stats = result.stats
-        shown = output if output is not None else _relative(written)
+        shown = output if output is not None else relative(written)
         typer.echo(
             f"{shown}: {stats.get('n_coordinates', '?')} coordinates, "
             f"{result.time[-1] - result.time[0]:g} s simulated in "
@@ -258,13 +195,6 @@ def _progress(t0: float, t1: float, *, enabled: bool, log: bool = False):
         yield update
 
 
-def _relative(path: Path) -> str:
-    try:
-        return str(path.relative_to(Path.cwd()))
-    except ValueError:
-        return str(path)
-
-
 # --------------------------------------------------------------------------- validate
 @app.command()
 def validate(
@@ -284,19 +214,19 @@ def validate(
     elevator ranges, a stiff model under an explicit method) are printed on stderr as
     `warning: ...`; `--strict` makes them errors (exit 2).
     """
-    debug = _debug(ctx, debug)
+    debug = debug_flag(ctx, debug)
     code = 0
     for path in cases:
         from sdsm.batch import is_study_file
 
         if is_study_file(path):
-            from sdsm.batch.cli import validate_study
+            from sdsm.cli.batch import validate_study
 
             failed = validate_study(path, tuple(overrides or ()), debug)
             code = code or failed
             continue
         try:
-            with _guard(debug):
+            with guard(debug):
                 from sdsm.case import load_case
                 from sdsm.case.plausibility import strict_error
                 from sdsm.errors import SdsmError
@@ -308,16 +238,16 @@ def validate(
                     if strict and warnings:
                         raise strict_error(doc, warnings)
                     for warning in warnings:
-                        _err(f"warning: {_one_line(warning.located(doc))}")
+                        err(f"warning: {one_line(warning.located(doc))}")
                 except SdsmError as exc:
                     messages = list(getattr(exc, "errors", None) or [str(exc)])
                     if debug:
                         traceback.print_exc()
                     for message in messages:
-                        message = _one_line(message)
+                        message = one_line(message)
                         if not message.startswith(str(path)):
                             message = f"{path}: {message}"
-                        _err(f"error: {message}")
+                        err(f"error: {message}")
                     raise typer.Exit(exc.exit_code) from None
         except typer.Exit as exc:
             code = code or exc.exit_code
@@ -347,7 +277,7 @@ def check_files(
     interrupted or failed run), corrupt, truncated, foreign or missing. Exits 1 when any file
     is not ok. Temporary files that killed writers left beside a FILE are removed (a note).
     """
-    with _guard(_debug(ctx, debug)):
+    with guard(debug_flag(ctx, debug)):
         from sdsm.output.integrity import check_file, remove_stale_beside
 
         bad = 0
@@ -356,10 +286,10 @@ def check_files(
             typer.echo(verdict.line())
             note = remove_stale_beside(path)
             if note:
-                _err(f"note: {note}")
+                err(f"note: {note}")
             bad += not verdict.ok
         if bad:
-            _err(f"error: {bad} of {len(files)} files are not complete, valid sdsm results")
+            err(f"error: {bad} of {len(files)} files are not complete, valid sdsm results")
             raise typer.Exit(1)
 
 
@@ -384,7 +314,7 @@ def modes(
     debug: bool = DebugOpt,
 ) -> None:
     """Natural frequencies of the system frozen at one instant, or along the trip."""
-    with _guard(_debug(ctx, debug)):
+    with guard(debug_flag(ctx, debug)):
         import sdsm.api as api
         from sdsm.errors import CaseError
         from sdsm.output.hdf5 import resolve_output, write_modes
@@ -418,7 +348,7 @@ def modes(
                 typer.echo(f"{k:>4}  {fr:>16.8g}  {om:>16.8g}")
         if target is not None:
             write_modes(result, doc, target, force=force)
-            _err(f"wrote {output}")
+            err(f"wrote {output}")
 
 
 def _along_times(text: str, span, case, count: int) -> "list[float]":
@@ -461,7 +391,7 @@ def _modes_along(doc, model, along, at, count, as_json, output, force=False) -> 
             typer.echo(f"{t:>10.4g}  " + "  ".join(f"{v:>12.6g}" for v in row))
     if target is not None:
         write_frequency_map(times, omega, doc, target, force=force)
-        _err(f"wrote {output}")
+        err(f"wrote {output}")
 
 
 # --------------------------------------------------------------------------- schema
@@ -475,7 +405,7 @@ def schema(
 ) -> None:
     """Write the JSON Schema of case files (for editors) and print its path (replacing only a
     schema sdsm wrote, unless --force)."""
-    with _guard(_debug(ctx, debug)):
+    with guard(debug_flag(ctx, debug)):
         from sdsm.case.jsonschema import case_schema_text
         from sdsm.errors import OutputError
         from sdsm.output.atomic import SCHEMA, write_text
@@ -498,15 +428,15 @@ def verify(
     debug: bool = DebugOpt,
 ) -> None:
     """Print the verification table: sdsm against the exact solutions (README, The method §7)."""
-    with _guard(_debug(ctx, debug)):
+    with guard(debug_flag(ctx, debug)):
         from sdsm.reference.verification import table
 
         typer.echo(table(trials, markdown=markdown))
 
 
 # --------------------------------------------------------------------------- studies
-# sweep, batch {plan, run, slurm, status, gather} and plot live in sdsm.batch.cli.
-from sdsm.batch.cli import register as _register_study_commands  # noqa: E402
+# sweep, batch {plan, run, slurm, status, gather} and plot live in sdsm.cli.batch.
+from sdsm.cli.batch import register as _register_study_commands  # noqa: E402
 
 _register_study_commands(app)
 for _group in app.registered_groups:  # sdsm batch: the same plain help
@@ -527,10 +457,10 @@ def main() -> None:
     try:
         app(prog_name="sdsm")
     except KeyboardInterrupt:  # outside a command (while parsing)
-        _err("interrupted")
+        err("interrupted")
         sys.exit(EXIT_INTERRUPTED)
-    except _Terminated:
-        _err("terminated (SIGTERM)")
+    except stop.Terminated:
+        err("terminated (SIGTERM)")
         sys.exit(EXIT_TERMINATED)
     except SystemExit as exc:  # how typer ends: skip the teardown after help and validate
         code = exc.code

@@ -15,6 +15,8 @@ from typing import List, Optional
 
 import typer
 
+from sdsm.cli.common import debug_flag, err, guard
+
 CSV_EXPORT_HEAD = r"time \[s\](,|\n)"
 """How the header of a CSV export begins (what recognises an existing export as ours)."""
 
@@ -23,11 +25,11 @@ def channel_units(path, names) -> dict[str, str]:
     """``{channel: units}`` from the ``units`` attribute of the datasets behind each channel."""
     import h5py
 
-    from sdsm.post.channels import _catalog
+    from sdsm.post.channels import catalog
 
     out = {}
     with h5py.File(path, "r") as f:
-        catalog = _catalog(f)
+        catalog = catalog(f)
         for name in names:
             base, at, _ = name.partition("@")
             kind, src = catalog[base + "@" if at else base]
@@ -98,16 +100,14 @@ def export_command(
     debug: bool = typer.Option(False, "--debug", help="Show the traceback of errors."),
 ) -> None:
     """Export named channels of a result file (CSV: one row per output time)."""
-    from sdsm.cli import app as cli
-
-    with cli._guard(cli._debug(ctx, debug)):
+    with guard(debug_flag(ctx, debug)):
         from sdsm.errors import CaseError
 
         if not as_csv:
             raise CaseError("give the format: --csv (the only export format)")
         names = export_csv(result, channels or (), output, force=force)
         if output is not None:
-            cli._err(f"wrote {len(names)} channels to {output}")
+            err(f"wrote {len(names)} channels to {output}")
 
 
 def register(app: typer.Typer) -> None:

@@ -40,7 +40,7 @@ class ChannelError(KeyError):
         return str(self.args[0]) if self.args else ""
 
 
-def _catalog(f) -> dict:
+def catalog(f) -> dict:
     """``{name: (kind, dataset path or paths)}`` of the plain and grid channels of file ``f``
     (dimension scales and subgroups are not channels)."""
     import h5py
@@ -89,7 +89,7 @@ def list_channels(path) -> list[str]:
     import h5py
 
     with h5py.File(path, "r") as f:
-        return _names(_catalog(f))
+        return _names(catalog(f))
 
 
 def _position(name: str, where: str) -> float | None:
@@ -146,9 +146,9 @@ def read_channel(path, name: str) -> np.ndarray:
     import h5py
 
     with h5py.File(path, "r") as f:
-        catalog = _catalog(f)
+        entries = catalog(f)
         base, at, where = name.partition("@")
-        entry = catalog.get(base + "@" if at else base)
+        entry = entries.get(base + "@" if at else base)
         if entry is not None and entry[0] == "grid" and at:
             xi = _position(name, where)
             if xi is not None:
@@ -158,7 +158,7 @@ def read_channel(path, name: str) -> np.ndarray:
             kind, src = entry
             return f[src][:] if kind == "series" else f[src[0]][:] + f[src[1]][:]
         raise ChannelError(f"no channel {name!r} in {path}; valid channels: "
-                           f"{', '.join(_names(catalog))} (grid fields also @<xi>, "
+                           f"{', '.join(_names(entries))} (grid fields also @<xi>, "
                            f"0 <= xi <= 1)")
 
 

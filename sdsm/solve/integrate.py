@@ -224,7 +224,7 @@ def _march_ode(model, settings, loop: _Loop, stop, progress) -> None:
                           else None)
         first = None
         try:
-            _advance(integrator, times, loop, settings.method, progress, stop,
+            advance(integrator, times, loop, settings.method, progress, stop,
                      settings.max_steps)
         except _Stop:
             raise loop.interrupted(integrator.t, np.array(getattr(integrator, "state",
@@ -278,7 +278,7 @@ def _marked(message: str, t: float, state=None) -> PhysicsError:
     return exc
 
 
-def _advance(integrator, times, loop: _Loop, method, progress, stop,
+def advance(integrator, times, loop: _Loop, method, progress, stop,
              max_steps: int | None = None) -> None:
     """Step ``integrator`` to the end of its segment, filling ``loop.y`` at the output times it
     passes (from index ``loop.k``). A law breakpoint ends a segment, so no step straddles a

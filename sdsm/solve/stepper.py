@@ -17,7 +17,7 @@ whole step, as from a digital controller with a sample-and-hold output). ``B`` c
 case's ``actuators`` (:mod:`sdsm.assembly.actuators`); an actuator not named in ``inputs`` is
 zero. The integrator is the case's: an ``OdeSolver`` restarted at every step (the input jumps
 there) and at the law breakpoints inside it, through the same loop as :func:`sdsm.run`
-(:func:`sdsm.solve.integrate._advance`; the error-controlled generalized-alpha ``GA`` in the
+(:func:`sdsm.solve.integrate.advance`; the error-controlled generalized-alpha ``GA`` in the
 same way), or the fixed-step generalized-alpha integrator on the step.
 With zero inputs and steps equal to ``output_step`` the stepped run equals :func:`sdsm.run`
 to the solver tolerance.
@@ -38,7 +38,7 @@ from sdsm.errors import InputError
 from sdsm.post.channels import ChannelError
 from sdsm.solve import adaptive_alpha, generalized_alpha
 from sdsm.solve.integrate import (
-    ADAPTIVE, FIXED_STEP, IMPLICIT, _advance, check_configuration, initial_state, output_times,
+    ADAPTIVE, FIXED_STEP, IMPLICIT, advance, check_configuration, initial_state, output_times,
 )
 from sdsm.solve.result import InputSeries, Result
 
@@ -267,7 +267,7 @@ class Simulation:
                 integrator = getattr(scipy.integrate, s.method)(self._fun, ta, ya, tb,
                                                                 **options)
             segment = SimpleNamespace(counts=self._counts, y=buffer, end=2, k=1)
-            _advance(integrator, np.array([ta, tb]), segment, s.method, None, _never)
+            advance(integrator, np.array([ta, tb]), segment, s.method, None, _never)
             ta, ya = tb, integrator.y.copy()
         return ya
 

@@ -1,8 +1,9 @@
 """The study commands of the ``sdsm`` command line: ``sweep``, ``batch ...`` and ``plot``.
 
-:func:`register` adds them to the main Typer app (``sdsm.cli.app``) and uses its conventions:
-one-line ``error:`` messages on stderr (every message of an invalid study, one per line) and
-the exit codes of :mod:`sdsm.errors`. Heavy modules are imported inside the commands.
+:func:`register` adds them to the main Typer app (``sdsm.cli.app``). The conventions are those
+of :mod:`sdsm.cli.common`: one-line ``error:`` messages on stderr (every message of an invalid
+study, one per line) and the exit codes of :mod:`sdsm.errors`. Heavy modules are imported
+inside the commands.
 """
 from __future__ import annotations
 
@@ -12,6 +13,8 @@ from pathlib import Path
 from typing import Optional
 
 import typer
+
+from sdsm.cli.common import DebugOpt, ForceOpt, debug_flag, err, guard, one_line, relative
 
 batch_app = typer.Typer(
     name="batch",
@@ -25,33 +28,22 @@ batch_app = typer.Typer(
 StudyArg = typer.Argument(..., help="The YAML study file.", show_default=False)
 DirArg = typer.Argument(..., help="The batch directory (holds manifest.json).",
                         show_default=False)
-DebugOpt = typer.Option(False, "--debug", help="Show the traceback of errors.")
-ForceOpt = typer.Option(False, "--force",
-                        help="Replace an existing file there that sdsm did not write (a symlink, "
-                        "directory or device is refused even so).")
-
-
-def _cli():
-    from sdsm.cli import app as cli_app
-
-    return cli_app
 
 
 def _guard(ctx: typer.Context, debug: bool):
-    """The main app's guard, printing every message of a multi-error (an invalid study)."""
-    cli = _cli()
-    return cli._guard(cli._debug(ctx, debug), every=True)
+    """The common guard, printing every message of a multi-error (an invalid study)."""
+    return guard(debug_flag(ctx, debug), every=True)
 
 
 def _shown(path: Path) -> str:
-    return _cli()._relative(Path(path).absolute())
+    return relative(Path(path).absolute())
 
 
 def _notes(problems: list[str]) -> None:
     """The physics problems found when planning: those cases run all the same (as ``sdsm run``
     would, keeping their result up to the failure) and are recorded as failed."""
     for problem in problems:
-        _cli()._err(f"note: {_cli()._one_line(problem)} (found when planning; the case runs up "
+        err(f"note: {one_line(problem)} (found when planning; the case runs up "
                     "to there and is recorded as failed)")
 
 
@@ -95,8 +87,9 @@ def sweep_command(
         help="Dask scheduler address (tcp://host:8786); without it --executor dask starts a "
         "local cluster of --workers processes."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
-    force: bool = typer.Option(False, "--force",
-                               help="Replace a manifest.json or summary in DIR that sdsm did not write."),
+    force: bool = typer.Option(
+        False, "--force",
+        help="Replace a manifest.json or summary in DIR that sdsm did not write."),
     debug: bool = DebugOpt,
 ) -> None:
     """Run every case of a study and write one HDF5 per case plus the summary table.
@@ -119,14 +112,13 @@ def sweep_command(
         with _bar(not quiet and sys.stderr.isatty()) as (start, advance):
             report = sweep(doc, directory, workers=workers, executor=executor,
                            scheduler=scheduler, progress=advance, on_start=start, force=force)
-        cli = _cli()
         _notes(report.problems)
         for outcome in sorted(report.outcomes, key=lambda o: o.index):
             if outcome.note:
-                cli._err(f"note: case {outcome.index}: {outcome.note}")
+                err(f"note: case {outcome.index}: {outcome.note}")
         for index in sorted(report.failed):
             outcome = report.failed[index]
-            cli._err(f"error: case {index}: {cli._one_line(outcome.message)} "
+            err(f"error: case {index}: {one_line(outcome.message)} "
                      f"(exit {outcome.exit_code})")
         csv_path = report.summary[0] if report.summary else None
         typer.echo(f"{_shown(directory)}: {report.line()} in {report.elapsed:.3g} s; summary "
@@ -188,7 +180,6 @@ def run_command(
 
         manifest = load_manifest(directory)
         tasks, label = select_tasks(manifest, index, chunk)
-        cli = _cli()
         code = 0
         for task in tasks:
             spec = manifest.spec(task)
@@ -197,7 +188,7 @@ def run_command(
                 continue
             outcome = run_task(spec, log_progress=log_progress)
             if outcome.note:
-                cli._err(f"note: task {spec.index}: {outcome.note}")
+                err(f"note: task {spec.index}: {outcome.note}")
             if outcome.status == DONE:
                 typer.echo(f"task {spec.index}: done in {outcome.seconds:.3g} s -> "
                            f"{_shown(Path(spec.output))}")
@@ -206,13 +197,13 @@ def run_command(
             elif outcome.status == SKIPPED:
                 typer.echo(f"task {spec.index}: skipped (already done)")
             else:
-                cli._err(f"error: task {spec.index}: {cli._one_line(outcome.message)}")
+                err(f"error: task {spec.index}: {one_line(outcome.message)}")
                 code = code or outcome.exit_code
                 if outcome.status == INTERRUPTED:
                     code = outcome.exit_code
                     break
             if stop.received():  # SIGTERM while a task was being written: start no other
-                cli._err(f"error: stopped by SIGTERM after task {spec.index}")
+                err(f"error: stopped by SIGTERM after task {spec.index}")
                 code = 75
                 break
         if code:
@@ -305,10 +296,9 @@ def gather_command(
         typer.echo(f"{_shown(csv_path)}: {len(rows)} rows, {len(rows) - len(failed)} done, "
                    f"{len(failed)} failed")
         if failed:
-            cli = _cli()
             for row in failed:
-                cli._err(f"error: task {row['index']}: {cli._one_line(row['error'])}")
-            cli._err(f"error: {len(failed)} failed tasks ({ranges(r['index'] for r in failed)})")
+                err(f"error: task {row['index']}: {one_line(row['error'])}")
+            err(f"error: {len(failed)} failed tasks ({ranges(r['index'] for r in failed)})")
             raise typer.Exit(1)
 
 
@@ -340,7 +330,6 @@ def validate_study(path: Path, overrides: tuple[str, ...] = (), debug: bool = Fa
     from sdsm.batch.study import load_study, validate_cases
     from sdsm.errors import SdsmError
 
-    cli = _cli()
     try:
         doc = load_study(path)
         code = 0
@@ -350,7 +339,7 @@ def validate_study(path: Path, overrides: tuple[str, ...] = (), debug: bool = Fa
                 continue
             code = code or error.exit_code
             for message in getattr(error, "errors", None) or [str(error)]:
-                cli._err(f"error: {path}: case {index} ({shown}): {cli._one_line(message)}")
+                err(f"error: {path}: case {index} ({shown}): {one_line(message)}")
         return code
     except SdsmError as exc:
         if debug:
@@ -358,8 +347,8 @@ def validate_study(path: Path, overrides: tuple[str, ...] = (), debug: bool = Fa
 
             traceback.print_exc()
         for message in getattr(exc, "errors", None) or [str(exc)]:
-            message = cli._one_line(message)
-            cli._err(f"error: {message if message.startswith(str(path)) else f'{path}: {message}'}")
+            message = one_line(message)
+            err(f"error: {message if message.startswith(str(path)) else f'{path}: {message}'}")
         return exc.exit_code
 
 

@@ -1,0 +1,103 @@
+"""What every command of the ``sdsm`` command line shares: the one-line error convention, the
+exit codes of errors outside the pipeline, and the options several commands take.
+
+A command body runs inside :func:`guard`: an :class:`sdsm.errors.SdsmError` prints ``error:
+<message>`` on stderr (one line; every message of an error that carries several, with
+``every``) and exits with the error's ``exit_code``; Ctrl-C exits 130, a SIGTERM outside an
+integration 143, a closed stdout 141 (:func:`sdsm.cli.process.pipe_closed`), anything else 70
+with ``internal error: ...``. ``--debug`` adds the traceback.
+"""
+from __future__ import annotations
+
+import contextlib
+import traceback
+from pathlib import Path
+
+import typer
+
+from sdsm.cli import process
+from sdsm.solve.stop import Terminated
+
+EXIT_INTERNAL = 70
+EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
+
+SetOpt = typer.Option(
+    None, "--set", metavar="KEY.PATH=VALUE",
+    help="Override a case value before validation (repeatable), e.g. --set solver.end_time=5 "
+    "or --set components.hoist.linear_density=1.3.",
+)
+DebugOpt = typer.Option(False, "--debug", help="Show the traceback of errors.")
+StrictOpt = typer.Option(
+    False, "--strict",
+    help="Treat plausibility warnings (values far outside typical elevator ranges, a stiff "
+    "model under an explicit method) as errors: exit 2.",
+)
+ForceOpt = typer.Option(
+    False, "--force",
+    help="Replace an existing regular file at the output path that sdsm did not write (a "
+    "symlink, directory or device is refused even so).")
+
+
+def debug_flag(ctx: typer.Context, debug: bool) -> bool:
+    """``--debug`` given after the command name, or before it (the main callback's)."""
+    return bool(debug or (ctx.obj or {}).get("debug"))
+
+
+def err(message: str) -> None:
+    """A line on stderr."""
+    typer.echo(message, err=True)
+
+
+def one_line(text: str) -> str:
+    """``text`` with every run of white space (newlines too) one space."""
+    return " ".join(str(text).split())
+
+
+@contextlib.contextmanager
+def guard(debug: bool, every: bool = False):
+    """Turn errors into one line on stderr and the right exit code (``every``: one line for
+    each message of an error that carries several, as an invalid study does)."""
+    from sdsm.errors import SdsmError
+
+    try:
+        yield
+    except typer.Exit:
+        raise
+    except SdsmError as exc:
+        if debug:
+            traceback.print_exc()
+        messages = list(getattr(exc, "errors", None) or []) if every else []
+        for message in messages if len(messages) > 1 else [str(exc)]:
+            err(f"error: {one_line(message)}")
+        raise typer.Exit(exc.exit_code) from None
+    except KeyboardInterrupt:
+        if debug:
+            traceback.print_exc()
+        err("interrupted")
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+    except Terminated:
+        err("terminated (SIGTERM)")
+        raise typer.Exit(EXIT_TERMINATED) from None
+    except BrokenPipeError:  # `sdsm ... | head`: the reader stopped reading (sdsm.cli.process)
+        raise typer.Exit(process.pipe_closed()) from None
+    except Exception as exc:  # noqa: BLE001 - the last line of defence
+        if debug:
+            traceback.print_exc()
+            err(f"internal error: {type(exc).__name__}: {one_line(exc)}")
+        else:
+            err(f"internal error: {type(exc).__name__}: {one_line(exc)} "
+                 "(rerun with --debug for a traceback)")
+        raise typer.Exit(EXIT_INTERNAL) from None
+
+
+def relative(path: Path) -> str:
+    """``path`` relative to the working directory when it is below it."""
+    try:
+        return str(path.relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
+
+
+__all__ = ["DebugOpt", "EXIT_INTERNAL", "EXIT_INTERRUPTED", "EXIT_TERMINATED", "ForceOpt",
+           "SetOpt", "StrictOpt", "debug_flag", "err", "guard", "one_line", "relative"]
