@@ -76,7 +76,9 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
         Replace a regular file at the result or checkpoint path that is not ours, and start
         again although a checkpoint exists (without ``resume``).
     """
-    import sdsm.api as api  # looked up at call time: tests may stand in for api.run
+    from sdsm.assembly.build import build
+    from sdsm.solve import integrate  # integrate.run looked up at call time: tests stand in for it
+    from sdsm.solve.modal import modes
     from sdsm.case.budget import check_budget
     from sdsm.case.locate import located
     from sdsm.output.hdf5 import resolve_output, write_result
@@ -84,7 +86,7 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
     with located(doc):  # before anything is built or written
         check_budget(doc.case)
     doc.inputs  # the input files hashed before the model is built from them
-    model = api.build(doc)
+    model = build(doc)
     if strict and model.warnings:
         from sdsm.case.plausibility import strict_error
 
@@ -98,14 +100,14 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
     armed = _stop.armed() if handle_signals else contextlib.nullcontext()
     with armed:
         try:
-            result = api.run(model, progress=progress, resume_from=start)
+            result = integrate.run(model, progress=progress, resume_from=start)
         except Interrupted as exc:
             raise _interrupted(exc, doc, target, ckpt_path, extra_attrs, force) from None
         except PhysicsError as exc:
             raise _kept(exc, doc, target, extra_attrs, force) from None
         try:
             with _stop.deferred():  # signals stop the write between blocks (sdsm.solve.stop)
-                frozen = api.modes(model, at=modes_at) if modes_at is not None else None
+                frozen = modes(model, at=modes_at) if modes_at is not None else None
                 _stop.poll()
                 written = write_result(result, doc, target, modes=frozen,
                                        extra_attrs=extra_attrs, force=force)

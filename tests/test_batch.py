@@ -121,9 +121,9 @@ def test_sweep_resumes_and_reruns_only_what_is_not_done(study):
 
 
 def test_failed_case_is_recorded_and_the_others_go_on(study, monkeypatch):
-    import sdsm.api
+    import sdsm.solve.integrate
 
-    real_run = sdsm.api.run
+    real_run = sdsm.solve.integrate.run
     calls = []
 
     def run(model, **kwargs):  # the second case (index 1) fails during the run
@@ -132,7 +132,7 @@ def test_failed_case_is_recorded_and_the_others_go_on(study, monkeypatch):
             raise PhysicsError("slack rope: tension of hoist <= 0 at t = 0.25 s", time=0.25)
         return real_run(model, **kwargs)
 
-    monkeypatch.setattr(sdsm.api, "run", run)
+    monkeypatch.setattr(sdsm.solve.integrate, "run", run)
     res = invoke("sweep", study, "-o", "out")
     assert res.exit_code == 1
     assert res.stderr.splitlines() == [
@@ -150,7 +150,7 @@ def test_failed_case_is_recorded_and_the_others_go_on(study, monkeypatch):
         "out: 4 tasks: 3 done, 0 running, 0 missing, 1 failed, 0 interrupted, 0 partial")
     assert "  1: slack rope: tension of hoist <= 0 at t = 0.25 s" in res.stdout.splitlines()
     # a rerun retries the failed case only; it now succeeds and its error record goes
-    monkeypatch.setattr(sdsm.api, "run", real_run)
+    monkeypatch.setattr(sdsm.solve.integrate, "run", real_run)
     res = invoke("sweep", study, "-o", "out")
     assert res.exit_code == 0 and " 4 cases: 1 ran, 3 skipped, 0 failed " in last_line(res)
     assert not Path("out/cases/1.error.json").exists()

@@ -130,7 +130,7 @@ def test_unknown_key(tmp_path):
 def test_unwritable_output(tmp_path, where, monkeypatch):
     case = write_case(tmp_path)
     called = []
-    monkeypatch.setattr("sdsm.api.run", lambda *a, **k: called.append(1))
+    monkeypatch.setattr("sdsm.solve.integrate.run", lambda *a, **k: called.append(1))
     if where == "under_a_file":
         (tmp_path / "afile").write_text("not a directory")
         out = tmp_path / "afile" / "x.h5"
@@ -235,7 +235,7 @@ def test_internal_error_and_interrupt(tmp_path, monkeypatch):
     def broken(*args, **kwargs):
         raise ValueError("something odd")
 
-    monkeypatch.setattr("sdsm.api.run", broken)
+    monkeypatch.setattr("sdsm.solve.integrate.run", broken)
     res = invoke("run", case, "-o", tmp_path / "x.h5")
     assert res.exit_code == 70
     assert res.stderr.splitlines() == [
@@ -249,7 +249,7 @@ def test_internal_error_and_interrupt(tmp_path, monkeypatch):
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr("sdsm.api.run", interrupted)
+    monkeypatch.setattr("sdsm.solve.integrate.run", interrupted)
     res = invoke("run", case, "-o", tmp_path / "x.h5")
     assert res.exit_code == 130 and res.stderr.strip() == "interrupted"
     assert_only(tmp_path, "case.yaml")

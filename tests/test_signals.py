@@ -370,9 +370,9 @@ import os
 import signal
 import sys
 
-import sdsm.api as api
+import sdsm.solve.integrate as integrate
 
-run = api.run
+run = integrate.run
 
 
 def run_then_signal(*args, **kwargs):  # SIGTERM after the integration's last look at the flag
@@ -381,7 +381,7 @@ def run_then_signal(*args, **kwargs):  # SIGTERM after the integration's last lo
     return result
 
 
-api.run = run_then_signal
+integrate.run = run_then_signal
 sys.argv = ["sdsm", "run", "case.yaml", "-o", "w.h5", "-q"]
 from sdsm.cli import main
 main()
