@@ -97,3 +97,12 @@ class OutputError(SdsmError):
     """The result could not be written (unwritable directory, disk full)."""
 
     exit_code = 4
+
+
+class ChannelError(KeyError):
+    """A named channel (of a result file or a running :class:`sdsm.Simulation`) that does not
+    exist; the message lists the valid ones. A ``KeyError``: a lookup by name that failed."""
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
+

@@ -34,9 +34,10 @@ from pathlib import Path
 from typing import Callable, Optional
 
 from sdsm.errors import CaseError, Interrupted, OutputError, PhysicsError
+from sdsm.output import checkpoint as _checkpoint
 from sdsm.output.atomic import check_target
-from sdsm.solve import checkpoint as _checkpoint
 from sdsm.solve import stop as _stop
+from sdsm.solve.checkpoint import finished
 
 AUTO = "auto"
 """``resume=AUTO``: continue from a checkpoint of this case when there is one, else start."""
@@ -112,7 +113,7 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
                 written = write_result(result, doc, target, modes=frozen,
                                        extra_attrs=extra_attrs, force=force)
         except _stop.Terminated as exc:
-            ckpt = _checkpoint.finished(result)
+            ckpt = finished(result)
             _save_now(ckpt, ckpt_path, doc, force)
             raise Interrupted(f"terminated ({signal.Signals(exc.signum).name}) while writing "
                               f"the result of the finished run: nothing written to {target}; "

@@ -172,7 +172,7 @@ def test_travel_with_law_breakpoints_against_dop853(travel):
 def test_stopped_run_resumes_exactly(travel, tmp_path):
     """The checkpoint holds ``(z, z', a)``, the segment and the next step: the resumed run
     repeats the uninterrupted one bit for bit, also through the checkpoint file."""
-    from sdsm.solve import checkpoint
+    from sdsm.output import checkpoint
 
     model, reference = travel
     calls = [0]

@@ -8,7 +8,7 @@ import pytest
 
 import sdsm
 from sdsm.case import case_from_text
-from sdsm.output.coordinates import common_unit, coordinate_units
+from sdsm.assembly.coordinates import common_unit, coordinate_units
 
 from test_beam_slope_join import clamped_into_car
 

@@ -23,7 +23,8 @@ from sdsm.batch.tasks import output_problem
 from sdsm.digest import array_sha256, dataset_sha256, seal, verify
 from sdsm.errors import CaseError, Interrupted
 from sdsm.output.integrity import check_file
-from sdsm.solve import checkpoint, stop
+from sdsm.output import checkpoint
+from sdsm.solve import stop
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "cases" / "travel_lateral.yaml"

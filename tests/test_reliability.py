@@ -13,7 +13,8 @@ import sdsm
 from sdsm.cli.app import app
 from sdsm.errors import CaseError, Interrupted, OutputError, PhysicsError
 from sdsm.output.integrity import check_file
-from sdsm.solve import checkpoint, stop
+from sdsm.output import checkpoint
+from sdsm.solve import stop
 
 from h5compare import RESUME_COUNTS, assert_same_datasets
 from poison import poison_alpha_loads_after, poison_rhs_after

@@ -33,11 +33,18 @@ from sdsm.output.atomic import (Artefact, atomic_path, check_target, text_starti
                                 write_text)
 from sdsm.output.hdf5 import check_writable
 from sdsm.output.integrity import check_file
-from sdsm.solve import checkpoint
+from sdsm.output import checkpoint
 
 ROOT = Path(__file__).resolve().parents[1]
-BASE_CASE = ROOT / "cases" / "studies" / "hanging_short.yaml"
+BASE_CASE = ROOT / "cases" / "hanging_short.yaml"
 STUDY = ROOT / "cases" / "studies" / "hanging_sweep.yaml"
+
+
+def copy_study() -> None:
+    """The shipped study as ``study.yaml`` with its base case beside it."""
+    Path("study.yaml").write_text(STUDY.read_text().replace(f"../{BASE_CASE.name}",
+                                                            BASE_CASE.name))
+    shutil.copy(BASE_CASE, BASE_CASE.name)
 CLI = [sys.executable, "-m", "sdsm.cli.app"]
 ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(
     [str(ROOT)] + ([os.environ["PYTHONPATH"]] if os.environ.get("PYTHONPATH") else [])))
@@ -256,8 +263,7 @@ def test_a_foreign_file_at_the_checkpoint_path_is_refused_before_the_run(case):
 
 
 def test_batch_slurm_does_not_follow_a_planted_symlink(case):
-    shutil.copy(STUDY, "study.yaml")
-    shutil.copy(BASE_CASE, BASE_CASE.name)  # the study's base
+    copy_study()
     res = invoke("batch", "plan", "study.yaml", "-o", "arr")
     assert res.exit_code == 0, res.output
     Path("victim").write_text("#!/bin/sh\necho precious\n")
@@ -379,15 +385,15 @@ def test_the_writers_use_one_atomic_writer():
 
 
 def test_sweep_and_gather_refuse_a_foreign_summary(case):
-    shutil.copy(STUDY, "study.yaml")
-    shutil.copy(BASE_CASE, BASE_CASE.name)
+    copy_study()
     Path("out").mkdir()
     Path("out/summary.csv").write_text("my,own,table\n")
     res = invoke("sweep", "study.yaml", "-o", "out", "-q")
     assert res.exit_code == 4
+    # the sweep works on the absolute directory (the same for Dask workers elsewhere)
     assert res.stderr.splitlines()[-1] == (
-        "error: out/summary.csv: refusing to replace a file that is not an sdsm summary table "
-        "(remove it, choose another path, or give --force)")
+        f"error: {Path('out/summary.csv').resolve()}: refusing to replace a file that is not an "
+        "sdsm summary table (remove it, choose another path, or give --force)")
     assert Path("out/summary.csv").read_text() == "my,own,table\n"
     assert invoke("batch", "gather", "out").exit_code == 4
     res = invoke("batch", "gather", "out", "--force")

@@ -20,7 +20,7 @@ import sdsm
 from sdsm.cli.app import app
 from sdsm.output.atomic import remove_stale
 from sdsm.output.integrity import check_file
-from sdsm.solve import checkpoint
+from sdsm.output import checkpoint
 
 from forkrun import Forked
 from h5compare import RESUME_COUNTS, assert_same_datasets

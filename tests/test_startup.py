@@ -53,7 +53,7 @@ def test_validate_imports_no_solver_writer_or_rich():
     assert proc.returncode == 0, messages(proc)
     assert proc.stdout.splitlines() == [f"ok  {CASES[0]}", f"ok  {CASES[-1]}"]
     unused = {"scipy", "h5py", "netCDF4", "rich", "matplotlib", "sdsm.runner", "sdsm.output",
-              "sdsm.post", "sdsm.solve.modal", "sdsm.solve.checkpoint", "sdsm.batch.study"}
+              "sdsm.post", "sdsm.solve.modal", "sdsm.output.checkpoint", "sdsm.batch.study"}
     assert not unused & modules, sorted(unused & modules)
 
 

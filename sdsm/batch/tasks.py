@@ -336,7 +336,7 @@ def _interruption(output: Path, case_sha256: str) -> Optional[str]:
     """The message of a partial result of the case flagged ``interrupted`` (None otherwise)."""
     import h5py
 
-    from sdsm.solve.checkpoint import path_for
+    from sdsm.output.checkpoint import path_for
 
     try:
         with h5py.File(output, "r") as f:

@@ -41,7 +41,7 @@ from sdsm.digest import RowDigest, array_sha256, seal
 from sdsm.errors import OutputError
 from sdsm.output.atomic import (Artefact, atomic_path, check_target, file_mode, hdf5_file,
                                 hdf5_with, raise_write_error, temporary)
-from sdsm.output.coordinates import common_unit, coordinate_units
+from sdsm.assembly.coordinates import common_unit, coordinate_units
 from sdsm.solve import stop
 
 DEFAULT_DIRECTORY = "outputs"
@@ -465,7 +465,7 @@ def _write_modes_group(f, modes) -> None:
 
 
 def _set_coordinate_units(ds, units) -> None:
-    """The per-coordinate units of a dataset over coordinates (:mod:`sdsm.output.coordinates`)."""
+    """The per-coordinate units of a dataset over coordinates (:mod:`sdsm.assembly.coordinates`)."""
     ds.attrs["coordinate_units"] = list(units)
     ds.attrs["units"] = common_unit(units)
 

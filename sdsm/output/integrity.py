@@ -264,7 +264,7 @@ def _time_axis(f, a) -> str:
 
 def _checkpoint(path: Path, a) -> tuple[str, str]:
     from sdsm.errors import CaseError
-    from sdsm.solve.checkpoint import read
+    from sdsm.output.checkpoint import read
 
     try:
         ckpt = read(path)

@@ -30,14 +30,11 @@ import math
 
 import numpy as np
 
+from sdsm.errors import ChannelError
+
 _POSITIONS = {"top": 0.0, "end": 1.0}
 
 
-class ChannelError(KeyError):
-    """A channel that is not in the file (the message lists the valid ones)."""
-
-    def __str__(self) -> str:
-        return str(self.args[0]) if self.args else ""
 
 
 def catalog(f) -> dict:

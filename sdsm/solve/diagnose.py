@@ -94,7 +94,7 @@ def non_finite(model, state: np.ndarray) -> tuple[str, str | None]:
 
 def largest(model, times, history) -> tuple[str, str | None]:
     """The component coordinate with the largest displacement at the last finite output."""
-    from sdsm.output.coordinates import coordinate_units
+    from sdsm.assembly.coordinates import coordinate_units
 
     n = model.n
     finite = np.flatnonzero(np.all(np.isfinite(history[:, :2 * n]), axis=1))

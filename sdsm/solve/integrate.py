@@ -123,7 +123,7 @@ def run(model: Model, solver=None, *, progress: Callable[[float], None] | None =
         raise
     if loop.k < loop.end:
         # every output is filled unless the integration failed; a resumed run whose checkpoint
-        # passed its checks (sdsm.solve.checkpoint) and still falls short must not look complete
+        # passed its checks (sdsm.output.checkpoint) and still falls short must not look complete
         filled = f"filled {loop.k} of {loop.end} output times"
         if resume_from is None:
             raise RuntimeError(f"the integration {filled}")

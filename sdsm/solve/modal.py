@@ -24,7 +24,7 @@ class Modes:
     shapes: np.ndarray
     labels: tuple[str, ...]
     units: tuple[str, ...] = ()
-    """Unit of each coordinate (``m``, ``rad`` or ``1``: see :mod:`sdsm.output.coordinates`)."""
+    """Unit of each coordinate (``m``, ``rad`` or ``1``: see :mod:`sdsm.assembly.coordinates`)."""
 
     @property
     def frequency(self) -> np.ndarray:
@@ -56,7 +56,7 @@ def modes(model: Model, at: float | None = None, count: int | None = None) -> Mo
                          "restrain it with a spring, support or fixed interface")
     count = min(count, w2.size)
     shapes = (model.reduction.T @ phi[:, :count]).T
-    from sdsm.output.coordinates import coordinate_units
+    from sdsm.assembly.coordinates import coordinate_units
 
     return Modes(time=t, omega=np.sqrt(w2[:count]), shapes=shapes, labels=model.labels,
                  units=coordinate_units(model))

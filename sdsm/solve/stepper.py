@@ -34,8 +34,7 @@ import scipy.integrate
 
 from sdsm.assembly.actuators import Control
 from sdsm.assembly.model import Model, first_order
-from sdsm.errors import InputError
-from sdsm.post.channels import ChannelError
+from sdsm.errors import ChannelError, InputError
 from sdsm.solve import adaptive_alpha, generalized_alpha
 from sdsm.solve.integrate import (
     ADAPTIVE, FIXED_STEP, IMPLICIT, advance, check_configuration, initial_state, output_times,

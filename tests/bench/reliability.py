@@ -25,7 +25,7 @@ sys.path.insert(0, str(ROOT))
 
 import sdsm  # noqa: E402
 from sdsm.errors import Interrupted  # noqa: E402
-from sdsm.solve import checkpoint  # noqa: E402
+from sdsm.output import checkpoint  # noqa: E402
 
 CASES = {  # case file, overrides (short runs), methods
     "travel_lateral": ("cases/travel_lateral.yaml", ["solver.end_time=6"],
