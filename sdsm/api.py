@@ -64,7 +64,7 @@ def check(doc) -> None:
     with located(doc):
         check_budget(doc.case)
     model = build(doc)
-    settings = model.meta["solver"]
+    settings = model.meta.solver
     with located(doc):
         check_configuration(model, output_times(settings.start_time, settings.end_time,
                                                 settings.output_step))

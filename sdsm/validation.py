@@ -21,7 +21,7 @@ def validate(doc) -> tuple:
     with located(doc):
         check_budget(doc.case)
     checked = check_build(doc)
-    settings = checked.meta["solver"]
+    settings = checked.meta.solver
     with located(doc):
         check_configuration(checked, output_times(settings.start_time, settings.end_time,
                                                   settings.output_step))

@@ -86,7 +86,7 @@ def string_runs():
     """``(model, reference, {tol: result})``: GA at rtol = tol, atol = tol * amplitude
     [m], and DOP853 at rtol 1e-12 as the converged reference."""
     model = sdsm.build(moving_string(4, end_time=END, output_step=0.01))
-    settings = model.meta["solver"]
+    settings = model.meta.solver
     amp = MOVING["amp"]
     reference = sdsm.run(model, settings.model_copy(update=dict(
         method="DOP853", rtol=1e-12, atol=1e-14 * amp)))
@@ -163,8 +163,8 @@ def test_travel_with_law_breakpoints_against_dop853(travel):
     """A jerk-limited travel (breakpoints where the jerk jumps: each starts a new segment) and
     a top sway: within 10 tolerances of DOP853 at rtol 1e-12 in the weighted norm."""
     model, result = travel
-    assert result.stats["segments"] == len(model.meta["breakpoints"]) + 1 > 2
-    reference = sdsm.run(model, model.meta["solver"].model_copy(update=dict(
+    assert result.stats["segments"] == len(model.meta.breakpoints) + 1 > 2
+    reference = sdsm.run(model, model.meta.solver.model_copy(update=dict(
         method="DOP853", rtol=1e-12, atol=1e-15)))
     assert _weighted_error(result, reference) <= 10.0
 

@@ -159,7 +159,7 @@ def test_moment_actuator_on_the_rotation_gives_the_exact_step_response():
     """A constant moment M0 on the undamped car's rotation: theta = M0/k_r (1 - cos w_r t)."""
     case = car_case(c0=0, extra="  - {id: turn, point: car.top_shoe, direction: rotation}")
     model = sdsm.build(case)
-    B = model.meta["control"].B
+    B = model.meta.control.B
     np.testing.assert_allclose(B, [[1.0, 1.0, 0.0], [E, -E, 1.0]])  # u_lat - e_ax theta
     sim = sdsm.Simulation(model, state=(np.zeros(2), np.zeros(2)))
     m0 = 250.0
@@ -332,7 +332,7 @@ def test_cli_run_of_the_example_has_zero_actuator_forces(example):
     text = (CASES / "active_damper_lateral.yaml").read_text(encoding="utf-8")
     start, stop = text.index("\nactuators:\n"), text.index("\nexcitations:\n")
     bare = sdsm.build(sdsm.case_from_text(text[:start] + text[stop:], overrides=doc.overrides))
-    assert not bare.meta["control"].ids and len(model.meta["control"].ids) == 2
+    assert not bare.meta.control.ids and len(model.meta.control.ids) == 2
     np.testing.assert_array_equal(reference.z, sdsm.run(bare).z)
 
 
@@ -381,7 +381,7 @@ excitations:
     model = sdsm.build(sdsm.case_from_text(text))
     labels, T = model.labels, model.reduction.T
     rot, axle = labels.index("pit.rotation"), labels.index("pit.axial")
-    B = model.meta["control"].B
+    B = model.meta.control.B
     np.testing.assert_allclose(B[:, 0], T[rot], atol=1e-14)
     np.testing.assert_allclose(B[:, 1], 0.3 * T[rot] + T[axle], atol=1e-14)
     end, car = labels.index("comp_car.end"), labels.index("car.axial")

@@ -203,7 +203,7 @@ def assert_model_path_equals_generic(case: str, end: float) -> None:
 
     path = Path(__file__).resolve().parents[1] / "cases" / f"{case}.yaml"
     model = sdsm.build(sdsm.load_case(path, overrides=[f"solver.end_time={end}"]))
-    step = model.meta["solver"].output_step
+    step = model.meta.solver.output_step
     times = output_times(model.t_span[0], end, step)
     z0, zd0 = initial_state(model)
     ref = integrate(model.reference_matrices, times, z0, zd0, 0.8, step / 3)

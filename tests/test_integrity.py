@@ -495,7 +495,7 @@ def test_resume_refuses_a_segment_that_does_not_hold_the_checkpoint_time(tmp_pat
         sdsm.run_case(doc, out, progress=lambda t: stop.request() if t > 0.05 else None)
     ckpt = checkpoint.path_for(out)
     model = sdsm.build(doc)
-    bounds = [b for b in model.meta["breakpoints"] if b < 1.0] + [1.0]
+    bounds = [b for b in model.meta.breakpoints if b < 1.0] + [1.0]
     assert len(bounds) >= 3  # the jerk-limited start inside the run
     with h5py.File(ckpt, "a") as f:
         time, segment = float(f.attrs["time"]), int(f.attrs["segment"])

@@ -73,7 +73,7 @@ def test_stopped_run_resumes_to_the_uninterrupted_result(method):
         sdsm.run(model, stop=_stop_after(STOP_AFTER[method]))
     exc = info.value
     assert exc.exit_code == 75
-    end = model.meta["solver"].end_time
+    end = model.meta.solver.end_time
     assert str(exc).startswith("interrupted (request) at t = ") and f"of {end:g} s" in str(exc)
     partial, ckpt = exc.partial, exc.checkpoint
     assert 0.0 < ckpt.time < end and partial.stats["outcome"] == "interrupted"

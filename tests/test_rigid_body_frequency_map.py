@@ -22,4 +22,4 @@ def test_first_frequency_falls_as_the_rope_pays_out_and_equals_modes():
     # at the bottom the lowest mode is the long rope's (about 0.19 Hz, see the case notes)
     assert 0.15 < omega[-1, 0] / (2 * np.pi) < 0.25
     # the default count is the case's
-    assert frequency_map(model, [10.0]).shape == (1, model.meta["modes"].count)
+    assert frequency_map(model, [10.0]).shape == (1, model.meta.modes.count)

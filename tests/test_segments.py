@@ -13,9 +13,9 @@ def test_no_motion_before_departure_at_loose_tolerance():
     doc = sdsm.load_case(CASES / "travel_axial.yaml",
                          overrides=["solver.atol=1e-6", "solver.end_time=8"])
     model = sdsm.build(doc)
-    departure = model.meta["breakpoints"][0]
+    departure = model.meta.breakpoints[0]
     result = sdsm.run(model)
-    assert result.stats["segments"] == len(model.meta["breakpoints"]) + 1 >= 3
+    assert result.stats["segments"] == len(model.meta.breakpoints) + 1 >= 3
     comp = model.components[0][0].id
     tension = result.fields(np.array([0.0]))[comp]["tension"][:, 0]
     before = result.time < departure

@@ -17,7 +17,7 @@ from sdsm.assembly.dofs import (
     DIRECTIONS, check_forces_targets, conditions, difference, number, point_directions,
 )
 from sdsm.assembly.guides import check_guides
-from sdsm.assembly.model import Model, Stack
+from sdsm.assembly.model import Model, RunInfo, Stack
 from sdsm.assembly.nominal import nominal_motions
 from sdsm.assembly.plausibility import plausibility
 from sdsm.assembly.rail import rail_law
@@ -140,7 +140,7 @@ class Checked:
 
     components: tuple
     t_span: tuple[float, float]
-    meta: dict
+    meta: RunInfo
     warnings: tuple = ()
 
 
@@ -195,7 +195,7 @@ def check_build(case, base_dir: Path | None = None) -> Checked:
         free = check_conditions(A, B, [name for _, _, name in rows])
         control(case, dofs, free)  # an actuator must act on a free motion
     return Checked(tuple((distributed[c], dofs.slices[c]) for c in distributed), t_span,
-                   {"solver": case.solver}, plausibility(case, distributed, t_span))
+                   RunInfo(solver=case.solver), plausibility(case, distributed, t_span))
 
 
 def build(case, base_dir: Path | None = None) -> Model:
@@ -231,14 +231,14 @@ def _build(case, base_dir) -> Model:
         coefficient_fns=tuple(p.coefficients for p in parts if p.coefficients is not None),
         prescribed=prescribed, components=components, bodies=bodies, t_span=t_span,
         warnings=plausibility(case, distributed, t_span),
-        meta={"solver": case.solver, "output": case.output, "initial": case.initial,
-              "modes": case.modes, "n_full": n_q, "breakpoints": _breakpoints(laws, t_span),
-              "control": control(case, dofs, reduction.T),
-              "pinned_beam_ends": pinned_beam_ends(case),
-              "drives": drives(case, parts, reduction, prescribed_idx),
-              "torque_drives": torque_drives(case, signal, laws),
-              "scalar": tuple((p.scalar, (len(p.M), len(p.G), len(p.K), len(p.F)))
-                              for p in parts if p.coefficients is not None)},
+        meta=RunInfo(solver=case.solver, output=case.output, initial=case.initial,
+                     modes=case.modes, n_full=n_q, breakpoints=_breakpoints(laws, t_span),
+                     control=control(case, dofs, reduction.T),
+                     pinned_beam_ends=pinned_beam_ends(case),
+                     drives=drives(case, parts, reduction, prescribed_idx),
+                     torque_drives=torque_drives(case, signal, laws),
+                     scalar=tuple((p.scalar, (len(p.M), len(p.G), len(p.K), len(p.F)))
+                                  for p in parts if p.coefficients is not None)),
     )
 
 

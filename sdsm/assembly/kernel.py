@@ -33,7 +33,7 @@ from sdsm.errors import PhysicsError
 
 def _sizes(model):
     """``[(scalar fn or None, coefficient fn, (nM, nG, nK, nF))]`` per time-dependent part."""
-    given = model.meta.get("scalar")
+    given = model.meta.scalar
     if given is not None and len(given) == len(model.coefficient_fns):
         return [(s, fn, sizes) for (s, sizes), fn in zip(given, model.coefficient_fns)]
     t0 = model.t_span[0]

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -42,6 +43,36 @@ class Stack:
 
 
 @dataclass(frozen=True)
+class RunInfo:
+    """What a run takes from the case besides the matrices: the case's settings and the parts
+    of the assembled model that the integrators and the results read."""
+
+    solver: Any = None
+    """The case's ``solver`` settings (:class:`sdsm.case.schema.Solver`)."""
+    output: Any = None
+    """The case's ``output`` settings."""
+    initial: Any = None
+    """The case's ``initial`` state."""
+    modes: Any = None
+    """The case's ``modes`` settings."""
+    n_full: int = 0
+    """Coordinates before the matching conditions are eliminated."""
+    breakpoints: tuple = ()
+    """Times [s] where a law's jerk jumps inside the run: integration segments end there."""
+    control: Any = None
+    """The actuators' input map (:class:`sdsm.assembly.actuators.Control`), None without."""
+    pinned_beam_ends: tuple = ()
+    """``(body, point, end, lever)`` of beam ends pinned to a rotating body (modal analysis)."""
+    drives: tuple = ()
+    """The prescribed sheave rotations whose drive torque is reported."""
+    torque_drives: tuple = ()
+    """``(sheave, law)`` of the sheaves driven by a given torque."""
+    scalar: tuple | None = None
+    """Per time-dependent part, its scalar coefficient function and block sizes (the fused
+    kernel's plain-float path)."""
+
+
+@dataclass(frozen=True)
 class Model:
     """An assembled SDSM model on the independent coordinates ``z``:
 
@@ -68,7 +99,7 @@ class Model:
     components: tuple
     bodies: tuple
     t_span: tuple[float, float]
-    meta: dict = field(default_factory=dict)
+    meta: RunInfo = field(default_factory=RunInfo)
     warnings: tuple = ()
     """The case's plausibility warnings (:class:`sdsm.case.plausibility.CaseWarning`)."""
 

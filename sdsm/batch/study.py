@@ -647,7 +647,7 @@ def plan_study(doc: StudyDocument, *, check: bool = True) -> StudyPlan:
             check_budget(case.case)
             if check:
                 model = build(case)
-                s = model.meta["solver"]
+                s = model.meta.solver
                 try:
                     check_configuration(model, output_times(s.start_time, s.end_time,
                                                             s.output_step))

@@ -267,7 +267,7 @@ def _fits(ckpt: Checkpoint, path, model) -> None:
     """The checkpoint's state, segment and output times fit the assembled ``model``."""
     from sdsm.solve.timeline import output_times
 
-    s = model.meta["solver"]
+    s = model.meta.solver
     grid = output_times(s.start_time, s.end_time, s.output_step)
     if ckpt.method != s.method:
         raise _bad(path, "method", f"{ckpt.method}, this run integrates with {s.method}")
@@ -286,7 +286,7 @@ def _fits(ckpt: Checkpoint, path, model) -> None:
         # the segments the scipy loop integrates: law breakpoints end them
         # (sdsm.solve.integrate._march_ode); the time lies in its segment
         t_end = float(grid[-1])
-        bounds = [float(b) for b in model.meta.get("breakpoints", ()) if b < t_end] + [t_end]
+        bounds = [float(b) for b in model.meta.breakpoints if b < t_end] + [t_end]
         segments = len(bounds)
         if ckpt.segment >= segments:
             raise _bad(path, "segment", f"{ckpt.segment}, this run has {segments} segment"

@@ -67,7 +67,7 @@ def check_steps(model: Model, settings) -> None:
 def initial_state(model: Model, initial=None) -> tuple[np.ndarray, np.ndarray]:
     """``(z0, z0')`` at the start time: static equilibrium (default), rest, or given internal
     amplitudes; velocities are zero."""
-    initial = initial if initial is not None else model.meta.get("initial")
+    initial = initial if initial is not None else model.meta.initial
     t0, n = model.t_span[0], model.n
     T = model.reduction.T
     if isinstance(initial, RestInitial):
@@ -103,7 +103,7 @@ def run(model: Model, solver=None, *, progress: Callable[[float], None] | None =
     between steps; when true the run raises :class:`Interrupted` with the partial result and a
     :class:`Checkpoint`, which ``resume_from`` continues from.
     """
-    settings = solver if solver is not None else model.meta["solver"]
+    settings = solver if solver is not None else model.meta.solver
     times = output_times(settings.start_time, settings.end_time, settings.output_step)
     if resume_from is None:
         check_steps(model, settings)
@@ -175,7 +175,7 @@ class _Loop:
                      outcome=outcome, start_time=float(self.times[0]),
                      end_time=float(self.times[-1]))
         if s.method not in FIXED_STEP:
-            stats["segments"] = len(self.model.meta.get("breakpoints", ())) + 1
+            stats["segments"] = len(self.model.meta.breakpoints) + 1
         return Result(model=self.model, time=self.times[:k], z=self.y[:k, :n],
                       zdot=self.y[:k, n:], stats=stats)
 
@@ -213,7 +213,7 @@ def _march_ode(model, settings, loop: _Loop, stop, progress) -> None:
         return
     make = _adaptive_factory(model, settings, times) if settings.method in ADAPTIVE else \
         _scipy_factory(model, settings)
-    bounds = [b for b in model.meta.get("breakpoints", ()) if b < t_end] + [t_end]
+    bounds = [b for b in model.meta.breakpoints if b < t_end] + [t_end]
     segment, ta, ya, first = 0, float(times[0]), loop.y[0].copy(), None
     if loop.resume is not None:
         r = loop.resume

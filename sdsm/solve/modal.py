@@ -38,7 +38,7 @@ def modes(model: Model, at: float | None = None, count: int | None = None) -> Mo
     eigenvalue) or is unstable (a negative one), naming the coordinate the mode moves most.
     """
     t = model.t_span[0] if at is None else float(at)
-    count = count or model.meta["modes"].count
+    count = count or model.meta.modes.count
     M, _, K, _ = model.matrices(t, frozen=True)
     K = 0.5 * (K + K.T)
     import scipy.linalg  # on first use: loading and validating cases do not need it
@@ -68,7 +68,7 @@ def _check_pinned_rotation(model: Model, q: np.ndarray, t: float) -> None:
     A body's rotation counts when it moves its pinned point (``|theta| |e_ax|``, at least
     ``|theta|`` x 1 m) by a tenth of the mode's largest coordinate or more."""
     largest = np.abs(q).max()
-    for body, point, end, lever in model.meta.get("pinned_beam_ends", ()):
+    for body, point, end, lever in model.meta.pinned_beam_ends:
         label = f"{body}.rotation"
         if label not in model.labels:
             continue
@@ -89,7 +89,7 @@ def frequency_map(model: Model, times, count: int | None = None) -> np.ndarray:
     system). Raises as :func:`modes` does at the first time where the system is not
     restrained."""
     times = np.atleast_1d(np.asarray(times, dtype=float))
-    count = count or model.meta["modes"].count
+    count = count or model.meta.modes.count
     rows = [modes(model, at=float(t), count=count).omega for t in times]
     width = min(len(r) for r in rows) if rows else 0
     return np.array([r[:width] for r in rows]).reshape(len(rows), width)

@@ -68,7 +68,7 @@ class Result:
         without inputs)."""
         if not self.inputs:
             return np.zeros_like(self.z)
-        control = self.model.meta["control"]
+        control = self.model.meta.control
         by_id = {s.id: s for s in self.inputs}
         u = np.column_stack([by_id[i].at(self.time) for i in control.ids])
         return u @ control.B.T
@@ -115,13 +115,13 @@ class Result:
                              nominal_acceleration=rows[2])
                 per[direction] = d
             out[name] = per
-        drives = self.model.meta.get("drives", ())
+        drives = self.model.meta.drives
         if drives:  # motion-driven sheaves: the torque their drive applies [N m]
             red, lam = self.model.reduction, self.prescribed()
             zdd = (qdd - lam[2] @ red.R.T) @ red.T
             for drive in drives:
                 out[drive.sheave]["rotation"]["drive_torque"] = drive.torque(
                     self.model, self.time, self.z, self.zdot, zdd, lam)
-        for sheave, law in self.model.meta.get("torque_drives", ()):  # the torque given
+        for sheave, law in self.model.meta.torque_drives:  # the torque given
             out[sheave]["rotation"]["drive_torque"] = law.evaluate(self.time)[0]
         return out

@@ -68,7 +68,7 @@ class Simulation:
     """
 
     def __init__(self, model: Model, solver=None, *, state=None):
-        settings = solver if solver is not None else model.meta["solver"]
+        settings = solver if solver is not None else model.meta.solver
         self.model, self.settings = model, settings
         self.start_time, self.end_time = float(settings.start_time), float(settings.end_time)
         check_configuration(model, output_times(self.start_time, self.end_time,
@@ -78,7 +78,7 @@ class Simulation:
         if z0.shape != (model.n,) or zd0.shape != (model.n,):
             raise InputError(f"state: expected two arrays of the {model.n} independent "
                              f"coordinates, got shapes {z0.shape} and {zd0.shape}")
-        self.control = model.meta.get("control") or Control(
+        self.control = model.meta.control or Control(
             (), np.zeros((model.n, 0)), (), (), (), {})
         self._y = np.concatenate([z0, zd0])
         self._t = self.start_time
@@ -253,7 +253,7 @@ class Simulation:
             options["max_step"] = s.max_step
         if s.method in IMPLICIT:
             options["jac"] = self._jac
-        inside = [b for b in self.model.meta.get("breakpoints", ()) if t0 < b < t1]
+        inside = [b for b in self.model.meta.breakpoints if t0 < b < t1]
         ta, ya = t0, self._y.copy()
         buffer = np.empty((2, ya.size))
         for tb in inside + [t1]:

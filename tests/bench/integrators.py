@@ -19,14 +19,14 @@ import sdsm
 
 
 def reference(model):
-    s = model.meta["solver"]
+    s = model.meta.solver
     update = dict(method="Radau", rtol=1e-9, atol=1e-12) if s.method == "Radau" else \
         dict(method="DOP853", rtol=1e-12, atol=1e-14)
     return sdsm.run(model, s.model_copy(update=update)).z
 
 
 def row(model, spec: str, z_ref) -> str:
-    s = model.meta["solver"]
+    s = model.meta.solver
     method, _, rtol = spec.partition(":")
     update = {} if method == "shipped" else dict(method=method)
     if rtol:

@@ -63,7 +63,7 @@ def main() -> None:
                 doc = sdsm.load_case(ROOT / path, overrides + [f"solver.method={method}"]
                                      + EXTRA.get(method, []))
                 model = sdsm.build(doc)
-                s = model.meta["solver"]
+                s = model.meta.solver
                 reference = sdsm.run(model)
                 steps = max(int(reference.stats["steps"]), 2)
                 diff = tol = 0.0
