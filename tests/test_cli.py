@@ -326,6 +326,16 @@ def test_modes_table_and_file(tmp_path):
         np.testing.assert_allclose(f["modes/frequency"][:], expected.frequency)
 
 
+def test_modes_asked_for_more_than_the_coordinates_says_so(tmp_path):
+    case = write_case(tmp_path)
+    n = sdsm.build(sdsm.load_case(case)).n
+    res = invoke("modes", case, "--count", n + 3)
+    assert res.exit_code == 0, res.output
+    assert res.stdout.splitlines()[0] == f"demo: {n} modes of the system frozen at t = 0 s"
+    assert res.stderr.strip() == (f"note: {n + 3} modes asked for (--count), the model has {n} "
+                                  f"independent coordinates: {n} modes")
+
+
 def test_modes_time_outside_the_run(tmp_path):
     case = write_case(tmp_path)
     res = invoke("modes", case, "--at", "7")

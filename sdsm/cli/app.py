@@ -333,6 +333,10 @@ def modes(
 
         with located(doc):
             result = api.modes(model, at=at, count=count)
+        wanted = count or doc.case.modes.count
+        if result.omega.size < wanted:
+            err(f"note: {wanted} modes asked for ({'--count' if count else 'modes.count'}), "
+                f"the model has {model.n} independent coordinates: {result.omega.size} modes")
         if as_json:
             typer.echo(json.dumps({
                 "case": doc.case.name,
