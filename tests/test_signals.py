@@ -292,7 +292,8 @@ def test_signals_while_exporting_checking_and_plotting(case, written, command):
 def test_sigkill_never_leaves_a_complete_looking_export_or_script(case, written):
     """A killed export or `batch slurm` leaves its output whole or absent (and a temporary,
     which the next writer removes)."""
-    shutil.copy(ROOT / "cases" / "studies" / "hanging_sweep.yaml", "study.yaml")
+    study = (ROOT / "cases" / "studies" / "hanging_sweep.yaml").read_text()
+    Path("study.yaml").write_text(study.replace(f"../{BASE_CASE.name}", BASE_CASE.name))
     shutil.copy(BASE_CASE, BASE_CASE.name)
     assert subprocess.run(CLI + ["batch", "plan", "study.yaml", "-o", "arr"], env=ENV,
                           capture_output=True, timeout=120).returncode == 0
