@@ -131,9 +131,12 @@ def test_sigkill_at_random_moments_never_leaves_a_complete_looking_file(case, ca
                     looks_complete = bool(f.attrs.get("complete", False))
             except OSError:
                 pass
+        # a run that ended by itself (exit 0, or 143 for a SIGTERM that came after its result
+        # was renamed into place) may leave the whole result; one that SIGKILL ended may not
+        ended = proc.returncode != -signal.SIGKILL
         if looks_complete:
-            looked_complete += not completed
-            assert completed, f"kill {i}: a killed run left a complete-looking {out}"
+            looked_complete += not ended
+            assert ended, f"kill {i}: a killed run left a complete-looking {out}"
             assert check_file(out).ok and assert_same_datasets(out, ref) == 26
         else:
             assert not completed
