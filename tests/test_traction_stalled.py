@@ -215,8 +215,9 @@ def test_bad_stalled_input(extra, edit, message):
 
 # --------------------------------------------------------------------------- one read
 def test_traction_reuses_the_tension_ends_of_the_one_pass_evaluation(tmp_path, monkeypatch):
-    """Writing the results reads each rope's tension field once (one block here): the
-    traction check takes its end columns from that pass, and its tensions are those columns."""
+    """Writing the results never reads a rope's tension field back from the file: the
+    evaluation takes the blocks as they are computed, the traction check takes its end columns
+    from that one pass, and its tensions are those columns."""
     import sdsm
 
     doc = sdsm.load_case(CASES / "traction_elevator_axial.yaml",
@@ -233,7 +234,7 @@ def test_traction_reuses_the_tension_ends_of_the_one_pass_evaluation(tmp_path, m
     path = sdsm.write(result, doc, tmp_path / "r.h5")
     monkeypatch.undo()
     for rope in ("hoist_car", "hoist_cw", "comp_car", "comp_cw"):
-        assert reads.count(f"/components/{rope}/tension") == 1, rope
+        assert reads.count(f"/components/{rope}/tension") == 0, rope
     with h5py.File(path) as f:
         g = f["traction/traction"]
         np.testing.assert_array_equal(g["tension_left"][:], f["components/hoist_car/tension"][:, 0])

@@ -234,9 +234,9 @@ def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=Non
                 f.attrs[key] = _attr_value(value)
             digests = {}
             if result is not None:
-                digests = _write_run(f, result, doc.case.output)
+                digests, engineering = _write_run(f, result, doc.case)
                 _poll(f)
-                _write_engineering(f, doc.case)
+                digests.update(_write_engineering(f, engineering))
                 _poll(f)
             if modes is not None:
                 _write_modes_group(f, modes)
@@ -259,11 +259,38 @@ def _poll(f) -> None:
     stop.poll()
 
 
-def _write_engineering(f, case) -> None:
-    """Traction, rope safety, fatigue tables and ride quality (:mod:`sdsm.post.evaluate`)."""
-    from sdsm.post.evaluate import write_engineering
+def _write_engineering(f, engineering) -> dict:
+    """Traction, rope safety, fatigue tables and ride quality (:mod:`sdsm.post.evaluate`);
+    returns the digests of the datasets written."""
+    digests: dict = {}
+    for group in engineering.groups:
+        _write_group(f, group, digests)
+        _poll(f)
+    return digests
 
-    write_engineering(f, case)
+
+def _write_group(parent, group, digests: dict) -> None:
+    """Write the tree ``group`` (:class:`sdsm.post.tree.Group`) below ``parent``, creating
+    the groups that do not exist yet and adding to those that do; ``digests`` gets the
+    digest of every dataset (by path from the root)."""
+    g = parent
+    for name in group.path.split("/"):
+        g = g[name] if name in g else g.create_group(name, track_order=True)
+    scales = {}
+    for array in group.arrays:
+        ds = _dataset(g, array.name, array.values, array.units, array.description,
+                      series=array.series)
+        if array.scale is not None:
+            ds.make_scale(array.scale)
+            scales[array.scale] = ds
+        for axis, scale in enumerate(array.dims):
+            if scale is not None:
+                ds.dims[axis].attach_scale(scales.get(scale) or g[scale])
+        digests[ds.name.lstrip("/")] = array_sha256(array.values)
+    for key, value in group.attrs:
+        g.attrs[key] = value
+    for sub in group.groups:
+        _write_group(g, sub, digests)
 
 
 def _add_dimension_scales(f) -> None:
@@ -313,11 +340,16 @@ CHUNK_CACHE = 64 * 1024
 is read back and a large cache only holds memory."""
 
 
-def _write_run(f, result, output) -> dict:
-    """The run's datasets; ``output`` (the case's output settings) chooses the grid of each
-    component and which grid fields are written. Fields are computed and written in blocks of
-    output times, so memory stays bounded however long the run. Returns the digests of the
-    time series (:mod:`sdsm.digest`), taken from the blocks as they are written."""
+def _write_run(f, result, case) -> tuple[dict, object]:
+    """The run's datasets; ``case.output`` chooses the grid of each component and which grid
+    fields are written. Fields are computed and written in blocks of output times, so memory
+    stays bounded however long the run; every block also goes to the engineering evaluation
+    (:class:`sdsm.post.evaluate.Evaluation`). Returns the digests of the time series
+    (:mod:`sdsm.digest`), taken from the blocks as they are written, and the engineering
+    results to write."""
+    from sdsm.post.evaluate import Evaluation
+
+    output = case.output
     model = result.model
     time = np.asarray(result.time, dtype=float)
     nt = time.size
@@ -330,11 +362,13 @@ def _write_run(f, result, output) -> dict:
     width = sum(6 * g.size for g in grids.values()) + 3 * len(model.labels) + 1
     block = max(1, BLOCK_VALUES // width)
     created, digests = {}, {}
+    evaluation = Evaluation(case, time, grids)
     for start in range(0, nt, block):
         stop = min(nt, start + block)
         part = replace(result, time=result.time[start:stop], z=result.z[start:stop],
                        zdot=result.zdot[start:stop])
         arrays = _block_arrays(part, grids, wanted)
+        evaluation.update(start, arrays)
         if not created:
             created = _create_run_datasets(f, model, grids, arrays, nt, block)
             digests = {path: RowDigest(ds.dtype, ds.shape) for path, ds in created.items()}
@@ -348,7 +382,7 @@ def _write_run(f, result, output) -> dict:
         ds.dims[0].label = "time"
     out = {path: digest.hexdigest() for path, digest in digests.items()}
     out["time"] = array_sha256(time)
-    return out
+    return out, evaluation.results()
 
 
 def _write_inputs(f, result) -> dict:

@@ -15,6 +15,10 @@ safety
     Rope safety (safety factor over time, minimum tension, compression).
 rainflow
     ASTM E1049-85 rainflow cycle counting.
+evaluate
+    The engineering results of a run (rope tensions, safety, fatigue, traction, ride),
+    computed from its output arrays block by block and returned as a tree (:mod:`.tree`)
+    that the output layer writes.
 channels
     Named channels (``car.acceleration.lateral``, ``hoist.tension@top``, ...) read from a
     result HDF5 file.

@@ -1,7 +1,11 @@
-"""Engineering results of a run, computed from the result file while it is written.
+"""Engineering results of a run, computed from its output arrays block by block while they
+are written.
 
-:func:`write_engineering` reads the rope tensions and car motions already in the open HDF5
-file and adds (layout in README "Output file layout (HDF5)"):
+:class:`Evaluation` takes the arrays of every block of output times (the dataset paths of
+the result file and their values, as :mod:`sdsm.output.hdf5` computes them) and returns
+(:meth:`Evaluation.results`) the engineering results as a tree of named arrays with units
+(:mod:`sdsm.post.tree`), which the output layer writes (layout in README "Output file layout
+(HDF5)"):
 
 * for every rope (string, rod, beam with a tension): ``tension_min`` / ``tension_max`` over
   its grid at each time, the minimum tension anywhere and when, a ``compression`` flag (an
@@ -13,31 +17,31 @@ file and adds (layout in README "Output file layout (HDF5)"):
   the car-stalled condition when asked for (:mod:`sdsm.post.traction_results`);
 * ``/ride/<car>``: the ISO 18738-1 measures of ``results.ride``.
 
-:func:`engineering_summary` reads them back as the scalar values ``sdsm run`` prints and study
-metrics use (:data:`SCALARS`).
+Only the reductions are kept between blocks (per time the min and max of each tension field
+and its histories at the fatigue positions, and the few ``(nt,)`` series the checks need), so
+memory does not grow with the grid however long the run.
+
+:func:`scalars` and :func:`summary_lines` read them back from a written file as the values
+``sdsm run`` prints and study metrics use (:data:`SCALARS`).
 """
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import Mapping
 
 import numpy as np
 
 from sdsm.errors import CaseError
-
-BLOCK_VALUES = 2_000_000
-"""About how many tension values one block read holds in memory."""
+from sdsm.post.tree import Array, Group, nan_if_none
 
 
+@dataclass(frozen=True)
+class EngineeringResults:
+    """The engineering results of a run: groups below the file root, in writing order (a
+    group that exists already, ``components/<rope>``, gets the arrays and attributes added)."""
 
-def _put(group, name, data, units, description, *, series=True):
-    """A dataset with ``units`` and ``description`` (compressed as every series of the file)."""
-    from sdsm.output.hdf5 import _dataset
-
-    return _dataset(group, name, data, units, description, series=series)
-
-
-def _nan(value):
-    return float("nan") if value is None else float(value)
+    groups: tuple[Group, ...] = ()
 
 
 # --------------------------------------------------------------------------- ropes
@@ -48,88 +52,86 @@ def _ropes(case) -> list:
             and not (c.type == "beam" and c.tension is None)]
 
 
-def _tension_pass(ds, grid, positions):
-    """One pass over the tension field in blocks of output times (the dataset is compressed in
-    row blocks, so each read decompresses them): per time the min and max over the grid and
-    the grid index of the min, and the history at each of ``positions`` (as the channels
-    ``<rope>.tension@<xi>`` read it)."""
-    from sdsm.post.channels import at_weights, grid_weights
+def _fatigue_tables(case) -> list[tuple[str, float]]:
+    """``(name, xi)`` of the rainflow tables of every rope: both ends, then
+    ``results.fatigue.positions`` (a position given twice: one table, the first)."""
+    tables = [("top", 0.0), ("end", 1.0)] + [
+        (f"{p:g}", p) for p in case.results.fatigue.positions if p not in (0.0, 1.0)]
+    named: dict[str, float] = {}
+    for name, pos in tables:
+        named.setdefault(name, pos)
+    return list(named.items())
 
-    nt, ng = ds.shape
-    lo, hi, where = np.empty(nt), np.empty(nt), np.empty(nt, dtype=int)
-    weights = [grid_weights(grid, p) for p in positions]
-    histories = [np.empty(nt) for _ in positions]
-    step = max(1, BLOCK_VALUES // max(ng, 1))
-    for a in range(0, nt, step):
-        v = ds[a:a + step]
-        b = a + v.shape[0]
+
+class TensionPass:
+    """One pass over a tension field given in blocks of output times: per time the min and max
+    over the grid and the grid index of the min, and the history at each of ``positions`` (as
+    the channels ``<rope>.tension@<xi>`` read it)."""
+
+    def __init__(self, grid: np.ndarray, positions, nt: int):
+        from sdsm.post.channels import grid_weights
+
+        self.grid = np.asarray(grid, dtype=float)
+        self.lo, self.hi = np.empty(nt), np.empty(nt)
+        self.where = np.empty(nt, dtype=int)
+        self.weights = [grid_weights(self.grid, p) for p in positions]
+        self.histories = [np.empty(nt) for _ in positions]
+
+    def update(self, start: int, v: np.ndarray) -> None:
+        """Rows ``start:start + len(v)`` of the field."""
+        from sdsm.post.channels import at_weights
+
+        b = start + v.shape[0]
         j = np.argmin(v, axis=1)
-        where[a:b] = j
-        lo[a:b] = v[np.arange(v.shape[0]), j]
-        hi[a:b] = v.max(axis=1)
-        for history, (k, w) in zip(histories, weights):
-            history[a:b] = at_weights(v[:, k:k + 2], w)
-    return lo, hi, where, histories
+        self.where[start:b] = j
+        self.lo[start:b] = v[np.arange(v.shape[0]), j]
+        self.hi[start:b] = v.max(axis=1)
+        for history, (k, w) in zip(self.histories, self.weights):
+            history[start:b] = at_weights(v[:, k:k + 2], w)
 
 
-def _rope_results(f, case, time) -> dict:
-    """Write every rope's results; return ``{rope: {"start": T(0), "end": T(l)}}``, the
-    tension histories [N] at its two ends read on the way (for the traction check)."""
+def _rope_group(case, comp, tp: TensionPass, time) -> Group:
+    """``components/<rope>``: tension extremes, safety factor and fatigue tables."""
     from sdsm.post.rainflow import rainflow
     from sdsm.post.safety import safety_factor
 
-    ends: dict[str, dict] = {}
-    for comp in _ropes(case):
-        g = f.get(f"components/{comp.id}")
-        if g is None or "tension" not in g:
-            continue
-        xi = g["xi"][:]
-        tables = [("top", 0.0), ("end", 1.0)] + [
-            (f"{p:g}", p) for p in case.results.fatigue.positions if p not in (0.0, 1.0)]
-        named: dict[str, float] = {}
-        for name, pos in tables:  # a position given twice: one table, the first
-            named.setdefault(name, pos)
-        tables = list(named.items())
-        lo, hi, where, histories = _tension_pass(g["tension"], xi, [p for _, p in tables])
-        if xi[0] == 0.0 and xi[-1] == 1.0:  # the "top" and "end" histories are the columns
-            ends[comp.id] = {"start": histories[0], "end": histories[1]}
-        k, m = int(np.argmin(lo)), int(np.argmax(hi))
-        compressed = np.flatnonzero(lo < 0.0)
-        _put(g, "tension_min", lo, "N", "smallest tension along the rope at each time (min "
-             "over the grid; negative: compression)")
-        _put(g, "tension_max", hi, "N", "largest tension along the rope at each time")
-        g.attrs.update(min_tension=float(lo[k]), min_tension_time=float(time[k]),
-                       min_tension_xi=float(xi[where[k]]), max_tension=float(hi[m]),
-                       max_tension_time=float(time[m]), compression=bool(compressed.size),
-                       first_compression_time=float(time[compressed[0]]) if compressed.size
-                       else float("nan"))
-        spec = case.results.safety.get(comp.id)
-        if spec is not None:
-            sf = safety_factor(hi, spec.minimum_breaking_load)
-            j = int(np.argmin(sf))
-            _put(g, "safety_factor", sf, "1", "minimum breaking load over the largest tension "
-                 "along the rope at each time (inf: no tension)")
-            ok = spec.required_factor is None or bool(sf[j] >= spec.required_factor)
-            g.attrs.update(minimum_breaking_load=float(spec.minimum_breaking_load),
-                           min_safety_factor=float(sf[j]), min_safety_factor_time=float(time[j]),
-                           required_factor=_nan(spec.required_factor), safety_ok=ok)
-        fat = g.create_group("fatigue", track_order=True)
-        fat.attrs["description"] = ("rainflow cycle counts (ASTM E1049) of the tension history "
-                                    "at the rope ends and results.fatigue.positions")
-        for (name, pos), history in zip(tables, histories):
-            table = rainflow(history)
-            t = fat.create_group(name, track_order=True)
-            t.attrs["xi"] = float(pos)
-            cycle = _put(t, "cycle", np.arange(table.shape[0]), "1",
-                         "cycle index (dimension scale of the table)", series=False)
-            cycle.make_scale("cycle")
-            for col, (key, units, text) in enumerate((
-                    ("range", "N", "tension range of the cycle"),
-                    ("mean", "N", "mean tension of the cycle"),
-                    ("count", "1", "1 for a full cycle, 0.5 for a half cycle"))):
-                ds = _put(t, key, table[:, col], units, text, series=False)
-                ds.dims[0].attach_scale(cycle)
-    return ends
+    lo, hi, xi = tp.lo, tp.hi, tp.grid
+    k, m = int(np.argmin(lo)), int(np.argmax(hi))
+    compressed = np.flatnonzero(lo < 0.0)
+    arrays = [Array("tension_min", lo, "N", "smallest tension along the rope at each time (min "
+                    "over the grid; negative: compression)"),
+              Array("tension_max", hi, "N", "largest tension along the rope at each time")]
+    attrs = dict(min_tension=float(lo[k]), min_tension_time=float(time[k]),
+                 min_tension_xi=float(xi[tp.where[k]]), max_tension=float(hi[m]),
+                 max_tension_time=float(time[m]), compression=bool(compressed.size),
+                 first_compression_time=float(time[compressed[0]]) if compressed.size
+                 else float("nan"))
+    spec = case.results.safety.get(comp.id)
+    if spec is not None:
+        sf = safety_factor(hi, spec.minimum_breaking_load)
+        j = int(np.argmin(sf))
+        arrays.append(Array("safety_factor", sf, "1", "minimum breaking load over the largest "
+                            "tension along the rope at each time (inf: no tension)"))
+        ok = spec.required_factor is None or bool(sf[j] >= spec.required_factor)
+        attrs.update(minimum_breaking_load=float(spec.minimum_breaking_load),
+                     min_safety_factor=float(sf[j]), min_safety_factor_time=float(time[j]),
+                     required_factor=nan_if_none(spec.required_factor), safety_ok=ok)
+    tables = []
+    for (name, pos), history in zip(_fatigue_tables(case), tp.histories):
+        table = rainflow(history)
+        cols = [Array("cycle", np.arange(table.shape[0]), "1",
+                      "cycle index (dimension scale of the table)", series=False, scale="cycle")]
+        for col, (key, units, text) in enumerate((
+                ("range", "N", "tension range of the cycle"),
+                ("mean", "N", "mean tension of the cycle"),
+                ("count", "1", "1 for a full cycle, 0.5 for a half cycle"))):
+            cols.append(Array(key, table[:, col], units, text, series=False, dims=("cycle",)))
+        tables.append(Group(name, arrays=tuple(cols), attrs=(("xi", float(pos)),)))
+    fatigue = Group("fatigue", attrs=(("description", "rainflow cycle counts (ASTM E1049) of "
+                                       "the tension history at the rope ends and "
+                                       "results.fatigue.positions"),), groups=tuple(tables))
+    return Group(f"components/{comp.id}", arrays=tuple(arrays), attrs=tuple(attrs.items()),
+                 groups=(fatigue,))
 
 
 # --------------------------------------------------------------------------- ride
@@ -154,11 +156,14 @@ def lowpass(time, signal, cutoff):
     return scipy.signal.sosfilt(sos, signal)
 
 
-def _ride(f, case, spec, time) -> None:
+def _ride(series: Mapping[str, np.ndarray], spec, time) -> Group:
+    """``ride/<car>`` from the car's ``(nt,)`` series (``bodies/<car>/<direction>/<key>``) and
+    the length rate of ``spec.speed_from``."""
     from sdsm.post.ride import ride_quality, weighted_vibration
 
-    body = f.get(f"bodies/{spec.car}")
-    if body is None:
+    prefix = f"bodies/{spec.car}/"
+    directions = {p[len(prefix):].split("/")[0] for p in series if p.startswith(prefix)}
+    if not directions:
         raise CaseError(f"car '{spec.car}' has no coordinates in the model "
                         "(nothing attaches to it), so it has no motion to rate",
                         key=("results", "ride"))
@@ -168,14 +173,18 @@ def _ride(f, case, spec, time) -> None:
                         "need at least 3 (lengthen the run or shorten solver.output_step)",
                         key=("results", "ride"))
     t = time[:n]
-    axial = body.get("axial") if body is not None else None
-    if axial is not None and spec.speed_from is None:
-        speed = axial["nominal_velocity"][:n]
-        vertical = axial["nominal_acceleration"][:n] + axial["acceleration"][:n]
+
+    def body(path):
+        return series[prefix + path][:n]
+
+    axial = "axial" in directions
+    if axial and spec.speed_from is None:
+        speed = body("axial/nominal_velocity")
+        vertical = body("axial/nominal_acceleration") + body("axial/acceleration")
     elif spec.speed_from is not None:
-        speed = f[f"components/{spec.speed_from}/length_rate"][:n]
-        vertical = (axial["nominal_acceleration"][:n] + axial["acceleration"][:n]
-                    if axial is not None else np.gradient(speed, t))
+        speed = series[f"components/{spec.speed_from}/length_rate"][:n]
+        vertical = (body("axial/nominal_acceleration") + body("axial/acceleration")
+                    if axial else np.gradient(speed, t))
     else:
         raise CaseError(f"car '{spec.car}' has no axial coordinate, so its speed is "
                         "unknown: give results.ride.speed_from (the hoist rope whose length "
@@ -185,45 +194,125 @@ def _ride(f, case, spec, time) -> None:
                    acceleration_tolerance=spec.acceleration_tolerance,
                    min_duration=spec.min_duration, a95_fraction=spec.a95_fraction,
                    require_constant_speed=False)
-    g = f.require_group("ride").create_group(spec.car, track_order=True)
     base = ride_quality(t, motion, speed, **options)
+    arrays = []
     for key, units, text in (("max_acceleration", "m/s^2", "largest acceleration along the "
                               "travel before the constant-speed phase"),
                              ("max_deceleration", "m/s^2", "largest deceleration after it"),
                              ("a95_acceleration", "m/s^2", "A95 of the acceleration region"),
                              ("a95_deceleration", "m/s^2", "A95 of the deceleration region"),
                              ("max_jerk", "m/s^3", "largest |jerk|")):
-        _put(g, key, getattr(base, key), units, text + " (low-passed vertical acceleration)",
-             series=False)
-    g.attrs["lowpass"] = _nan(spec.lowpass)
-    g.attrs["constant_speed"] = base.constant_speed is not None
+        arrays.append(Array(key, np.asarray(getattr(base, key)), units,
+                            text + " (low-passed vertical acceleration)", series=False))
+    attrs = [("lowpass", nan_if_none(spec.lowpass)),
+             ("constant_speed", base.constant_speed is not None)]
     if base.constant_speed is not None:
-        g.attrs["constant_speed_start"], g.attrs["constant_speed_end"] = base.constant_speed
+        attrs += [("constant_speed_start", base.constant_speed[0]),
+                  ("constant_speed_end", base.constant_speed[1])]
     for direction in ("axial", "lateral"):
-        if direction not in body or base.constant_speed is None:
+        if direction not in directions or base.constant_speed is None:
             continue
-        acc = vertical if direction == "axial" else body["lateral/acceleration"][:n]
+        acc = vertical if direction == "axial" else body("lateral/acceleration")
         vib = weighted_vibration(t, acc, direction)
         rq = ride_quality(t, motion, speed, vibration=vib, **options)
         label = "Wk-weighted vertical" if direction == "axial" else "Wd-weighted lateral"
-        _put(g, f"max_peak_to_peak_{direction}", rq.max_peak_to_peak, "m/s^2",
-             f"largest peak-to-peak {label} vibration in the constant-speed phase", series=False)
-        _put(g, f"a95_peak_to_peak_{direction}", rq.a95_peak_to_peak, "m/s^2",
-             f"A95 peak-to-peak {label} vibration in the constant-speed phase", series=False)
+        arrays.append(Array(f"max_peak_to_peak_{direction}", np.asarray(rq.max_peak_to_peak),
+                            "m/s^2", f"largest peak-to-peak {label} vibration in the "
+                            "constant-speed phase", series=False))
+        arrays.append(Array(f"a95_peak_to_peak_{direction}", np.asarray(rq.a95_peak_to_peak),
+                            "m/s^2", f"A95 peak-to-peak {label} vibration in the "
+                            "constant-speed phase", series=False))
+    return Group(f"ride/{spec.car}", arrays=tuple(arrays), attrs=tuple(attrs))
 
 
-def write_engineering(f, case) -> None:
-    """Add the engineering results of the run in the open h5py file ``f`` (see module doc)."""
-    if "time" not in f or "components" not in f:
-        return
-    from sdsm.post.traction_results import write_traction
+# --------------------------------------------------------------------------- the evaluation
+class Evaluation:
+    """The engineering results of a run of ``case`` at the output ``time``, accumulated from
+    the run's arrays block by block (:meth:`update`) and returned by :meth:`results`.
 
-    time = f["time"][:]
-    ends = _rope_results(f, case, time)
-    for spec in case.results.traction:
-        write_traction(f, case, spec, time, ends)
-    if case.results.ride is not None:
-        _ride(f, case, case.results.ride, time)
+    The arrays of a block are ``{dataset path: values for the block's rows}`` as the result
+    file has them (``components/<id>/tension`` (rows, ng) on the grid ``grids[id]``,
+    ``components/<id>/length``, ``bodies/<car>/axial/acceleration``, ...). A rope has results
+    when its tension field is among the arrays (``output.fields`` may leave it out)."""
+
+    def __init__(self, case, time, grids: Mapping[str, np.ndarray]):
+        self.case = case
+        self.time = np.asarray(time, dtype=float)
+        self.grids = dict(grids)
+        self.passes: dict[str, TensionPass] = {}
+        self.series: dict[str, np.ndarray] = {}
+        self._ends: dict[str, np.ndarray] = {}  # tension end columns of other traction ropes
+        self._started = False
+
+    def _series_wanted(self, path: str) -> bool:
+        """The ``(nt,)`` series the checks read: the car's motions for the ride, the length
+        rate of ``results.ride.speed_from``, and the lengths and length rates of the ropes
+        for the traction checks (speeds and the car-stalled condition)."""
+        results = self.case.results
+        parts = path.split("/")
+        ride = results.ride
+        if ride is not None and parts[0] == "bodies" and parts[1] == ride.car:
+            return True
+        if parts[0] != "components":
+            return False
+        if ride is not None and parts[1] == ride.speed_from and parts[-1] == "length_rate":
+            return True
+        return bool(results.traction) and parts[-1] in ("length", "length_rate")
+
+    def _start(self, arrays) -> None:
+        from sdsm.case.results import sheave_ropes
+
+        nt = self.time.size
+        positions = [p for _, p in _fatigue_tables(self.case)]
+        for comp in _ropes(self.case):
+            if f"components/{comp.id}/tension" in arrays:
+                self.passes[comp.id] = TensionPass(self.grids[comp.id], positions, nt)
+        for spec in self.case.results.traction:
+            for side_ends in sheave_ropes(self.case, spec.sheave).values():
+                for rope, _ in side_ends:
+                    if rope not in self.passes and f"components/{rope}/tension" in arrays:
+                        self._ends[rope] = np.empty((nt, 2))
+        for path, values in arrays.items():
+            if np.ndim(values) == 1 and self._series_wanted(path):
+                self.series[path] = np.empty(nt)
+        self._started = True
+
+    def update(self, start: int, arrays: Mapping[str, np.ndarray]) -> None:
+        """The arrays of rows ``start:start + rows`` of the run."""
+        if not self._started:
+            self._start(arrays)
+        for rope, tp in self.passes.items():
+            tp.update(start, np.asarray(arrays[f"components/{rope}/tension"]))
+        for rope, cols in self._ends.items():
+            v = np.asarray(arrays[f"components/{rope}/tension"])
+            cols[start:start + v.shape[0]] = v[:, [0, -1]]
+        for path, out in self.series.items():
+            v = np.asarray(arrays[path])
+            out[start:start + v.shape[0]] = v
+
+    def results(self) -> EngineeringResults:
+        """The groups to write (see the module docstring)."""
+        from sdsm.post.traction_results import traction_group
+
+        time = self.time
+        groups = []
+        ends: dict[str, dict] = {}
+        by_id = {c.id: c for c in self.case.components}
+        for rope, tp in self.passes.items():
+            groups.append(_rope_group(self.case, by_id[rope], tp, time))
+            if tp.grid[0] == 0.0 and tp.grid[-1] == 1.0:  # "top" and "end" are the columns
+                ends[rope] = {"start": tp.histories[0], "end": tp.histories[1]}
+        for rope, cols in self._ends.items():
+            ends[rope] = {"start": cols[:, 0], "end": cols[:, 1]}
+        lengths = {p.split("/")[1]: v for p, v in self.series.items()
+                   if p.startswith("components/") and p.endswith("/length")}
+        rates = {p.split("/")[1]: v for p, v in self.series.items()
+                 if p.startswith("components/") and p.endswith("/length_rate")}
+        for spec in self.case.results.traction:
+            groups.append(traction_group(self.case, spec, time, ends, rates, lengths))
+        if self.case.results.ride is not None:
+            groups.append(_ride(self.series, self.case.results.ride, time))
+        return EngineeringResults(tuple(groups))
 
 
 # --------------------------------------------------------------------------- reading back
