@@ -97,6 +97,8 @@ def plot_file(source: str | os.PathLike, *, x: Optional[str] = None, y: Optional
 def plot_result(path: Path, *, directory: Path) -> list[Path]:
     import h5py
 
+    from sdsm.output.fields import field_envelope, has_field
+
     plt = _pyplot()
     written = []
     stem = path.stem
@@ -109,14 +111,13 @@ def plot_result(path: Path, *, directory: Path) -> list[Path]:
             fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
             for ax, key, label in ((axes[0], "displacement", "displacement [m]"),
                                    (axes[1], "tension", "tension [N]")):
-                if key not in g:
+                if not has_field(g, key):
                     ax.set_visible(False)
                     continue
-                data = g[key][:]
-                ax.fill_between(xi, data.min(axis=0), data.max(axis=0), alpha=0.35,
-                                label="envelope (min..max over time)")
-                ax.plot(xi, data.min(axis=0), lw=1)
-                ax.plot(xi, data.max(axis=0), lw=1)
+                lo, hi = field_envelope(path, comp, key)  # stored or reconstructed
+                ax.fill_between(xi, lo, hi, alpha=0.35, label="envelope (min..max over time)")
+                ax.plot(xi, lo, lw=1)
+                ax.plot(xi, hi, lw=1)
                 ax.set_xlabel("xi = x / l(t) [-]")
                 ax.set_ylabel(label)
                 ax.grid(True, alpha=0.3)

@@ -558,6 +558,15 @@ class Output(_Model):
         None, description="Grid fields written for each distributed component (default: all it "
         "has); lengths, rates and body motions are always written."
     )
+    store: Literal["fields", "coordinates"] = Field(
+        "fields", description="What the result stores of each distributed component: `fields` "
+        "the grid fields (`output.fields`) at every output time, `coordinates` only its "
+        "generalized coordinates `q` [m] and their rates `qdot` [m/s] (with the lengths, "
+        "body motions and engineering results, which are always stored). The grid fields "
+        "of a `coordinates` file are reconstructed when read (`sdsm export`, `sdsm plot`, "
+        "`sdsm.output.fields.read_field`), with the same code that writes them; the file is "
+        "about `ng / (2 nq)` times smaller and written faster."
+    )
     max_bytes: Annotated[Count, Field(ge=1)] = Field(
         MAX_BYTES,
         description="Largest result a run may write, and hold in memory [bytes] (default 2 GiB, "

@@ -1,7 +1,8 @@
 """``sdsm export RESULT.h5 --csv [CHANNEL ...] [-o FILE]``: named channels as CSV.
 
 Channel names are those of :mod:`sdsm.post.channels` (``car.acceleration.lateral``,
-``hoist.tension@top``, ``hoist.tension@0.5``, ...). The CSV has one row per output time; its
+``hoist.tension@top``, ``hoist.tension@0.5``, ...), read through :mod:`sdsm.output.fields`
+(which reconstructs the grid fields of an ``output.store: coordinates`` file). The CSV has one row per output time; its
 header names each column ``<channel> [<units>]``, the first being ``time [s]``. Without
 channels every channel of the file is written (grid fields at ``@top`` and ``@end``). With
 ``-o`` the file is written to a temporary file and renamed when complete (mode ``0666 &
@@ -21,24 +22,6 @@ CSV_EXPORT_HEAD = r"time \[s\](,|\n)"
 """How the header of a CSV export begins (what recognises an existing export as ours)."""
 
 
-def channel_units(path, names) -> dict[str, str]:
-    """``{channel: units}`` from the ``units`` attribute of the datasets behind each channel."""
-    import h5py
-
-    from sdsm.post.channels import catalog
-
-    out = {}
-    with h5py.File(path, "r") as f:
-        catalog = catalog(f)
-        for name in names:
-            base, at, _ = name.partition("@")
-            kind, src = catalog[base + "@" if at else base]
-            ds = f[src if isinstance(src, str) else src[0]]
-            units = ds.attrs.get("units", "")
-            out[name] = units.decode() if isinstance(units, bytes) else str(units)
-    return out
-
-
 def export_csv(result, channels=(), output=None, *, stream=None, force=False) -> list[str]:
     """Write ``channels`` (default: all) of the result file ``result`` as CSV to ``output``
     (atomically) or to ``stream``; returns the channel names written.
@@ -53,7 +36,8 @@ def export_csv(result, channels=(), output=None, *, stream=None, force=False) ->
     """
     from sdsm.errors import CaseError, OutputError
     from sdsm.output.atomic import Artefact, check_target, text_starting, write_text
-    from sdsm.post.channels import ChannelError, list_channels, read_channels
+    from sdsm.output.fields import channel_units, list_channels, read_channels
+    from sdsm.post.channels import ChannelError
 
     result = Path(result)
     if not result.is_file():

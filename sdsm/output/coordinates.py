@@ -30,3 +30,9 @@ def common_unit(units) -> str:
     """The unit shared by all ``units``, else ``mixed`` (``m`` for none)."""
     found = set(units)
     return found.pop() if len(found) == 1 else (MIXED if found else "m")
+
+
+def rate_unit(unit: str) -> str:
+    """The unit of the time rate of a coordinate in ``unit`` (``m`` -> ``m/s``, ``1`` ->
+    ``1/s``)."""
+    return f"{unit}/s"

@@ -41,11 +41,15 @@ from sdsm.digest import RowDigest, array_sha256, seal
 from sdsm.errors import OutputError
 from sdsm.output.atomic import (Artefact, atomic_path, check_target, file_mode, hdf5_file,
                                 hdf5_with, raise_write_error, temporary)
-from sdsm.output.coordinates import common_unit, coordinate_units
+from sdsm.output.coordinates import common_unit, coordinate_units, rate_unit
 from sdsm.solve import stop
 
 DEFAULT_DIRECTORY = "outputs"
 """Directory of the default result path ``outputs/<case name>.h5`` (relative to the cwd)."""
+
+COORDINATES = "coordinates"
+"""``output.store`` of a file that stores the generalized coordinates and their rates instead
+of the grid fields (:mod:`sdsm.output.fields` reconstructs them)."""
 
 COMPRESSION = "gzip"
 COMPRESSION_LEVEL = 4
@@ -361,16 +365,23 @@ def _write_run(f, result, case) -> tuple[dict, object]:
     wanted = None if output.fields is None else set(output.fields)
     width = sum(6 * g.size for g in grids.values()) + 3 * len(model.labels) + 1
     block = max(1, BLOCK_VALUES // width)
-    created, digests = {}, {}
+    created, digests, reconstructed = {}, {}, {}
     evaluation = Evaluation(case, time, grids)
     for start in range(0, nt, block):
         stop = min(nt, start + block)
         part = replace(result, time=result.time[start:stop], z=result.z[start:stop],
                        zdot=result.zdot[start:stop])
-        arrays = _block_arrays(part, grids, wanted)
+        arrays = _block_arrays(part, grids, wanted, output.store)
         evaluation.update(start, arrays)
+        if output.store == COORDINATES:  # the grid fields are reconstructed when read
+            if not reconstructed:
+                reconstructed = {c.id: grid_field_names(arrays, c.id) for c, _ in
+                                 model.components}
+            arrays = {p: v for p, v in arrays.items()
+                      if p.split("/")[-1] not in reconstructed.get(p.split("/")[1], ())
+                      or p.startswith("bodies/")}
         if not created:
-            created = _create_run_datasets(f, model, grids, arrays, nt, block)
+            created = _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed)
             digests = {path: RowDigest(ds.dtype, ds.shape) for path, ds in created.items()}
         for path, values in arrays.items():
             created[path][start:stop] = values
@@ -398,12 +409,14 @@ def _write_inputs(f, result) -> dict:
     return out
 
 
-def _block_arrays(part, grids, wanted) -> dict:
-    """``{dataset path: array for the block's times}`` of every time series."""
+def _block_arrays(part, grids, wanted, store: str = "fields") -> dict:
+    """``{dataset path: array for the block's times}`` of every time series, and with ``store``
+    ``coordinates`` also every component's coordinate rates ``qdot`` (the grid fields are
+    computed in both cases: the engineering evaluation reads them)."""
     coords = part.coordinates()
     fields = part.fields(grids, coords)
     out = {}
-    for comp, _ in part.model.components:
+    for comp, sl in part.model.components:
         data = dict(fields[comp.id])
         base = f"components/{comp.id}/"
         nt = part.time.size
@@ -416,8 +429,10 @@ def _block_arrays(part, grids, wanted) -> dict:
         for name, values in data.items():
             if wanted is None or name in wanted:
                 out[base + name] = np.asarray(values, dtype=float)
-        if wanted is None or "coordinates" in wanted:
+        if store == COORDINATES or wanted is None or "coordinates" in wanted:
             out[base + "q"] = q
+        if store == COORDINATES:
+            out[base + "qdot"] = np.asarray(coords[1][:, sl], dtype=float)
     for name, per in part.bodies(coords).items():
         for direction, values in per.items():
             for key, arr in values.items():
@@ -425,8 +440,18 @@ def _block_arrays(part, grids, wanted) -> dict:
     return out
 
 
-def _create_run_datasets(f, model, grids, arrays, nt, block) -> dict:
-    """Groups, attributes and the (nt, ...) datasets of the run, from the first block."""
+def grid_field_names(arrays, component: str) -> list[str]:
+    """The grid fields (``x`` and the fields on the grid) of ``component`` among the
+    ``arrays`` of a block (:func:`_block_arrays`)."""
+    base = f"components/{component}/"
+    return [p[len(base):] for p, v in arrays.items()
+            if p.startswith(base) and np.ndim(v) == 2 and p[len(base):] not in ("q", "qdot")]
+
+
+def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None) -> dict:
+    """Groups, attributes and the (nt, ...) datasets of the run, from the first block;
+    ``reconstructed`` names per component the grid fields left to the reader (stored as the
+    group attributes ``store`` and ``reconstructed_fields``)."""
     components = f.create_group("components", track_order=True)
     scales = {}
     for comp, sl in model.components:
@@ -437,6 +462,9 @@ def _create_run_datasets(f, model, grids, arrays, nt, block) -> dict:
                        damping=float(comp.damping))
         if comp.kind == "rod":
             g.attrs["axial_stiffness"] = float(comp.axial_stiffness)
+        if reconstructed:
+            g.attrs["store"] = COORDINATES
+            g.attrs["reconstructed_fields"] = list(reconstructed[comp.id])
         scales[comp.id] = _dataset(g, "xi", xi, "1", "dimensionless grid xi = x / l(t), 0 at "
                                    "the start (space-fixed end), 1 at the end", series=False)
         scales[comp.id].make_scale("xi")
@@ -455,10 +483,13 @@ def _create_run_datasets(f, model, grids, arrays, nt, block) -> dict:
         ds = _dataset(group, name, values, units, description, rows=nt, chunk_rows=block)
         if parts[0] == "components":
             xi = grids[parts[1]]
-            if name == "q":
+            if name in ("q", "qdot"):
                 sl = dict((c.id, s) for c, s in model.components)[parts[1]]
                 ds.attrs["labels"] = list(model.labels[sl])
-                _set_coordinate_units(ds, coordinate_units(model)[sl])
+                units = coordinate_units(model)[sl]
+                if name == "qdot":
+                    units = tuple(rate_unit(u) for u in units)
+                _set_coordinate_units(ds, units)
             elif ds.ndim == 2 and ds.shape[1] == xi.size:
                 ds.dims[1].attach_scale(scales[parts[1]])
                 ds.dims[1].label = "xi"
@@ -466,9 +497,19 @@ def _create_run_datasets(f, model, grids, arrays, nt, block) -> dict:
     return created
 
 
+def field_units(name: str) -> str:
+    """The units of the dataset ``name`` of a distributed component (``tension``: N, ...)."""
+    return _component_info(name)[0]
+
+
 def _component_info(name: str) -> tuple[str, str]:
     if name == "x":
         return "m", "positions of the grid points x = xi l(t)"
+    if name == "qdot":
+        return "m/s", ("rates dq/dt of the generalized coordinates q of the component "
+                       "(output.store: coordinates; with q they give every grid field, "
+                       "sdsm.output.fields); the unit of each in coordinate_units (units: "
+                       "their common unit, or mixed)")
     if name == "q":
         return "m", ("generalized coordinates of the component (boundary terms, then internal "
                      "trial functions); names in labels, the unit of each in coordinate_units "

@@ -64,7 +64,7 @@ def catalog(f) -> dict:
                 continue
             if ds.shape == (nt,):
                 out[f"{comp}.{name}"] = ("series", ds.name)
-            elif ng is not None and name != "q" and ds.shape == (nt, ng):
+            elif ng is not None and name not in ("q", "qdot") and ds.shape == (nt, ng):
                 out[f"{comp}.{name}@"] = ("grid", ds.name)
     for actuator, ds in f.get("inputs", {}).items():
         if isinstance(ds, h5py.Dataset) and not ds.is_scale and ds.shape == (nt,):
@@ -76,10 +76,11 @@ def catalog(f) -> dict:
     return out
 
 
-def _names(catalog: dict) -> list[str]:
+def channel_names(catalog: dict) -> list[str]:
+    """The channel names of a :func:`catalog`, sorted (grid fields as ``@top`` and ``@end``)."""
     names = []
     for name, (kind, _) in catalog.items():
-        names += [name + "top", name + "end"] if kind == "grid" else [name]
+        names += [name + "top", name + "end"] if name.endswith("@") else [name]
     return sorted(names)
 
 
@@ -89,10 +90,12 @@ def list_channels(path) -> list[str]:
     import h5py
 
     with h5py.File(path, "r") as f:
-        return _names(catalog(f))
+        return channel_names(catalog(f))
 
 
-def _position(name: str, where: str) -> float | None:
+def grid_position(where: str) -> float | None:
+    """The ``xi`` of a channel's position after ``@`` (``top``, ``end`` or a number in
+    ``[0, 1]``), None when it is none of these."""
     if where in _POSITIONS:
         return _POSITIONS[where]
     try:
@@ -150,7 +153,7 @@ def read_channel(path, name: str) -> np.ndarray:
         base, at, where = name.partition("@")
         entry = entries.get(base + "@" if at else base)
         if entry is not None and entry[0] == "grid" and at:
-            xi = _position(name, where)
+            xi = grid_position(where)
             if xi is not None:
                 ds = f[entry[1]]
                 return _grid_value(ds.parent, ds, xi)
@@ -158,7 +161,7 @@ def read_channel(path, name: str) -> np.ndarray:
             kind, src = entry
             return f[src][:] if kind == "series" else f[src[0]][:] + f[src[1]][:]
         raise ChannelError(f"no channel {name!r} in {path}; valid channels: "
-                           f"{', '.join(_names(entries))} (grid fields also @<xi>, "
+                           f"{', '.join(channel_names(entries))} (grid fields also @<xi>, "
                            f"0 <= xi <= 1)")
 
 
