@@ -198,6 +198,37 @@ class Kernel:
                                f"(LAPACK info {info})", time=t)
         return x
 
+    def accelerations(self, C: np.ndarray, L: np.ndarray, y: np.ndarray,
+                      loads: np.ndarray) -> np.ndarray | None:
+        """``M^-1 (f - G z' - K z + loads)`` at a table of times, shape ``(T, n)``: ``C`` and
+        ``L`` the coefficient vectors and prescribed rows of each time
+        (:func:`sdsm.solve.batched.coefficient_table`), ``y = [z, z']`` and ``loads`` one row
+        per time. The residuals are one product with the operator of :meth:`residual`, the
+        mass solves those of :meth:`solve` stacked; None when a mass matrix is not positive
+        definite (the caller goes time by time to name the first)."""
+        n, nl = self.n, self.nl
+        ne = 3 * n + 3 * nl + 1
+        w = np.zeros((C.shape[0], ne - 1 + C.shape[1]))
+        w[:, :2 * n] = y
+        w[:, 3 * n:3 * n + 3 * nl] = L
+        w[:, ne - 1:] = C
+        r = (w[:, self._wri] * w[:, self.ci]) @ self.H.T + loads
+        if self.mode == "pencil":
+            scale = 1.0 + (C[:, self.iM] - self.c_ref)[:, None] * self.d
+            if np.any(scale <= 0.0):
+                return None
+            return ((r @ self.W) / scale) @ self.WT
+        if self.mode == "constant":
+            x, info = dpotrs(self.factor, r.T, lower=1)
+            return x.T if info == 0 else None
+        M = (C[:, self.pos["M"]] @ self._flat["M"]).reshape(-1, n, n)
+        try:
+            low = np.linalg.cholesky(M)
+        except np.linalg.LinAlgError:
+            return None
+        half = np.linalg.solve(low, r[:, :, None])
+        return np.linalg.solve(np.swapaxes(low, 1, 2), half)[:, :, 0]
+
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         """``y' = [z', M^-1 (f - G z' - K z)]``."""
         t, n = float(t), self.n

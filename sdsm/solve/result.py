@@ -53,11 +53,24 @@ class Result:
     def zddot(self) -> np.ndarray:
         """Accelerations of the independent coordinates at the output times (the equations of
         motion solved at each, through the model's fused kernel; in a stepped run with the
-        actuator inputs applied from each time on: the right limit)."""
-        out = np.empty_like(self.z)
+        actuator inputs applied from each time on: the right limit).
+
+        All times at once (:meth:`sdsm.assembly.kernel.Kernel.accelerations` on the table of
+        coefficient vectors, :func:`sdsm.solve.batched.coefficient_table`, which checks its
+        array paths against the scalar ones): the per-time kernel's sums row by row, so the
+        values agree with it to round-off."""
+        from sdsm.solve.batched import coefficient_table
+
         kernel = self.model.kernel
         y = np.concatenate([self.z, self.zdot], axis=1)
         loads = self.input_loads()
+        if self.time.size:
+            out = kernel.accelerations(*coefficient_table(kernel, self.time), y, loads)
+            if out is not None:
+                return out
+        # a mass matrix that is not positive definite somewhere: time by time, which stops
+        # with the first such time
+        out = np.empty_like(self.z)
         for k, t in enumerate(self.time.tolist()):
             kernel.fill(t)
             out[k] = kernel.solve(t, kernel.residual(t, y[k]) + loads[k])

@@ -388,7 +388,7 @@ from helpers import hanging_rope
 doc = hanging_rope(4, extra="initial: {{type: coordinates, internal: {{rope: [0.05]}}}}")
 doc = sdsm.case_from_text(doc.text, overrides=[
     "solver.method=generalized_alpha", "solver.output_step=0.001", "solver.end_time={end}",
-    "solver.spectral_radius=0.8"])
+    "solver.spectral_radius=0.8", "output={{store: {store}}}"])
 model = sdsm.build(doc)
 t = time.perf_counter()
 result = sdsm.run(model)
@@ -410,31 +410,34 @@ print(nt, model.n, run_wall, run_rss, write_wall, rss, size)
 
 
 def bench_f(quick):
-    print("(f) memory: run with 10^6 output samples (hanging rope, 4 trials, generalized-alpha), "
-          "in a fresh process: peak RSS after the run and after the HDF5 write")
+    print("(f) memory and write time: run with 10^6 output samples (hanging rope, 4 trials, "
+          "generalized-alpha), in a fresh process per output.store: peak RSS after the run and "
+          "after the HDF5 write, write time against integration time")
     end = 100.0 if quick else 1000.0
-    script = MEMORY_SCRIPT.format(tests=str(ROOT / "tests"), end=end, write=True)
-    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                          cwd=ROOT, timeout=2400)
-    if proc.returncode != 0:
-        row("f memory", "sdsm run + write", "-", 0, None, 0.0,
-            "failed: " + proc.stderr.strip().splitlines()[-1][:120])
-        target("(f) memory", "< 300 MB peak RSS at 1e6 samples", "run failed", False)
-        return
-    nt, n, run_wall, run_rss, write_wall, rss, size = proc.stdout.split()
-    nt = int(nt)
-    row("f memory", "sdsm run (outputs in memory)", f"samples={nt}", int(n), float("nan"),
-        float(run_wall), f"peak RSS {float(run_rss):.0f} MB")
-    row("f memory", "sdsm run + HDF5 write", f"samples={nt}", int(n), float("nan"),
-        float(run_wall) + float(write_wall), f"peak RSS {float(rss):.0f} MB, "
-        f"file {float(size):.0f} MB, write {float(write_wall):.0f} s")
-    rss = float(rss)
-    target("(f) memory", "< 300 MB peak RSS at 1e6 samples",
-           f"{rss:.0f} MB at {nt} samples (run + write); after the run {float(run_rss):.0f} MB",
-           rss < 300 and nt >= 1e6,
-           "" if rss < 300 else "the runner keeps every output sample in memory and the "
-           "writer recovers every field on the whole (nt, grid) array before writing; outputs "
-           "are not streamed to HDF5 in chunks")
+    for store in ("fields", "coordinates"):
+        script = MEMORY_SCRIPT.format(tests=str(ROOT / "tests"), end=end, write=True,
+                                      store=store)
+        proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                              cwd=ROOT, timeout=2400)
+        goal = f"output.store {store}: < 300 MB peak RSS and write <= integration at 1e6 samples"
+        if proc.returncode != 0:
+            row("f memory", f"sdsm run + write ({store})", "-", 0, None, 0.0,
+                "failed: " + proc.stderr.strip().splitlines()[-1][:120])
+            target("(f) memory", goal, "run failed", False)
+            continue
+        nt, n, run_wall, run_rss, write_wall, rss, size = proc.stdout.split()
+        nt, run_wall, write_wall, rss = int(nt), float(run_wall), float(write_wall), float(rss)
+        row("f memory", "sdsm run (outputs in memory)", f"samples={nt}", int(n), float("nan"),
+            run_wall, f"peak RSS {float(run_rss):.0f} MB")
+        row("f memory", f"sdsm run + HDF5 write ({store})", f"samples={nt}", int(n),
+            float("nan"), run_wall + write_wall, f"peak RSS {rss:.0f} MB, file "
+            f"{float(size):.0f} MiB, write {write_wall:.1f} s")
+        target("(f) memory", goal,
+               f"{rss:.0f} MB at {nt} samples (run + write), after the run "
+               f"{float(run_rss):.0f} MB; write {write_wall:.1f} s, integration "
+               f"{run_wall:.1f} s, file {float(size):.0f} MiB",
+               rss < 300 and nt >= 1e6 and write_wall <= run_wall,
+               "" if write_wall <= run_wall else "the write takes longer than the integration")
 
 
 # --------------------------------------------------------------------------- (g)
