@@ -76,13 +76,17 @@ def test_coordinates_file_stores_no_grid_field_but_q_and_qdot(files):
         for name in ("bodies/car/lateral/acceleration", "components/rope/tension_max",
                      "components/rope/length"):
             np.testing.assert_array_equal(f[name][:], g[name][:])
-        assert _stored_bytes(f["components"]) < 0.5 * _stored_bytes(g["components"])
+        assert _values(f["components"]) < 0.5 * _values(g["components"])
+        # the rule of README Performance: a coordinates file's series are chunked, not
+        # compressed; a fields file's are gzip-compressed
+        assert f["components/rope/q"].chunks and f["components/rope/q"].compression is None
+        assert f["components/rope/tension_max"].compression is None
+        assert g["components/rope/q"].compression == "gzip"
 
 
-def _stored_bytes(group) -> int:
+def _values(group) -> int:
     sizes = []
-    group.visititems(lambda _, o: sizes.append(o.id.get_storage_size())
-                     if isinstance(o, h5py.Dataset) else None)
+    group.visititems(lambda _, o: sizes.append(o.size) if isinstance(o, h5py.Dataset) else None)
     return sum(sizes)
 
 

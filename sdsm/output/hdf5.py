@@ -240,7 +240,8 @@ def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=Non
             if result is not None:
                 digests, engineering = _write_run(f, result, doc.case)
                 _poll(f)
-                digests.update(_write_engineering(f, engineering))
+                digests.update(_write_engineering(f, engineering,
+                                                  doc.case.output.store != COORDINATES))
                 _poll(f)
             if modes is not None:
                 _write_modes_group(f, modes)
@@ -263,17 +264,17 @@ def _poll(f) -> None:
     stop.poll()
 
 
-def _write_engineering(f, engineering) -> dict:
+def _write_engineering(f, engineering, compress: bool = True) -> dict:
     """Traction, rope safety, fatigue tables and ride quality (:mod:`sdsm.post.evaluate`);
     returns the digests of the datasets written."""
     digests: dict = {}
     for group in engineering.groups:
-        _write_group(f, group, digests)
+        _write_group(f, group, digests, compress)
         _poll(f)
     return digests
 
 
-def _write_group(parent, group, digests: dict) -> None:
+def _write_group(parent, group, digests: dict, compress: bool = True) -> None:
     """Write the tree ``group`` (:class:`sdsm.post.tree.Group`) below ``parent``, creating
     the groups that do not exist yet and adding to those that do; ``digests`` gets the
     digest of every dataset (by path from the root)."""
@@ -283,7 +284,7 @@ def _write_group(parent, group, digests: dict) -> None:
     scales = {}
     for array in group.arrays:
         ds = _dataset(g, array.name, array.values, array.units, array.description,
-                      series=array.series)
+                      series=array.series, compress=compress)
         if array.scale is not None:
             ds.make_scale(array.scale)
             scales[array.scale] = ds
@@ -294,7 +295,7 @@ def _write_group(parent, group, digests: dict) -> None:
     for key, value in group.attrs:
         g.attrs[key] = value
     for sub in group.groups:
-        _write_group(g, sub, digests)
+        _write_group(g, sub, digests, compress)
 
 
 def _add_dimension_scales(f) -> None:
@@ -381,7 +382,9 @@ def _write_run(f, result, case) -> tuple[dict, object]:
                       if p.split("/")[-1] not in reconstructed.get(p.split("/")[1], ())
                       or p.startswith("bodies/")}
         if not created:
-            created = _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed)
+            created = _create_run_datasets(f, model, grids, arrays, nt, block,
+                                           reconstructed if output.store == COORDINATES
+                                           else None)
             digests = {path: RowDigest(ds.dtype, ds.shape) for path, ds in created.items()}
         for path, values in arrays.items():
             created[path][start:stop] = values
@@ -480,7 +483,8 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None)
             info = ROTATION_INFO if parts[2] == "rotation" else BODY_INFO
             units, description = info.get(name, ("unknown", name))
             description = f"{parts[1]} {parts[2]}: {description}"
-        ds = _dataset(group, name, values, units, description, rows=nt, chunk_rows=block)
+        ds = _dataset(group, name, values, units, description, rows=nt, chunk_rows=block,
+                      compress=not reconstructed)
         if parts[0] == "components":
             xi = grids[parts[1]]
             if name in ("q", "qdot"):
@@ -560,15 +564,21 @@ def _write_frequency_map_group(f, times, omega) -> None:
 
 
 def _dataset(group, name: str, data: np.ndarray, units: str, description: str, *,
-             series: bool = True, rows: int | None = None, chunk_rows: int | None = None):
+             series: bool = True, rows: int | None = None, chunk_rows: int | None = None,
+             compress: bool = True):
     """A dataset with ``units`` and ``description``; with ``rows`` it is created with that many
-    rows (the first ``len(data)`` filled) for the writer to fill block by block."""
+    rows (the first ``len(data)`` filled) for the writer to fill block by block. A time series
+    is chunked, and compressed unless ``compress`` is false (the series of a ``coordinates``
+    file: measured, deflate costs several times the write of the raw values and saves about a
+    quarter of them, see README Performance)."""
     data = np.asarray(data)
     shape = data.shape if rows is None else (rows,) + data.shape[1:]
     options: dict[str, Any] = {}
     if series and len(shape) >= 1 and all(n > 0 for n in shape):
-        options = dict(chunks=True, compression=COMPRESSION, compression_opts=COMPRESSION_LEVEL,
-                       shuffle=True)
+        options = dict(chunks=True)
+        if compress:
+            options.update(compression=COMPRESSION, compression_opts=COMPRESSION_LEVEL,
+                           shuffle=True)
         if chunk_rows is not None:
             # one chunk per block of output times: every block write fills whole chunks (h5py's
             # guess, one grid column per chunk, made each block touch every chunk: partial
