@@ -37,15 +37,19 @@ from typing import Any
 
 import numpy as np
 
+from sdsm.assembly.coordinates import common_unit, coordinate_units, rate_unit
 from sdsm.digest import RowDigest, array_sha256, seal
 from sdsm.errors import OutputError
 from sdsm.output.atomic import (Artefact, atomic_path, check_target, file_mode, hdf5_file,
                                 hdf5_with, raise_write_error, temporary)
-from sdsm.assembly.coordinates import common_unit, coordinate_units
 from sdsm.solve import stop
 
 DEFAULT_DIRECTORY = "outputs"
 """Directory of the default result path ``outputs/<case name>.h5`` (relative to the cwd)."""
+
+COORDINATES = "coordinates"
+"""``output.store`` of a file that stores the generalized coordinates and their rates instead
+of the grid fields (:mod:`sdsm.output.fields` reconstructs them)."""
 
 COMPRESSION = "gzip"
 COMPRESSION_LEVEL = 4
@@ -234,9 +238,10 @@ def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=Non
                 f.attrs[key] = _attr_value(value)
             digests = {}
             if result is not None:
-                digests = _write_run(f, result, doc.case.output)
+                digests, engineering = _write_run(f, result, doc.case)
                 _poll(f)
-                _write_engineering(f, doc.case)
+                digests.update(_write_engineering(f, engineering,
+                                                  doc.case.output.store != COORDINATES))
                 _poll(f)
             if modes is not None:
                 _write_modes_group(f, modes)
@@ -259,11 +264,38 @@ def _poll(f) -> None:
     stop.poll()
 
 
-def _write_engineering(f, case) -> None:
-    """Traction, rope safety, fatigue tables and ride quality (:mod:`sdsm.post.evaluate`)."""
-    from sdsm.post.evaluate import write_engineering
+def _write_engineering(f, engineering, compress: bool = True) -> dict:
+    """Traction, rope safety, fatigue tables and ride quality (:mod:`sdsm.post.evaluate`);
+    returns the digests of the datasets written."""
+    digests: dict = {}
+    for group in engineering.groups:
+        _write_group(f, group, digests, compress)
+        _poll(f)
+    return digests
 
-    write_engineering(f, case)
+
+def _write_group(parent, group, digests: dict, compress: bool = True) -> None:
+    """Write the tree ``group`` (:class:`sdsm.post.tree.Group`) below ``parent``, creating
+    the groups that do not exist yet and adding to those that do; ``digests`` gets the
+    digest of every dataset (by path from the root)."""
+    g = parent
+    for name in group.path.split("/"):
+        g = g[name] if name in g else g.create_group(name, track_order=True)
+    scales = {}
+    for array in group.arrays:
+        ds = _dataset(g, array.name, array.values, array.units, array.description,
+                      series=array.series, compress=compress)
+        if array.scale is not None:
+            ds.make_scale(array.scale)
+            scales[array.scale] = ds
+        for axis, scale in enumerate(array.dims):
+            if scale is not None:
+                ds.dims[axis].attach_scale(scales.get(scale) or g[scale])
+        digests[ds.name.lstrip("/")] = array_sha256(array.values)
+    for key, value in group.attrs:
+        g.attrs[key] = value
+    for sub in group.groups:
+        _write_group(g, sub, digests, compress)
 
 
 def _add_dimension_scales(f) -> None:
@@ -313,11 +345,16 @@ CHUNK_CACHE = 64 * 1024
 is read back and a large cache only holds memory."""
 
 
-def _write_run(f, result, output) -> dict:
-    """The run's datasets; ``output`` (the case's output settings) chooses the grid of each
-    component and which grid fields are written. Fields are computed and written in blocks of
-    output times, so memory stays bounded however long the run. Returns the digests of the
-    time series (:mod:`sdsm.digest`), taken from the blocks as they are written."""
+def _write_run(f, result, case) -> tuple[dict, object]:
+    """The run's datasets; ``case.output`` chooses the grid of each component and which grid
+    fields are written. Fields are computed and written in blocks of output times, so memory
+    stays bounded however long the run; every block also goes to the engineering evaluation
+    (:class:`sdsm.post.evaluate.Evaluation`). Returns the digests of the time series
+    (:mod:`sdsm.digest`), taken from the blocks as they are written, and the engineering
+    results to write."""
+    from sdsm.post.evaluate import Evaluation
+
+    output = case.output
     model = result.model
     time = np.asarray(result.time, dtype=float)
     nt = time.size
@@ -329,14 +366,25 @@ def _write_run(f, result, output) -> dict:
     wanted = None if output.fields is None else set(output.fields)
     width = sum(6 * g.size for g in grids.values()) + 3 * len(model.labels) + 1
     block = max(1, BLOCK_VALUES // width)
-    created, digests = {}, {}
+    created, digests, reconstructed = {}, {}, {}
+    evaluation = Evaluation(case, time, grids)
     for start in range(0, nt, block):
         stop = min(nt, start + block)
         part = replace(result, time=result.time[start:stop], z=result.z[start:stop],
                        zdot=result.zdot[start:stop])
-        arrays = _block_arrays(part, grids, wanted)
+        arrays = _block_arrays(part, grids, wanted, output.store)
+        evaluation.update(start, arrays)
+        if output.store == COORDINATES:  # the grid fields are reconstructed when read
+            if not reconstructed:
+                reconstructed = {c.id: grid_field_names(arrays, c.id) for c, _ in
+                                 model.components}
+            arrays = {p: v for p, v in arrays.items()
+                      if p.split("/")[-1] not in reconstructed.get(p.split("/")[1], ())
+                      or p.startswith("bodies/")}
         if not created:
-            created = _create_run_datasets(f, model, grids, arrays, nt, block)
+            created = _create_run_datasets(f, model, grids, arrays, nt, block,
+                                           reconstructed if output.store == COORDINATES
+                                           else None)
             digests = {path: RowDigest(ds.dtype, ds.shape) for path, ds in created.items()}
         for path, values in arrays.items():
             created[path][start:stop] = values
@@ -348,7 +396,7 @@ def _write_run(f, result, output) -> dict:
         ds.dims[0].label = "time"
     out = {path: digest.hexdigest() for path, digest in digests.items()}
     out["time"] = array_sha256(time)
-    return out
+    return out, evaluation.results()
 
 
 def _write_inputs(f, result) -> dict:
@@ -364,12 +412,14 @@ def _write_inputs(f, result) -> dict:
     return out
 
 
-def _block_arrays(part, grids, wanted) -> dict:
-    """``{dataset path: array for the block's times}`` of every time series."""
+def _block_arrays(part, grids, wanted, store: str = "fields") -> dict:
+    """``{dataset path: array for the block's times}`` of every time series, and with ``store``
+    ``coordinates`` also every component's coordinate rates ``qdot`` (the grid fields are
+    computed in both cases: the engineering evaluation reads them)."""
     coords = part.coordinates()
     fields = part.fields(grids, coords)
     out = {}
-    for comp, _ in part.model.components:
+    for comp, sl in part.model.components:
         data = dict(fields[comp.id])
         base = f"components/{comp.id}/"
         nt = part.time.size
@@ -382,8 +432,10 @@ def _block_arrays(part, grids, wanted) -> dict:
         for name, values in data.items():
             if wanted is None or name in wanted:
                 out[base + name] = np.asarray(values, dtype=float)
-        if wanted is None or "coordinates" in wanted:
+        if store == COORDINATES or wanted is None or "coordinates" in wanted:
             out[base + "q"] = q
+        if store == COORDINATES:
+            out[base + "qdot"] = np.asarray(coords[1][:, sl], dtype=float)
     for name, per in part.bodies(coords).items():
         for direction, values in per.items():
             for key, arr in values.items():
@@ -391,8 +443,18 @@ def _block_arrays(part, grids, wanted) -> dict:
     return out
 
 
-def _create_run_datasets(f, model, grids, arrays, nt, block) -> dict:
-    """Groups, attributes and the (nt, ...) datasets of the run, from the first block."""
+def grid_field_names(arrays, component: str) -> list[str]:
+    """The grid fields (``x`` and the fields on the grid) of ``component`` among the
+    ``arrays`` of a block (:func:`_block_arrays`)."""
+    base = f"components/{component}/"
+    return [p[len(base):] for p, v in arrays.items()
+            if p.startswith(base) and np.ndim(v) == 2 and p[len(base):] not in ("q", "qdot")]
+
+
+def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None) -> dict:
+    """Groups, attributes and the (nt, ...) datasets of the run, from the first block;
+    ``reconstructed`` names per component the grid fields left to the reader (stored as the
+    group attributes ``store`` and ``reconstructed_fields``)."""
     components = f.create_group("components", track_order=True)
     scales = {}
     for comp, sl in model.components:
@@ -403,6 +465,9 @@ def _create_run_datasets(f, model, grids, arrays, nt, block) -> dict:
                        damping=float(comp.damping))
         if comp.kind == "rod":
             g.attrs["axial_stiffness"] = float(comp.axial_stiffness)
+        if reconstructed:
+            g.attrs["store"] = COORDINATES
+            g.attrs["reconstructed_fields"] = list(reconstructed[comp.id])
         scales[comp.id] = _dataset(g, "xi", xi, "1", "dimensionless grid xi = x / l(t), 0 at "
                                    "the start (space-fixed end), 1 at the end", series=False)
         scales[comp.id].make_scale("xi")
@@ -418,13 +483,17 @@ def _create_run_datasets(f, model, grids, arrays, nt, block) -> dict:
             info = ROTATION_INFO if parts[2] == "rotation" else BODY_INFO
             units, description = info.get(name, ("unknown", name))
             description = f"{parts[1]} {parts[2]}: {description}"
-        ds = _dataset(group, name, values, units, description, rows=nt, chunk_rows=block)
+        ds = _dataset(group, name, values, units, description, rows=nt, chunk_rows=block,
+                      compress=not reconstructed)
         if parts[0] == "components":
             xi = grids[parts[1]]
-            if name == "q":
+            if name in ("q", "qdot"):
                 sl = dict((c.id, s) for c, s in model.components)[parts[1]]
                 ds.attrs["labels"] = list(model.labels[sl])
-                _set_coordinate_units(ds, coordinate_units(model)[sl])
+                units = coordinate_units(model)[sl]
+                if name == "qdot":
+                    units = tuple(rate_unit(u) for u in units)
+                _set_coordinate_units(ds, units)
             elif ds.ndim == 2 and ds.shape[1] == xi.size:
                 ds.dims[1].attach_scale(scales[parts[1]])
                 ds.dims[1].label = "xi"
@@ -432,9 +501,19 @@ def _create_run_datasets(f, model, grids, arrays, nt, block) -> dict:
     return created
 
 
+def field_units(name: str) -> str:
+    """The units of the dataset ``name`` of a distributed component (``tension``: N, ...)."""
+    return _component_info(name)[0]
+
+
 def _component_info(name: str) -> tuple[str, str]:
     if name == "x":
         return "m", "positions of the grid points x = xi l(t)"
+    if name == "qdot":
+        return "m/s", ("rates dq/dt of the generalized coordinates q of the component "
+                       "(output.store: coordinates; with q they give every grid field, "
+                       "sdsm.output.fields); the unit of each in coordinate_units (units: "
+                       "their common unit, or mixed)")
     if name == "q":
         return "m", ("generalized coordinates of the component (boundary terms, then internal "
                      "trial functions); names in labels, the unit of each in coordinate_units "
@@ -485,15 +564,21 @@ def _write_frequency_map_group(f, times, omega) -> None:
 
 
 def _dataset(group, name: str, data: np.ndarray, units: str, description: str, *,
-             series: bool = True, rows: int | None = None, chunk_rows: int | None = None):
+             series: bool = True, rows: int | None = None, chunk_rows: int | None = None,
+             compress: bool = True):
     """A dataset with ``units`` and ``description``; with ``rows`` it is created with that many
-    rows (the first ``len(data)`` filled) for the writer to fill block by block."""
+    rows (the first ``len(data)`` filled) for the writer to fill block by block. A time series
+    is chunked, and compressed unless ``compress`` is false (the series of a ``coordinates``
+    file: measured, deflate costs several times the write of the raw values and saves about a
+    quarter of them, see README Performance)."""
     data = np.asarray(data)
     shape = data.shape if rows is None else (rows,) + data.shape[1:]
     options: dict[str, Any] = {}
     if series and len(shape) >= 1 and all(n > 0 for n in shape):
-        options = dict(chunks=True, compression=COMPRESSION, compression_opts=COMPRESSION_LEVEL,
-                       shuffle=True)
+        options = dict(chunks=True)
+        if compress:
+            options.update(compression=COMPRESSION, compression_opts=COMPRESSION_LEVEL,
+                           shuffle=True)
         if chunk_rows is not None:
             # one chunk per block of output times: every block write fills whole chunks (h5py's
             # guess, one grid column per chunk, made each block touch every chunk: partial
