@@ -31,7 +31,8 @@ AUTO = "auto"
 def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str = False,
              progress: Optional[Callable[[float], None]] = None, modes_at: Optional[float] = None,
              extra_attrs: Optional[dict] = None, handle_signals: bool = True,
-             strict: bool = False, warn: Optional[Callable[[str], None]] = None):
+             strict: bool = False, warn: Optional[Callable[[str], None]] = None,
+             model=None, integrate: Optional[Callable] = None):
     """Build, integrate and write the case ``doc``; returns ``(path written, result)``.
 
     Parameters
@@ -57,6 +58,10 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
         Called with each warning as ``file:line: key.path: message`` before the integration
         starts (``sdsm run`` prints them on stderr). The result file records them either way
         (root attribute ``warnings``).
+    model, integrate : optional
+        The model already built from ``doc``, and ``integrate(model, progress=, resume_from=)``
+        in place of :func:`sdsm.api.run` (a study's stacked group integrates its cases together
+        and hands each one's result or error to this function, so it is written the same way).
     """
     import sdsm.api as api  # looked up at call time: tests may stand in for api.run
     from sdsm.case.budget import check_budget
@@ -69,7 +74,7 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
     armed = _stop.armed() if handle_signals else contextlib.nullcontext()
     with armed:
         doc.inputs  # the input files hashed before the model is built from them
-        model = api.build(doc)
+        model = api.build(doc) if model is None else model
         if strict and model.warnings:
             from sdsm.case.plausibility import strict_error
 
@@ -80,7 +85,7 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
         ckpt_path = _checkpoint.path_for(target)
         start = _start(doc, ckpt_path, resume, model)
         try:
-            result = api.run(model, progress=progress, resume_from=start)
+            result = (integrate or api.run)(model, progress=progress, resume_from=start)
         except Interrupted as exc:
             _checkpoint.save(exc.checkpoint, ckpt_path, doc)
             write_result(exc.partial, doc, target, extra_attrs=extra_attrs)

@@ -3,6 +3,12 @@ pool or a Dask cluster, and build the summary.
 
 Every task runs :func:`sdsm.batch.tasks.run_task` in a worker process and writes only its own
 files; metrics come from the written files, so the executor does not change a number.
+
+Stacked studies: the pending cases whose method is fixed-step ``generalized_alpha`` go to the
+workers in groups (:func:`groups`), and a worker integrates the cases of a group that share their
+structure together (:func:`sdsm.batch.tasks.run_group`: groups of at least two cases of one
+structural signature are stacked, every other case runs case by case); each case still gets its
+own result file, written as a single run writes it. Every other case is a task of its own.
 """
 from __future__ import annotations
 
@@ -17,11 +23,14 @@ from sdsm.batch.manifest import Manifest, check_same_study, write_manifest
 from sdsm.batch.study import StudyDocument, plan_study
 from sdsm.batch.summary import batch_status, summary_rows, write_summary
 from sdsm.batch.tasks import (DONE, EXIT_INTERNAL, FAILED, INTERRUPTED, RUNNING, SKIPPED,
-                              TaskOutcome, TaskSpec, run_task, task_state)
+                              TaskOutcome, TaskSpec, run_group, run_task, stackable, task_state)
 from sdsm.errors import Interrupted, SdsmError
 from sdsm.solve import stop as _stop
 
 EXECUTORS = ("process", "dask")
+MAX_GROUP = 128
+"""Most cases a worker stacks at once: bounds the memory of a group's stacked arrays and
+output rows, and the cases an interruption leaves to continue."""
 LOST = "worker process lost"
 _LOST_DETAIL = ("a process of the pool ended abruptly (killed) before this case finished; "
                 "it left a checkpoint or nothing, run the sweep again to continue")
@@ -145,25 +154,65 @@ def sweep(doc: StudyDocument, directory: str | Path, *, workers: int = 1,
     return report
 
 
+def method_of(spec: TaskSpec) -> str:
+    """The integration method of the planned case ``spec`` (its ``solver.method`` override, else
+    the base case's; the case was validated when planned)."""
+    import json
+
+    for text in reversed(spec.overrides):
+        path, _, value = text.partition("=")
+        if path.strip() == "solver.method":
+            return str(json.loads(value)) if value.strip().startswith('"') else value.strip()
+    import yaml
+
+    data = yaml.safe_load(spec.base_text)
+    solver = data.get("solver", {}) if isinstance(data, dict) else {}
+    return str(solver.get("method", "DOP853")) if isinstance(solver, dict) else "DOP853"
+
+
+def groups(specs: list[TaskSpec], workers: int = 1) -> list[list[TaskSpec]]:
+    """The units of work of a sweep, in order: the stackable cases
+    (:func:`sdsm.batch.tasks.stackable`) in groups of about equal size, at least ``workers``
+    groups when there are that many cases and at most :data:`MAX_GROUP` cases each; every
+    other case alone."""
+    stack = [s for s in specs if stackable(method_of(s))]
+    units = [[s] for s in specs if not stackable(method_of(s))]
+    if stack:
+        count = max(min(max(1, workers), len(stack)), -(-len(stack) // MAX_GROUP))
+        size = -(-len(stack) // count)
+        units = [stack[i: i + size] for i in range(0, len(stack), size)] + units
+    return units
+
+
+def run_unit(unit: list[TaskSpec], log_progress: bool = False) -> list[TaskOutcome]:
+    """The outcomes of one unit of :func:`groups`: a single case by :func:`run_task`, a group by
+    :func:`sdsm.batch.tasks.run_group`."""
+    if len(unit) == 1:
+        return [run_task(unit[0], log_progress)]
+    return run_group(unit, log_progress)
+
+
 def run_specs(specs: list[TaskSpec], *, workers: int = 1, executor: str = "process",
               scheduler: Optional[str] = None):
-    """Yield the outcome of every task as it finishes (in completion order)."""
+    """Yield the outcome of every task as it finishes (in completion order; the cases of a
+    stacked group together)."""
     if not specs:
         return
+    units = groups(specs, workers)
     if executor == "dask":
-        yield from _run_dask(specs, workers=workers, scheduler=scheduler)
+        yield from _run_dask(units, workers=workers, scheduler=scheduler)
         return
     if workers <= 1:
-        for spec in specs:
-            outcome = run_task(spec)
-            yield outcome
-            if outcome.status == INTERRUPTED or _stop.received():
+        for unit in units:
+            outcomes = run_unit(unit)
+            yield from outcomes
+            if any(o.status == INTERRUPTED for o in outcomes) or _stop.received():
                 return
         return
-    yield from _run_pool(specs, workers)
+    yield from _run_pool(units, workers)
 
 
-def _run_pool(specs: list[TaskSpec], workers: int):
+def _run_pool(units: list[list[TaskSpec]], workers: int):
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
@@ -175,34 +224,36 @@ def _run_pool(specs: list[TaskSpec], workers: int):
         context.set_forkserver_preload(["sdsm.batch.tasks", "sdsm.api", "sdsm.output.hdf5"])
     except ValueError:
         context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=min(workers, len(specs)), mp_context=context) as pool:
-        futures = {pool.submit(_pool_task, spec): spec for spec in specs}
+    with ProcessPoolExecutor(max_workers=min(workers, len(units)), mp_context=context) as pool:
+        futures = {pool.submit(_pool_task, unit): unit for unit in units}
         try:
             for future in as_completed(futures):
-                spec = futures[future]
+                unit = futures[future]
                 try:
-                    yield future.result()
-                except BrokenProcessPool:  # not this task's failure: it runs again
-                    yield TaskOutcome(spec.index, INTERRUPTED, f"{LOST}: {_LOST_DETAIL}",
-                                      Interrupted.exit_code)
+                    yield from future.result()
+                except BrokenProcessPool:  # not these tasks' failure: they run again
+                    for spec in unit:
+                        yield TaskOutcome(spec.index, INTERRUPTED, f"{LOST}: {_LOST_DETAIL}",
+                                          Interrupted.exit_code)
                 except Exception as exc:  # noqa: BLE001
-                    yield _lost(spec, f"{type(exc).__name__}: {exc}")
+                    for spec in unit:
+                        yield _lost(spec, f"{type(exc).__name__}: {exc}")
         except BaseException:
             for future in futures:
                 future.cancel()
             raise
 
 
-def _pool_task(spec: TaskSpec) -> TaskOutcome:
-    """:func:`run_task` in a pool worker. A worker that received SIGTERM (the pool terminates
+def _pool_task(unit: list[TaskSpec]) -> list[TaskOutcome]:
+    """:func:`run_unit` in a pool worker. A worker that received SIGTERM (the pool terminates
     its workers so when one of them was lost, and waits for them to end) starts no other case
     and ends shortly after handing back its outcome: its case stops cleanly with a checkpoint
     first, where the worker of a plain pool would take the next case or wait for one."""
     if _stop.received():
-        return TaskOutcome(spec.index, INTERRUPTED, "not started: the worker received SIGTERM",
-                           Interrupted.exit_code)
+        return [TaskOutcome(spec.index, INTERRUPTED, "not started: the worker received SIGTERM",
+                            Interrupted.exit_code) for spec in unit]
     try:
-        return run_task(spec)
+        return run_unit(unit)
     finally:
         if _stop.received():
             _end_soon()
@@ -234,7 +285,7 @@ def _lost(spec: TaskSpec, message: str) -> TaskOutcome:
     return TaskOutcome(spec.index, FAILED, text, EXIT_INTERNAL)
 
 
-def _run_dask(specs: list[TaskSpec], *, workers: int, scheduler: Optional[str]):
+def _run_dask(units: list[list[TaskSpec]], *, workers: int, scheduler: Optional[str]):
     try:
         from distributed import Client, LocalCluster, as_completed
     except ImportError:
@@ -250,15 +301,17 @@ def _run_dask(specs: list[TaskSpec], *, workers: int, scheduler: Optional[str]):
                                dashboard_address=None)
         client = Client(cluster)
     try:
-        futures = client.map(run_task, specs, pure=False, key=[
-            f"sdsm-task-{spec.study_sha256[:8]}-{spec.index}-{time.time_ns()}" for spec in specs])
-        by_key = {f.key: s for f, s in zip(futures, specs)}
+        futures = client.map(run_unit, units, pure=False, key=[
+            f"sdsm-task-{unit[0].study_sha256[:8]}-{unit[0].index}-{time.time_ns()}"
+            for unit in units])
+        by_key = {f.key: u for f, u in zip(futures, units)}
         for future in as_completed(futures):
-            spec = by_key[future.key]
+            unit = by_key[future.key]
             try:
-                yield future.result()
+                yield from future.result()
             except Exception as exc:  # noqa: BLE001 - a lost worker
-                yield _lost(spec, f"dask: {type(exc).__name__}: {exc}")
+                for spec in unit:
+                    yield _lost(spec, f"dask: {type(exc).__name__}: {exc}")
     finally:
         client.close()
         if cluster is not None:

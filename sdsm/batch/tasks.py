@@ -245,8 +245,10 @@ def run_task(spec: TaskSpec, log_progress: bool = False) -> TaskOutcome:
     return dataclasses.replace(outcome, note=lock.note) if lock.note else outcome
 
 
-def _locked_run(spec: TaskSpec, start: float, log_progress: bool, owned: bool) -> TaskOutcome:
-    """:func:`run_task` once the lock is taken (``owned``) or found held by another process."""
+def _locked_run(spec: TaskSpec, start: float, log_progress: bool, owned: bool,
+                run=None) -> TaskOutcome:
+    """:func:`run_task` once the lock is taken (``owned``) or found held by another process;
+    ``run(spec, start, log_progress)`` runs the case (default :func:`_run`)."""
     from sdsm.errors import Interrupted
 
     if not owned:
@@ -258,7 +260,7 @@ def _locked_run(spec: TaskSpec, start: float, log_progress: bool, owned: bool) -
     with contextlib.suppress(FileNotFoundError):
         os.unlink(spec.error_path)  # the last attempt's record goes with a new attempt
     try:
-        return _run(spec, start, log_progress)
+        return (run or _run)(spec, start, log_progress)
     except Interrupted as exc:
         return TaskOutcome(spec.index, INTERRUPTED, " ".join(str(exc).split()),
                            int(exc.exit_code), time.perf_counter() - start)
@@ -274,9 +276,9 @@ def _locked_run(spec: TaskSpec, start: float, log_progress: bool, owned: bool) -
     return TaskOutcome(spec.index, FAILED, message, code, time.perf_counter() - start)
 
 
-def _run(spec: TaskSpec, start: float, log_progress: bool = False) -> TaskOutcome:
+def _case(spec: TaskSpec):
+    """The case document of ``spec`` (its text must be the planned one)."""
     import sdsm.api as api
-    from sdsm.runner import AUTO, progress_lines, run_case
 
     doc = api.case_from_text(spec.base_text, name=spec.base_name, base_dir=Path(spec.base_dir),
                              overrides=spec.overrides)
@@ -284,13 +286,23 @@ def _run(spec: TaskSpec, start: float, log_progress: bool = False) -> TaskOutcom
         raise ManifestError(f"task {spec.index}: the case text differs from the planned one "
                             f"(sha256 {doc.sha256[:12]}, planned {spec.case_sha256[:12]}); "
                             "re-plan the study")
+    return doc
+
+
+def _run(spec: TaskSpec, start: float, log_progress: bool = False, *, doc=None, model=None,
+         integrate=None) -> TaskOutcome:
+    """Run the case of ``spec`` to its files (``doc``, ``model`` and ``integrate``: see
+    :func:`sdsm.runner.run_case`; a stacked group passes its case's outcome)."""
+    from sdsm.runner import AUTO, progress_lines, run_case
+
+    doc = _case(spec) if doc is None else doc
     output = Path(spec.output)
     output.parent.mkdir(parents=True, exist_ok=True)
     solver = doc.case.solver
     progress = (progress_lines(solver.start_time, solver.end_time, f"task {spec.index}: ")
                 if log_progress else None)
     _, result = run_case(doc, output, resume=AUTO, progress=progress, modes_at=spec.modes_at,
-                         extra_attrs={
+                         model=model, integrate=integrate, extra_attrs={
         "study_text": spec.study_text,
         "study_sha256": spec.study_sha256,
         "study_path": spec.study_path,
@@ -298,6 +310,119 @@ def _run(spec: TaskSpec, start: float, log_progress: bool = False) -> TaskOutcom
     })
     return TaskOutcome(spec.index, DONE, "completed", 0, time.perf_counter() - start,
                        float(result.stats.get("wall_time", 0.0)))
+
+
+def stackable(method: str) -> bool:
+    """Whether cases of ``method`` may be integrated in stacked groups (:func:`run_group`)."""
+    return method == "generalized_alpha"
+
+
+def run_group(specs: list[TaskSpec], log_progress: bool = False) -> list[TaskOutcome]:
+    """Run the cases of ``specs`` as one unit of work; returns their outcomes (never raises
+    for case errors).
+
+    Stacking rule: the cases whose method is fixed-step ``generalized_alpha`` are built, and
+    those of one structural signature (:func:`sdsm.solve.stacked.signature`: the same
+    coordinates, kernel layout, output times and steps) are integrated together when there are
+    at least two of them (:func:`sdsm.solve.integrate.run_group`, one stacked solve per step);
+    every other case (another method, a signature of its own, a case with a checkpoint to
+    continue from, one that fails to build) runs case by case (:func:`run_task`). Either way
+    each case holds its own lock while the group runs and gets its own files, written by
+    :func:`sdsm.runner.run_case` exactly as a single run writes them; its result's statistics
+    record ``stacked`` (the group size). A case failing in the group leaves the group with its
+    error and partial result, the others go on. ``SIGTERM`` stops the group between two output
+    intervals: every unfinished case gets its checkpoint and partial result, and runs again
+    from its checkpoint, case by case.
+    """
+    from sdsm.solve import stop as _stop
+
+    outcomes: dict[int, TaskOutcome] = {}
+    with contextlib.ExitStack() as held, _stop.armed():
+        candidates = []
+        for spec in specs:
+            lock = held.enter_context(task_lock(spec))
+            prepared = _prepared(spec, lock.owned)
+            if _stop.received():
+                outcomes[spec.index] = _not_started(spec)
+            elif prepared is None:
+                outcome = _locked_run(spec, time.perf_counter(), log_progress, lock.owned)
+                outcomes[spec.index] = (dataclasses.replace(outcome, note=lock.note)
+                                        if lock.note else outcome)
+            else:
+                candidates.append((spec, lock) + prepared)
+        groups: dict = {}
+        for entry in candidates:
+            groups.setdefault(entry[4], []).append(entry)
+        for members in groups.values():
+            integrated, share = [None] * len(members), 0.0
+            if len(members) >= 2 and not _stop.received():
+                from sdsm.solve.integrate import run_group as integrate_group
+
+                t0 = time.perf_counter()
+                integrated = integrate_group([m[3] for m in members])
+                share = (time.perf_counter() - t0) / len(members)
+            for (spec, lock, doc, model, _), got in zip(members, integrated):
+                if got is None and _stop.received():
+                    outcomes[spec.index] = _not_started(spec)
+                    continue
+                t0 = time.perf_counter()
+                replay = None if got is None else _replay(got)
+                outcome = _locked_run(spec, t0, log_progress, True, run=lambda s, st, lp: _run(
+                    s, st, lp, doc=doc, model=model, integrate=replay))
+                if got is not None:
+                    outcome = dataclasses.replace(outcome, seconds=outcome.seconds + share)
+                outcomes[spec.index] = (dataclasses.replace(outcome, note=lock.note)
+                                        if lock.note else outcome)
+    return [outcomes[spec.index] for spec in specs]
+
+
+def _not_started(spec: TaskSpec) -> TaskOutcome:
+    from sdsm.errors import Interrupted
+
+    return TaskOutcome(spec.index, INTERRUPTED, "not started: SIGTERM received",
+                       Interrupted.exit_code)
+
+
+def _prepared(spec: TaskSpec, owned: bool):
+    """``(doc, model, signature)`` of a case that may join a stacked group, or None: it runs on
+    its own (not owned, done, another method, a checkpoint to continue from, an error)."""
+    from sdsm.solve import checkpoint as _checkpoint
+
+    output = Path(spec.output)
+    if not owned or (output.exists()
+                     and output_problem(output, spec.case_sha256, spec.modes_at) is None):
+        return None
+    if _checkpoint.path_for(output).exists():
+        return None
+    try:
+        import sdsm.api as api
+        from sdsm.case.budget import check_budget
+        from sdsm.case.locate import located
+        from sdsm.solve.integrate import output_times
+        from sdsm.solve.stacked import signature
+
+        doc = _case(spec)
+        settings = doc.case.solver
+        if not stackable(settings.method):
+            return None
+        with located(doc):
+            check_budget(doc.case)
+        doc.inputs
+        model = api.build(doc)
+        times = output_times(settings.start_time, settings.end_time, settings.output_step)
+        return doc, model, signature(model, model.meta["solver"], times)
+    except Exception:  # noqa: BLE001 - the case runs on its own and records its error there
+        return None
+
+
+def _replay(got):
+    """``integrate(model, progress=, resume_from=)`` handing on a stacked group's outcome of
+    one case (its result, or the error its own run would raise)."""
+    def integrate(model, progress=None, resume_from=None):
+        if isinstance(got, BaseException):
+            raise got
+        return got
+    return integrate
 
 
 def task_state(spec: TaskSpec) -> tuple[str, str]:

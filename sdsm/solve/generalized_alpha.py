@@ -210,7 +210,7 @@ def integrate_stepwise(kernel, times: np.ndarray, z0: np.ndarray, zd0: np.ndarra
         m = int(counts[k - 1])
         h = (times[k] - times[k - 1]) / m
         if h not in maps:
-            maps[h] = _newmark_maps(n, h, am, af, gamma, beta)
+            maps[h] = newmark_maps(n, h, am, af, gamma, beta)
         bar, update, weights = maps[h]
         for j in range(m):
             ts = float(times[k - 1] + j * h + (1.0 - af) * h)
@@ -246,7 +246,7 @@ def _kernel_start(kernel, times, z0, zd0, start, z_out, zd_out):
     return np.concatenate([z0, zd0, a0]).astype(float), 1, 1, 0
 
 
-def _newmark_maps(n: int, h: float, am, af, gamma, beta):
+def newmark_maps(n: int, h: float, am, af, gamma, beta):
     """``(bar, update, weights)``: the generalized-midpoint state ``bar @ s`` the step system is
     evaluated at, the Newmark update ``[s, a_new] -> s_new`` and the step system's weights."""
     eye, zero = np.eye(n), np.zeros((n, n))
@@ -311,5 +311,5 @@ def spectral_radius(omega_h: float, rho_inf: float, xi_h: float = 0.0) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(amplification_matrix(omega_h, xi_h, rho_inf)))))
 
 
-__all__ = ["Stopped", "amplification_matrix", "integrate", "integrate_model",
+__all__ = ["Stopped", "amplification_matrix", "integrate", "integrate_model", "newmark_maps",
            "integrate_stepwise", "parameters", "run", "spectral_radius", "step_counts"]

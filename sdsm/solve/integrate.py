@@ -16,7 +16,7 @@ import scipy.linalg
 
 from sdsm.assembly.model import Model, first_order
 from sdsm.case.schema import CoordinatesInitial, RestInitial
-from sdsm.errors import BuildError, CaseError, Interrupted, PhysicsError
+from sdsm.errors import BuildError, CaseError, Interrupted, PhysicsError, SdsmError
 from sdsm.solve import stop as _stop
 from sdsm.solve.checkpoint import Checkpoint
 from sdsm.solve.diagnose import locate
@@ -367,3 +367,91 @@ def _reached(loop: _Loop, k: int, counts: dict) -> None:
     """Outputs ``< k`` of ``loop.y`` are filled (by the integrator, in place)."""
     loop.k = max(1, k) if k else loop.k
     loop.counts.update(counts)
+
+
+def run_group(models, *, stop: Callable[[], bool] | None = None,
+              progress: Callable[[float], None] | None = None) -> list:
+    """Integrate ``models`` (each with its case's settings: fixed-step ``generalized_alpha``
+    and one :func:`sdsm.solve.stacked.signature`) together, one stacked solve per step
+    (:mod:`sdsm.solve.stacked`); returns per model what :func:`run` gives: its
+    :class:`Result`, or the exception :func:`run` would raise (a :class:`PhysicsError` with
+    its ``partial``, :class:`Interrupted` with the partial result and a checkpoint, or the
+    error of a model that cannot start). One case's failure never stops the others.
+
+    Every result's statistics are those of its own run (steps, evaluations, message) plus
+    ``stacked``: the group size; ``wall_time`` is the group's integration time shared out
+    equally. ``stop()`` (default :func:`sdsm.solve.stop.requested`) is asked between output
+    intervals; a stop interrupts every case still running at the same output.
+    """
+    from sdsm.solve import stacked
+
+    if not models:
+        return []
+    settings = [m.meta["solver"] for m in models]
+    times = output_times(settings[0].start_time, settings[0].end_time, settings[0].output_step)
+    first = stacked.signature(models[0], settings[0], times)
+    for model, s in zip(models, settings):
+        if s.method not in STRUCTURAL or stacked.signature(model, s, times) != first:
+            raise ValueError(f"{model.name}: not of the group's structure (method {s.method}); "
+                             "stacking needs fixed-step generalized_alpha models of one "
+                             "signature")
+    outcomes: list = [None] * len(models)
+    loops, s0, ends, failures, members = {}, [], [], {}, []
+    for i, model in enumerate(models):
+        try:
+            end, failure = _reachable(model, times)
+            loop = _Loop(model, settings[i], times, end, None)
+            loop.y[0] = np.concatenate(initial_state(model))
+            kernel, t0, n = model.kernel, float(times[0]), model.n
+            kernel.fill(t0)
+            a0 = kernel.solve(t0, kernel.residual(t0, loop.y[0]))
+        except SdsmError as exc:
+            outcomes[i] = exc  # as run() raises it, before any output
+            continue
+        loops[i], failures[i] = loop, failure
+        members.append(i)
+        s0.append(np.concatenate([loop.y[0], a0]))
+        ends.append(end)
+    if not members:
+        return outcomes
+    group = [models[i] for i in members]
+    start = _time.perf_counter()
+    got = stacked.integrate(group, times, np.array(s0), max_step=settings[0].max_step,
+                            rho_inf=first.rho_inf, ends=ends,
+                            stop=stop if stop is not None else _stop.requested,
+                            progress=progress)
+    share = (_time.perf_counter() - start) / len(members)
+    for a, i in enumerate(members):
+        model, loop = models[i], loops[i]
+        n, steps = model.n, int(got.steps[a])
+        loop.k = int(got.reached[a])
+        loop.y[:loop.k] = got.y[a, :loop.k]
+        error = got.errors[a]
+        if error is None:
+            loop.counts.update(nfev=1 + steps, njev=0, nlu=steps, steps=steps)
+        loop.start, loop.wall0 = _time.perf_counter(), share
+
+        def result(**kwargs):
+            out = loop.result(**kwargs)
+            out.stats["wall_time"], out.stats["stacked"] = share, len(members)
+            return out
+
+        if error is not None:
+            locate(error, model, times[:loop.k], loop.y[:loop.k])
+            error.partial = result(status=PhysicsError.exit_code, message=str(error),
+                                   outcome="failed")
+            outcomes[i] = error
+        elif got.halt is not None and loop.k < loop.end:
+            loop.counts.update(nfev=1 + steps, njev=0, nlu=steps, steps=steps)
+            stopped = loop.interrupted(times[loop.k - 1], got.states[a])
+            stopped.partial.stats["wall_time"] = share
+            stopped.partial.stats["stacked"] = len(members)
+            outcomes[i] = stopped
+        elif failures[i] is not None:
+            failure = failures[i]
+            failure.partial = result(status=PhysicsError.exit_code, message=str(failure),
+                                     outcome="failed")
+            outcomes[i] = failure
+        else:
+            outcomes[i] = result()
+    return outcomes
