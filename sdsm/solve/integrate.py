@@ -391,7 +391,8 @@ def run_group(models, *, stop: Callable[[], bool] | None = None,
     times = output_times(settings[0].start_time, settings[0].end_time, settings[0].output_step)
     first = stacked.signature(models[0], settings[0], times)
     for model, s in zip(models, settings):
-        if s.method not in STRUCTURAL or stacked.signature(model, s, times) != first:
+        own = output_times(s.start_time, s.end_time, s.output_step)
+        if s.method not in STRUCTURAL or stacked.signature(model, s, own) != first:
             raise ValueError(f"{model.name}: not of the group's structure (method {s.method}); "
                              "stacking needs fixed-step generalized_alpha models of one "
                              "signature")

@@ -140,6 +140,9 @@ def integrate(models, times: np.ndarray, s0: np.ndarray, *, max_step: float | No
     # the step times of every output interval, as the case-by-case loop forms them
     total = int(counts[: times.size - 1].sum())
     size = block_size(nc, n, state_cols.size)
+    # the steps each case takes: those of its outputs before ``ends[i]`` (beyond them its
+    # configuration is invalid, and its coefficients are not evaluated)
+    last = np.concatenate([[0], np.cumsum(counts)])[np.clip(ends, 1, times.size) - 1]
     maps = {}
     k, j_in, done = 1, 0, 0  # the next output, the sub-step within its interval, steps done
     block = None
@@ -151,7 +154,7 @@ def integrate(models, times: np.ndarray, s0: np.ndarray, *, max_step: float | No
         if block is None or done >= block[0] + block[1]:
             block = _block(models, kernels, times, counts, done, min(total, done + size),
                            af, alive, flat, pos_all, kinds, (am, af, gamma, beta),
-                           H_load, ri_load, ci_load, ri_state, n)
+                           H_load, ri_load, ci_load, ri_state, n, last)
         first, length, ts, hs, A, g, Cs, rows = block
         b = done - first
         m = int(counts[k - 1])
@@ -160,11 +163,13 @@ def integrate(models, times: np.ndarray, s0: np.ndarray, *, max_step: float | No
             maps[h] = newmark_maps(n, h, am, af, gamma, beta)[:2]
         bar, update = maps[h]
         here = rows[alive]  # the rows of the block's arrays of the cases alive now
-        Sb = S @ bar.T
-        w = Cs[here, b] * Sb[:, ci_state]
-        r = np.matmul(H_state[alive], w[:, :, None])[:, :, 0] + g[here, b]
+        with np.errstate(all="ignore"):  # a non-finite case is found and masked below
+            Sb = S @ bar.T
+            w = Cs[here, b] * Sb[:, ci_state]
+            r = np.matmul(H_state[alive], w[:, :, None])[:, :, 0] + g[here, b]
         try:
-            a_new = np.linalg.solve(A[here, b], r[:, :, None])[:, :, 0]
+            with np.errstate(all="ignore"):
+                a_new = np.linalg.solve(A[here, b], r[:, :, None])[:, :, 0]
         except np.linalg.LinAlgError:
             a_new, bad = _solve_each(A[here, b], r)
             for a in bad:
@@ -173,7 +178,8 @@ def integrate(models, times: np.ndarray, s0: np.ndarray, *, max_step: float | No
                                      f"{ts[b]:.6g} s (Singular matrix)", float(ts[b]), k)
             keep = np.setdiff1d(np.arange(alive.size), bad)
             alive, S, a_new = alive[keep], S[keep], a_new[keep]
-        S = np.concatenate((S, a_new), axis=1) @ update.T
+        with np.errstate(all="ignore"):
+            S = np.concatenate((S, a_new), axis=1) @ update.T
         steps[alive] += 1
         done += 1
         j_in += 1
@@ -196,11 +202,12 @@ def integrate(models, times: np.ndarray, s0: np.ndarray, *, max_step: float | No
 
 
 def _block(models, kernels, times, counts, done, stop, af, alive, flat, pos_all, kinds,
-           constants, H_load, ri_load, ci_load, ri_state, n):
+           constants, H_load, ri_load, ci_load, ri_state, n, last):
     """The step matrices of steps ``done .. stop - 1`` of the cases ``alive``: ``(first,
     length, ts, hs, A, g, Cs, rows)``, ``A[r, b]`` the step matrix of step ``first + b`` of the
     case in row ``r`` (``rows[i]``: the row of case ``i``), ``g`` its load columns of the
-    residual, ``Cs`` the coefficients of the residual's state columns."""
+    residual, ``Cs`` the coefficients of the residual's state columns. A case's rows past its
+    last step (``last[i]``) are an identity step it never takes."""
     am, _, gamma, beta = constants
     ts, hs = _step_times(times, counts, done, stop, af)
     nb, na = ts.size, alive.size
@@ -212,18 +219,24 @@ def _block(models, kernels, times, counts, done, stop, af, alive, flat, pos_all,
     nl = kernels[0].nl
     for r, i in enumerate(alive):
         kernel = kernels[i]
-        C, L = batched.coefficient_table(kernel, ts)
+        use = max(0, min(nb, int(last[i]) - done))
+        if use < nb:
+            A[r, use:], g[r, use:], Cs[r, use:] = np.eye(n), 0.0, 0.0
+            if use == 0:
+                continue
+        C, L = batched.coefficient_table(kernel, ts[:use])
         # the step weights, per step (the sub-steps of unequal output intervals differ)
-        wm = np.full(nb, 1.0 - am)
-        wg = (1.0 - af) * hs * gamma
-        wk = (1.0 - af) * hs * hs * beta
+        hu = hs[:use]
+        wm = np.full(use, 1.0 - am)
+        wg = (1.0 - af) * hu * gamma
+        wk = (1.0 - af) * hu * hu * beta
         scale = wm[:, None] * kinds[0] + wg[:, None] * kinds[1] + wk[:, None] * kinds[2]
-        A[r] = ((C[:, pos_all] * scale) @ flat[i]).reshape(nb, n, n)
-        e = np.empty((nb, kernel.e.size))
+        A[r, :use] = ((C[:, pos_all] * scale) @ flat[i]).reshape(use, n, n)
+        e = np.empty((use, kernel.e.size))
         e[:, 3 * n: 3 * n + 3 * nl] = L
         e[:, -1] = 1.0
-        g[r] = (C[:, ri_load] * e[:, ci_load]) @ H_load[i].T
-        Cs[r] = C[:, ri_state]
+        g[r, :use] = (C[:, ri_load] * e[:, ci_load]) @ H_load[i].T
+        Cs[r, :use] = C[:, ri_state]
     return done, nb, ts, hs, A, g, Cs, rows
 
 

@@ -1,0 +1,208 @@
+"""Stacked generalized-alpha (sdsm.solve.stacked): a group of cases of one structure integrated
+together gives every case's own run to round-off, a failing case leaves the group with its own
+message and partial result, and `sdsm sweep` stacks the generalized_alpha cases of a study and
+writes every case's complete file."""
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+import sdsm.api as api
+from sdsm.errors import PhysicsError
+from sdsm.solve import stacked
+from sdsm.solve.integrate import initial_state, output_times, run_group
+
+CASES = Path(__file__).resolve().parents[1] / "cases"
+GA = 'solver.method="generalized_alpha"'
+
+
+def _models(name, variants, *common):
+    return [api.build(api.load_case(CASES / name, overrides=(GA,) + common + tuple(v)))
+            for v in variants]
+
+
+def _rel(a, b):
+    return float(np.abs(a - b).max() / np.abs(b).max())
+
+
+HANGING = [("components.car.mass=1500.0", "components.hoist.linear_density=2.0"),
+           ("components.car.mass=2500.0", "components.hoist.linear_density=2.0"),
+           ("components.car.mass=1800.0", "components.hoist.linear_density=3.0"),
+           ("components.car.mass=2200.0", "components.hoist.linear_density=2.6",
+            "components.guide.stiffness=3.0e4")]
+
+
+@pytest.mark.parametrize("name, variants, common", [
+    ("hanging_short.yaml", HANGING, ()),
+    # a lengthening rope (time-varying matrices, 15 coordinates), 3 s of the trip
+    ("travel_lateral.yaml", [("components.car.mass=1500.0",), ("components.car.mass=2500.0",),
+                             ("components.hoist.linear_density=3.0",)],
+     ("solver.end_time=3.0",)),
+])
+def test_stacked_equals_case_by_case(name, variants, common):
+    """Coordinates to 1e-12 relative; velocities to 1e-11: the high string modes amplify
+    round-off, so that the case-by-case paths themselves (batched, stepwise, the reference
+    :func:`sdsm.solve.generalized_alpha.integrate`) differ by up to 5e-12 in ``z'`` here."""
+    from sdsm.solve import generalized_alpha
+
+    models = _models(name, variants, *common)
+    group = run_group(models)
+    for model, got in zip(models, group):
+        alone = api.run(model)
+        assert got.time.shape == alone.time.shape
+        # the round-off spread of the case-by-case paths: the reference integrator against the
+        # shipped one (the lengthening rope's stiff high modes amplify round-off to 1e-11)
+        ref_z, ref_zd, _ = generalized_alpha.integrate(model.matrices, alone.time, alone.z[0],
+                                                       alone.zdot[0], 0.9)
+        spread = max(_rel(ref_z, alone.z), _rel(ref_zd, alone.zdot))
+        assert _rel(got.z, alone.z) < max(1e-12, 3 * spread)
+        assert _rel(got.zdot, alone.zdot) < max(1e-11, 3 * spread)
+        assert got.stats["stacked"] == len(models)
+        for key in ("steps", "nfev", "nlu", "message", "outcome", "status", "method"):
+            assert got.stats[key] == alone.stats[key]
+
+
+def test_signature_tells_structures_apart():
+    a, b = _models("hanging_short.yaml", HANGING[:2])
+    times = output_times(0.0, 1.0, 0.02)
+    settings = a.meta["solver"]
+    assert stacked.signature(a, settings, times) == stacked.signature(b, settings, times)
+    (c,) = _models("hanging_short.yaml", [("components.hoist.trials=5",)])
+    assert stacked.signature(c, settings, times) != stacked.signature(a, settings, times)
+    assert stacked.signature(a, settings, times[:-1]) != stacked.signature(a, settings, times)
+    (d,) = _models("hanging_short.yaml", [("solver.output_step=0.025",)])
+    with pytest.raises(ValueError, match="not of the group's structure"):
+        run_group([a, d])
+
+
+def test_length_reaching_zero_in_a_group():
+    """One case of the group whose rope length reaches zero at 8.82 s (an upward trip of 20 m
+    from the 10 m landing): its error and partial result as its own run gives them; the other
+    cases finish and equal their own runs (to round-off: this lengthening rope's paths differ
+    among themselves by about 1e-11, see test_stacked_equals_case_by_case)."""
+    variants = [("components.car.mass=1500.0",), ("laws.height.distance=20.0",),
+                ("components.car.mass=2500.0",)]
+    models = _models("travel_lateral.yaml", variants, "solver.end_time=10.0")
+    group = run_group(models)
+    with pytest.raises(PhysicsError) as alone:
+        api.run(models[1])
+    failed = group[1]
+    assert isinstance(failed, PhysicsError)
+    assert str(failed) == str(alone.value)
+    assert "length reaches" in str(failed) and "t = 8.82 s" in str(failed)
+    assert failed.component == alone.value.component == "hoist"
+    part, ref = failed.partial, alone.value.partial
+    assert part.time[-1] == ref.time[-1] == pytest.approx(8.8)
+    assert part.stats["outcome"] == "failed" and part.stats["stacked"] == 3
+    assert _rel(part.z, ref.z) < 1e-10
+    for i in (0, 2):
+        assert group[i].time[-1] == 10.0
+        alone_i = api.run(models[i])
+        assert _rel(group[i].z, alone_i.z) < 1e-10
+
+
+def test_non_finite_case_is_masked():
+    """A case whose state is not finite leaves the group at the first output with the message
+    of a single run; the others are untouched (to round-off: the stacked products block
+    differently once the group is smaller)."""
+    models = _models("hanging_short.yaml", HANGING[:3])
+    times = output_times(0.0, 1.0, 0.02)
+    s0 = []
+    for model in models:
+        z0, zd0 = initial_state(model)
+        k = model.kernel
+        k.fill(0.0)
+        s0.append(np.concatenate([z0, zd0, k.solve(0.0, k.residual(0.0, np.r_[z0, zd0]))]))
+    s0 = np.array(s0)
+    clean = stacked.integrate(models, times, s0, max_step=None)
+    s0[1, 0] = np.inf
+    got = stacked.integrate(models, times, s0, max_step=None)
+    error = got.errors[1]
+    assert isinstance(error, PhysicsError)
+    assert str(error).startswith("state became non-finite at t = 0.02 s (generalized_alpha)")
+    assert error.reached == 1 and got.reached[1] == 1
+    assert got.errors[0] is None and got.errors[2] is None
+    for i in (0, 2):
+        assert _rel(got.y[i], clean.y[i]) < 1e-11
+        assert np.all(np.isfinite(got.y[i]))
+    assert list(got.reached) == [times.size, 1, times.size]
+
+
+def test_stop_interrupts_every_case_with_a_checkpoint():
+    models = _models("hanging_short.yaml", HANGING[:2])
+    asked = []
+
+    def stop():
+        asked.append(1)
+        return len(asked) > 20
+
+    group = run_group(models, stop=stop)
+    for model, got in zip(models, group):
+        assert got.exit_code == 75
+        ckpt = got.checkpoint
+        assert ckpt.next_index == 21 and ckpt.method == "generalized_alpha"
+        resumed = api.run(model, resume_from=ckpt)
+        alone = api.run(model)
+        assert _rel(resumed.z, alone.z) < 1e-12
+
+
+def _study(tmp_path, methods=('"generalized_alpha"',)):
+    path = tmp_path / "study.yaml"
+    path.write_text(f"""description: stacked sweep
+base: {CASES / 'hanging_short.yaml'}
+combine: grid
+parameters:
+  - path: solver.method
+    values: [{', '.join(methods)}]
+  - path: components.car.mass
+    values: [1500.0, 2500.0]
+  - path: components.hoist.linear_density
+    values: {{linspace: [2.0, 3.0, 2]}}
+metrics:
+  - name: car_max
+    quantity: bodies.car.lateral.displacement
+    reduce: max_abs
+""", encoding="utf-8")
+    from sdsm.batch.study import load_study
+
+    return load_study(path)
+
+
+def test_sweep_stacks_generalized_alpha_cases(tmp_path):
+    from sdsm.batch.sweep import groups, sweep
+    from sdsm.output.integrity import check_file
+    from sdsm.runner import run_case
+
+    doc = _study(tmp_path, ('"generalized_alpha"', '"DOP853"'))
+    report = sweep(doc, tmp_path / "out")
+    assert report.line() == "8 cases: 8 ran, 0 skipped, 0 failed"
+    from sdsm.batch.manifest import load_manifest
+
+    specs = load_manifest(tmp_path / "out").specs()
+    units = groups(specs, workers=1)
+    assert sorted(len(u) for u in units) == [1, 1, 1, 1, 4]
+    stacked_files = 0
+    for spec in specs:
+        check = check_file(spec.output)
+        assert check.ok, check
+        with h5py.File(spec.output, "r") as f:
+            method = f.attrs["solver_method"]
+            size = f.attrs.get("solver_stacked")
+            assert bool(f.attrs["complete"])
+            car = f["bodies/car/lateral/displacement"][()]
+        if method == "generalized_alpha":
+            assert size == 4
+            stacked_files += 1
+            # the same file content as the case's own run
+            case = api.case_from_text(spec.base_text, name=spec.base_name,
+                                      base_dir=Path(spec.base_dir), overrides=spec.overrides)
+            written, _ = run_case(case, tmp_path / f"alone{spec.index}.h5")
+            with h5py.File(written, "r") as f:
+                assert "solver_stacked" not in f.attrs
+                assert _rel(car, f["bodies/car/lateral/displacement"][()]) < 1e-12
+        else:
+            assert size is None
+    assert stacked_files == 4
+    again = sweep(doc, tmp_path / "out")
+    assert len(again.skipped) == 8 and not again.ran
