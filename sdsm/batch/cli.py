@@ -173,40 +173,52 @@ def run_command(
 
     SIGTERM stops the running task with a checkpoint and a partial result (exit 75, the rest
     of the chunk is not started); running it again continues from the checkpoint. Otherwise
-    exits with the exit code of the first failed task (its error is recorded too).
+    exits with the exit code of the first failed task (its error is recorded too). The
+    chunk's fixed-step generalized_alpha cases of one structure are integrated together
+    (stacked, see ``sdsm sweep``); each still gets its own files.
     """
     with _guard(ctx, debug):
         from sdsm.batch.manifest import load_manifest, select_tasks
-        from sdsm.batch.tasks import DONE, INTERRUPTED, RUNNING, SKIPPED, run_task, task_state
+        from sdsm.batch.sweep import groups, run_unit
+        from sdsm.batch.tasks import DONE, INTERRUPTED, RUNNING, SKIPPED, task_state
         from sdsm.solve import stop
 
         manifest = load_manifest(directory)
         tasks, label = select_tasks(manifest, index, chunk)
         cli = _cli()
         code = 0
+        pending = []
         for task in tasks:
             spec = manifest.spec(task)
             if task_state(spec)[0] == DONE:
                 typer.echo(f"task {spec.index}: skipped (already done)")
                 continue
-            outcome = run_task(spec, log_progress=log_progress)
-            if outcome.note:
-                cli._err(f"note: task {spec.index}: {outcome.note}")
-            if outcome.status == DONE:
-                typer.echo(f"task {spec.index}: done in {outcome.seconds:.3g} s -> "
-                           f"{_shown(Path(spec.output))}")
-            elif outcome.status == RUNNING:
-                typer.echo(f"task {spec.index}: skipped (running in another process)")
-            elif outcome.status == SKIPPED:
-                typer.echo(f"task {spec.index}: skipped (already done)")
-            else:
-                cli._err(f"error: task {spec.index}: {cli._one_line(outcome.message)}")
-                code = code or outcome.exit_code
-                if outcome.status == INTERRUPTED:
-                    code = outcome.exit_code
-                    break
+            pending.append(spec)
+        by_index = {spec.index: spec for spec in pending}
+        # a chunk's generalized_alpha cases run as stacked groups (sdsm.batch.sweep.groups)
+        for unit in groups(pending, workers=1):
+            stopped = False
+            for outcome in run_unit(unit, log_progress=log_progress):
+                spec = by_index[outcome.index]
+                if outcome.note:
+                    cli._err(f"note: task {spec.index}: {outcome.note}")
+                if outcome.status == DONE:
+                    typer.echo(f"task {spec.index}: done in {outcome.seconds:.3g} s -> "
+                               f"{_shown(Path(spec.output))}")
+                elif outcome.status == RUNNING:
+                    typer.echo(f"task {spec.index}: skipped (running in another process)")
+                elif outcome.status == SKIPPED:
+                    typer.echo(f"task {spec.index}: skipped (already done)")
+                else:
+                    cli._err(f"error: task {spec.index}: {cli._one_line(outcome.message)}")
+                    code = code or outcome.exit_code
+                    if outcome.status == INTERRUPTED:
+                        code = outcome.exit_code
+                        stopped = True
+            if stopped:
+                break
             if stop.received():  # SIGTERM while a task was being written: start no other
-                cli._err(f"error: stopped by SIGTERM after task {spec.index}")
+                cli._err(f"error: stopped by SIGTERM after task {unit[-1].index}")
                 code = 75
                 break
         if code:
