@@ -206,3 +206,31 @@ def test_sweep_stacks_generalized_alpha_cases(tmp_path):
     assert stacked_files == 4
     again = sweep(doc, tmp_path / "out")
     assert len(again.skipped) == 8 and not again.ran
+
+
+def test_batch_run_chunk_is_a_stacked_group(tmp_path):
+    """`sdsm batch run --chunk K` runs the chunk's generalized_alpha cases as one group."""
+    from typer.testing import CliRunner
+
+    from sdsm.cli.app import app
+
+    doc = _study(tmp_path)
+    study = str(doc.path) if hasattr(doc, "path") else str(tmp_path / "study.yaml")
+    out = tmp_path / "arr"
+    runner = CliRunner()
+    assert runner.invoke(app, ["batch", "plan", study, "-o", str(out)]).exit_code == 0
+    res = runner.invoke(app, ["batch", "run", str(out), "--index", "0", "--chunk", "3"])
+    assert res.exit_code == 0, res.output
+    assert [line.split(":")[0] for line in res.stdout.splitlines()] == [
+        "task 0", "task 1", "task 2"]
+    sizes = []
+    for i in range(4):
+        path = out / "cases" / f"{i}.h5"
+        if path.exists():
+            with h5py.File(path, "r") as f:
+                sizes.append(int(f.attrs["solver_stacked"]))
+    assert sizes == [3, 3, 3]
+    res = runner.invoke(app, ["batch", "run", str(out), "--index", "1", "--chunk", "3"])
+    assert res.exit_code == 0 and res.stdout.startswith("task 3: done in ")
+    with h5py.File(out / "cases" / "3.h5", "r") as f:
+        assert "solver_stacked" not in f.attrs  # a group of one runs case by case

@@ -186,10 +186,26 @@ def groups(specs: list[TaskSpec], workers: int = 1) -> list[list[TaskSpec]]:
 
 def run_unit(unit: list[TaskSpec], log_progress: bool = False) -> list[TaskOutcome]:
     """The outcomes of one unit of :func:`groups`: a single case by :func:`run_task`, a group by
-    :func:`sdsm.batch.tasks.run_group`."""
-    if len(unit) == 1:
-        return [run_task(unit[0], log_progress)]
-    return run_group(unit, log_progress)
+    :func:`sdsm.batch.tasks.run_group`.
+
+    A unit runs with one BLAS thread (``threadpoolctl``): a study's parallelism is its worker
+    processes, one per core, and a case's matrices are far too small to gain from threads,
+    whose wake-ups on a busy machine cost more than the products they split."""
+    with _one_blas_thread():
+        if len(unit) == 1:
+            return [run_task(unit[0], log_progress)]
+        return run_group(unit, log_progress)
+
+
+def _one_blas_thread():
+    """``threadpool_limits(1, 'blas')``, or nothing without ``threadpoolctl``."""
+    import contextlib
+
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # an installation without it runs with the BLAS default
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 def run_specs(specs: list[TaskSpec], *, workers: int = 1, executor: str = "process",

@@ -15,6 +15,7 @@ stacked against case-by-case generalized_alpha on every state. Not part of the t
 from __future__ import annotations
 
 import argparse
+import functools
 import statistics
 import sys
 import tempfile
@@ -24,6 +25,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
+print = functools.partial(print, flush=True)  # noqa: A001 - rows appear as measured
 STUDY = ROOT / "cases" / "studies" / "travel_bench.yaml"
 GA = """  - path: solver.method
     values: [generalized_alpha]
@@ -53,15 +55,15 @@ def sweep_rate(doc, mode: str, workers: int, cases=None) -> tuple[float, int, in
     """``(cases/s, cases, failed)`` of one run into a fresh directory: ``mode`` ``single``
     (every case its own task) or ``stacked`` (the sweep's groups)."""
     from sdsm.batch.summary import batch_status, summary_rows, write_summary
-    from sdsm.batch.sweep import run_specs
-    from sdsm.batch.tasks import run_task
+    from sdsm.batch.sweep import run_specs, run_unit
 
     with tempfile.TemporaryDirectory() as tmp:
         manifest = _specs(doc, Path(tmp) / "bench", cases)
         specs = manifest.specs()
         start = time.perf_counter()
         if mode == "single":
-            outcomes = [run_task(spec) for spec in specs]
+            # every case its own unit, as the sweep runs a case of another method
+            outcomes = [o for spec in specs for o in run_unit([spec])]
         else:
             outcomes = list(run_specs(specs, workers=workers))
         write_summary(manifest, summary_rows(manifest, batch_status(manifest)))
@@ -70,20 +72,23 @@ def sweep_rate(doc, mode: str, workers: int, cases=None) -> tuple[float, int, in
 
 
 def integration_rates(doc, cases=None):
-    """Cases/s of the integration alone: case by case and stacked, same models."""
+    """Cases/s of the integration alone: case by case and stacked, same models (one BLAS
+    thread, as in a study's worker)."""
     import numpy as np
+    from threadpoolctl import threadpool_limits
 
     import sdsm.api as api
     from sdsm.batch.study import plan_study
     from sdsm.solve.integrate import run_group
 
     plan = plan_study(doc).cases[:cases]
-    models = [api.build(c.doc) for c in plan]
-    t0 = time.perf_counter()
-    alone = [api.run(m) for m in models]
-    t1 = time.perf_counter()
-    group = run_group(models)
-    t2 = time.perf_counter()
+    with threadpool_limits(limits=1, user_api="blas"):
+        models = [api.build(c.doc) for c in plan]
+        t0 = time.perf_counter()
+        alone = [api.run(m) for m in models]
+        t1 = time.perf_counter()
+        group = run_group(models)
+        t2 = time.perf_counter()
     dz = max(float(np.abs(g.z - a.z).max() / np.abs(a.z).max()) for g, a in zip(group, alone))
     dv = max(float(np.abs(g.zdot - a.zdot).max() / np.abs(a.zdot).max())
              for g, a in zip(group, alone))
@@ -128,7 +133,7 @@ def main(argv=None) -> None:
     rows.append(("stacked, generalized_alpha", 1, 200, r_st1))
     r_st2 = median(lambda: sweep_rate(ga, "stacked", 2))
     rows.append(("stacked, generalized_alpha", 2, 200, r_st2))
-    print("| run | workers | cases | cases/s | x DOP853 | x case-by-case GA |")
+    print("| run | workers | cases | cases/s | x DOP853 | x case-by-case GA |", flush=True)
     print("|---|---|---|---|---|---|")
     for name, w, n, rate in rows:
         print(f"| {name} | {w} | {n} | {rate:.2f} | {rate / r_dop:.1f} | {rate / r_ga:.2f} |")
