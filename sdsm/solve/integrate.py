@@ -403,7 +403,7 @@ def run_group(models, *, stop: Callable[[], bool] | None = None,
             end, failure = _reachable(model, times)
             loop = _Loop(model, settings[i], times, end, None)
             loop.y[0] = np.concatenate(initial_state(model))
-            kernel, t0, n = model.kernel, float(times[0]), model.n
+            kernel, t0 = model.kernel, float(times[0])
             kernel.fill(t0)
             a0 = kernel.solve(t0, kernel.residual(t0, loop.y[0]))
         except SdsmError as exc:
@@ -424,7 +424,7 @@ def run_group(models, *, stop: Callable[[], bool] | None = None,
     share = (_time.perf_counter() - start) / len(members)
     for a, i in enumerate(members):
         model, loop = models[i], loops[i]
-        n, steps = model.n, int(got.steps[a])
+        steps = int(got.steps[a])
         loop.k = int(got.reached[a])
         loop.y[:loop.k] = got.y[a, :loop.k]
         error = got.errors[a]
