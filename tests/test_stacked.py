@@ -234,3 +234,14 @@ def test_batch_run_chunk_is_a_stacked_group(tmp_path):
     assert res.exit_code == 0 and res.stdout.startswith("task 3: done in ")
     with h5py.File(out / "cases" / "3.h5", "r") as f:
         assert "solver_stacked" not in f.attrs  # a group of one runs case by case
+
+
+def test_pool_workers_take_groups(tmp_path):
+    """Two pool workers: the four generalized_alpha cases go as two groups of two."""
+    from sdsm.batch.sweep import sweep
+
+    report = sweep(_study(tmp_path), tmp_path / "out", workers=2)
+    assert report.line() == "4 cases: 4 ran, 0 skipped, 0 failed"
+    for i in range(4):
+        with h5py.File(tmp_path / "out" / "cases" / f"{i}.h5", "r") as f:
+            assert int(f.attrs["solver_stacked"]) == 2 and bool(f.attrs["complete"])
