@@ -47,7 +47,7 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
              progress: Optional[Callable[[float], None]] = None, modes_at: Optional[float] = None,
              extra_attrs: Optional[dict] = None, handle_signals: bool = True,
              strict: bool = False, warn: Optional[Callable[[str], None]] = None,
-             force: bool = False):
+             force: bool = False, model=None, integrate: Optional[Callable] = None):
     """Build, integrate and write the case ``doc``; returns ``(path written, result)``.
 
     Parameters
@@ -76,9 +76,14 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
     force : bool
         Replace a regular file at the result or checkpoint path that is not ours, and start
         again although a checkpoint exists (without ``resume``).
+    model, integrate : optional
+        The model already built from ``doc``, and ``integrate(model, progress=, resume_from=)``
+        in place of :func:`sdsm.solve.integrate.run` (a study's stacked group integrates its
+        cases together and hands each one's result or error to this function, so it is written
+        the same way).
     """
     from sdsm.assembly.build import build
-    from sdsm.solve import integrate  # integrate.run looked up at call time: tests stand in for it
+    from sdsm.solve import integrate as integration  # .run looked up at call time (tests)
     from sdsm.solve.modal import modes
     from sdsm.case.budget import check_budget
     from sdsm.case.locate import located
@@ -87,7 +92,7 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
     with located(doc):  # before anything is built or written
         check_budget(doc.case)
     doc.inputs  # the input files hashed before the model is built from them
-    model = build(doc)
+    model = build(doc) if model is None else model
     if strict and model.warnings:
         from sdsm.case.plausibility import strict_error
 
@@ -101,7 +106,7 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
     armed = _stop.armed() if handle_signals else contextlib.nullcontext()
     with armed:
         try:
-            result = integrate.run(model, progress=progress, resume_from=start)
+            result = (integrate or integration.run)(model, progress=progress, resume_from=start)
         except Interrupted as exc:
             raise _interrupted(exc, doc, target, ckpt_path, extra_attrs, force) from None
         except PhysicsError as exc:
