@@ -337,11 +337,11 @@ def validate_study(path: Path, overrides: tuple[str, ...] = (), debug: bool = Fa
         code = 0
         for index, shown, error in validate_cases(doc, overrides):
             if error is None:
-                typer.echo(f"ok  {path} case {index} ({shown})")
+                typer.echo(f"ok  {cli._one_line(path)} case {index} ({shown})")
                 continue
             code = code or error.exit_code
             for message in getattr(error, "errors", None) or [str(error)]:
-                cli._err(f"error: {path}: case {index} ({shown}): {cli._one_line(message)}")
+                cli._err(cli._one_line(f"error: {path}: case {index} ({shown}): {message}"))
         return code
     except SdsmError as exc:
         if debug:
@@ -350,7 +350,8 @@ def validate_study(path: Path, overrides: tuple[str, ...] = (), debug: bool = Fa
             traceback.print_exc()
         for message in getattr(exc, "errors", None) or [str(exc)]:
             message = cli._one_line(message)
-            cli._err(f"error: {message if message.startswith(str(path)) else f'{path}: {message}'}")
+            shown = cli._one_line(path)  # a file name may hold a newline; the line never does
+            cli._err(f"error: {message if message.startswith(shown) else f'{shown}: {message}'}")
         return exc.exit_code
 
 

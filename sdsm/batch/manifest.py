@@ -32,7 +32,9 @@ from typing import Any, Optional
 
 from sdsm.batch.study import NAME_PATTERN, Study, StudyDocument, StudyPlan
 from sdsm.batch.tasks import ManifestError, TaskSpec, _write_json, case_paths
-from sdsm.errors import PhysicsError
+from sdsm.case.loader import MAX_CASE_BYTES
+from sdsm.errors import CaseError, PhysicsError
+from sdsm.laws.files import read_regular
 
 MANIFEST_NAME = "manifest.json"
 MANIFEST_FORMAT = "sdsm-batch-manifest"
@@ -354,9 +356,10 @@ def load_manifest(directory: str | os.PathLike, *, check_study: bool = True) -> 
                             "hand?); re-plan the study")
     if check_study:
         study_path = Path(study["path"])
-        try:
-            on_disk = hashlib.sha256(study_path.read_bytes()).hexdigest()
-        except OSError:
+        try:  # a regular file only: the path may have been edited to name a device or FIFO
+            on_disk = hashlib.sha256(read_regular(study_path, MAX_CASE_BYTES, str(study_path),
+                                                  "study file")).hexdigest()
+        except CaseError:
             on_disk = None  # the study file is gone: the manifest's copy is used
         if on_disk is not None and on_disk != study["sha256"]:
             raise ManifestError(

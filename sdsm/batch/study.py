@@ -38,6 +38,7 @@ from sdsm.case.loader import MAX_CASE_BYTES, CaseDocument, case_from_text
 from sdsm.case.messages import error_of, validation_messages
 from sdsm.case.yamlio import format_key_path, item_id, parse_yaml
 from sdsm.errors import CaseError, SdsmError
+from sdsm.laws.files import read_regular
 
 STUDY_SCHEMA_ID = "urn:sdsm:study-schema:v1"
 JSON_SCHEMA_DIALECT = "https://json-schema.org/draft/2020-12/schema"
@@ -397,16 +398,10 @@ def load_study(path: str | Path) -> StudyDocument:
     """
     path = Path(path)
     name = str(path)
-    try:
-        if path.is_dir():
-            raise _error([f"{name}: is a directory, not a study file"])
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise _error([f"{name}: no such study file"]) from None
-    except OSError as exc:
-        raise _error([f"{name}: cannot read the study file ({exc.strerror or exc})"]) from None
-    if len(raw) > MAX_CASE_BYTES:
-        raise _error([f"{name}: study file is larger than {MAX_CASE_BYTES // 2**20} MB"])
+    try:  # a regular file of bounded size only: /dev/zero reads forever, a FIFO blocks
+        raw = read_regular(path, MAX_CASE_BYTES, name, "study file")
+    except CaseError as exc:
+        raise _error([str(exc)]) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
@@ -433,12 +428,15 @@ def study_from_text(text: str, *, path: Path) -> StudyDocument:
     base_path = path.parent / study.base
     line = lines.get(("base",), 1)
     try:
-        base_text = base_path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise _error([f"{name}:{line}: base: no such case file {base_path}"]) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise _error([f"{name}:{line}: base: cannot read {base_path} "
-                      f"({getattr(exc, 'strerror', None) or exc})"]) from None
+        base_text = read_regular(base_path, MAX_CASE_BYTES, str(base_path),
+                                 "case file").decode("utf-8")
+    except CaseError as exc:
+        reason = getattr(exc, "reason", str(exc))
+        shown = (f"{reason} {base_path}" if reason.startswith("no such")
+                 else f"{base_path}: {reason}")
+        raise _error([f"{name}:{line}: base: {shown}"]) from None
+    except UnicodeDecodeError as exc:
+        raise _error([f"{name}:{line}: base: cannot read {base_path} ({exc})"]) from None
     study_name = study.name or path.stem
     if not NAME_PATTERN.fullmatch(study_name):
         shown = name if name.isprintable() else repr(name)

@@ -364,6 +364,7 @@ def _value(value: Any, ctx: Mapping[str, Any]) -> str:
         text = text.strip().removesuffix("...").strip()
     except yaml.YAMLError:
         text = repr(value)
+    text = " ".join(text.split())  # a block scalar (!!binary) spans lines; a message never does
     return text if len(text) <= 60 else text[:57] + "..."
 
 

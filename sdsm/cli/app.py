@@ -293,10 +293,11 @@ def validate(
                     messages = list(getattr(exc, "errors", None) or [str(exc)])
                     if debug:
                         traceback.print_exc()
+                    shown = _one_line(path)  # a file name may hold a newline; a line never
                     for message in messages:
                         message = _one_line(message)
-                        if not message.startswith(str(path)):
-                            message = f"{path}: {message}"
+                        if not message.startswith(shown):
+                            message = f"{shown}: {message}"
                         _err(f"error: {message}")
                     raise typer.Exit(exc.exit_code) from None
         except typer.Exit as exc:
@@ -304,7 +305,7 @@ def validate(
             continue
         finally:
             process.started()  # the rest of the cases with garbage collection
-        typer.echo(f"ok  {path}")
+        typer.echo(f"ok  {_one_line(path)}")
     if code:
         raise typer.Exit(code)
 

@@ -24,6 +24,7 @@ a partial result under the target name.
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 from dataclasses import replace
@@ -114,7 +115,11 @@ def check_writable(path: str | os.PathLike, *, create_parents: bool = False) -> 
     """
     target = Path(os.path.abspath(os.fspath(path)))
     shown = os.fspath(path)
-    if target.is_dir():
+    try:
+        is_dir = target.is_dir()
+    except OSError as exc:  # a name longer than the file system takes (ENAMETOOLONG)
+        raise OutputError(f"cannot write result to {shown}: {_reason(exc)}") from None
+    if is_dir:
         raise OutputError(f"cannot write result to {shown}: it is a directory")
     parent = target.parent
     if create_parents:
@@ -134,6 +139,10 @@ def check_writable(path: str | os.PathLike, *, create_parents: bool = False) -> 
     try:
         probe = temporary(target, ".probe")
     except OSError as exc:
+        if exc.errno == errno.ENAMETOOLONG:  # the name and its temporary's suffix (atomic.py)
+            raise OutputError(f"cannot write result to {shown}: the file name is too long "
+                              f"({len(os.fsencode(target.name))} bytes; at most about 200, so "
+                              "that its temporary's name fits)") from None
         raise OutputError(f"cannot write result to {shown}: directory {parent} is not "
                           f"writable ({_reason(exc)})") from None
     with contextlib.suppress(OSError):
