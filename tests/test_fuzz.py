@@ -283,8 +283,49 @@ def _with_values(text: str, changes) -> str:
     return out
 
 
+# the features no shipped case has: tabulated laws and rail profiles (CSV files), linear,
+# polynomial and constant laws, a constant tension, a force excitation
+FEATURES = """name: features
+laws:
+  travel: {type: linear, speed: 1.0, initial: 2.0}
+  sway: {type: tabulated, file: law.csv, scale: 1.0, time_offset: 0.0}
+  push: {type: polynomial, coefficients: [0.0, 10.0, -1.0]}
+  still: {type: constant, value: 0.0}
+components:
+  - {id: belt, type: string, length: 5.0, linear_density: 1.0, trials: 3,
+     tension: {type: constant, value: 1000.0}}
+  - {id: hoist, type: string, length: {offset: 10.0, terms: [{law: travel, scale: 1.0}]},
+     linear_density: 2.0, tension: {type: gravity, end_mass: car}, trials: 3}
+  - {id: car, type: point_mass, mass: 500.0}
+  - {id: top, type: support}
+  - {id: rail, type: support}
+  - {id: shoe, type: spring, stiffness: 2.0e4, direction: lateral, ends: [car, rail]}
+  - {id: shoe_damping, type: damper, damping: 200.0, direction: lateral, ends: [car, rail]}
+interfaces:
+  - {type: join, points: [hoist.start, top]}
+  - {type: join, points: [hoist.end, car]}
+  - {type: fixed, point: belt.start}
+  - {type: fixed, point: belt.end}
+excitations:
+  - {type: motion, support: top, direction: lateral, displacement: sway}
+  - {type: rail, support: rail, position: travel, offset: 1.0,
+     profile: {type: tabulated, file: rail.csv, scale: 1.0}}
+  - {type: force, point: car, direction: lateral, force: push}
+solver: {end_time: 0.3, output_step: 0.1, method: Radau}
+output: {grid_points: 5}
+"""
+LAW_CSV = "t,x\n0,0\n0.5,0.001\n1,0\n2,0\n"
+RAIL_CSV = "s,r\n0,0\n5,0.001\n10,0\n20,0.0005\n40,0\n"
+FEATURE_DIR = SCRATCH / "features"
+FEATURE_DIR.mkdir()
+(FEATURE_DIR / "law.csv").write_text(LAW_CSV)
+(FEATURE_DIR / "rail.csv").write_text(RAIL_CSV)
+
 CASE_TEXTS = {p.name: p.read_text(encoding="utf-8") for p in SHIPPED}
-CASE_FIELDS = {name: _field_paths(text, sdsm.case_from_text(text).case)
+CASE_TEXTS["features.yaml"] = FEATURES
+CASE_DIRS = {name: FEATURE_DIR if name == "features.yaml" else ROOT / "cases"
+             for name in CASE_TEXTS}
+CASE_FIELDS = {name: _field_paths(text, sdsm.case_from_text(text, base_dir=CASE_DIRS[name]).case)
                for name, text in CASE_TEXTS.items()}
 
 
@@ -332,14 +373,15 @@ def _check_text(text: str, base_dir: Path, tmp: Path, name: str = "fuzz.yaml",
 def test_numeric_fields_of_shipped_cases_run_or_fail_cleanly(tmp_path_factory, case):
     name, changes = case
     text = _with_values(CASE_TEXTS[name], changes)
-    _check_text(text, ROOT / "cases", tmp_path_factory.mktemp("num"), name)
+    _check_text(text, CASE_DIRS[name], tmp_path_factory.mktemp("num"), name)
 
 
 def test_every_numeric_field_is_enumerated():
     # the walk finds the written numbers and the defaults of the model, in every section
     fields = {p for paths in CASE_FIELDS.values() for p in paths}
     heads = {p[0] for p in fields}
-    assert {"laws", "components", "solver", "output", "results"} <= heads, heads
+    assert {"laws", "components", "excitations", "solver", "output", "results",
+            "initial", "modes"} <= heads, heads
     assert ("solver", "atol") in fields and ("solver", "max_steps") in fields
     assert sum(len(v) for v in CASE_FIELDS.values()) > 300
 
@@ -522,21 +564,14 @@ NAMES = ["a\nb", "$(touch PWNED)", "x; touch PWNED #", "it's \"quoted\"", "n" * 
          ".hidden", "-dash", "%s%n", "a\rb"]
 CASE_SHORT = (ROOT / "cases" / "hanging_short.yaml").read_text(encoding="utf-8").replace(
     "end_time: 1.0", "end_time: 0.1")
-TABLE = "t,x\n0,0\n0.5,0.001\n1,0\n2,0\n"
 
 
 def _tabulated_case(file: str) -> str:
-    return CASE_SHORT.replace("components:", "laws:\n  table: {type: tabulated, file: "
-                              + json.dumps(file) + "}\ncomponents:", 1) + (
-        "excitations:\n  - {type: motion, support: top, direction: lateral, displacement: "
-        "table}\n").replace("point: hoist.start", "point: hoist.start")
+    return FEATURES.replace("file: law.csv", "file: " + json.dumps(file))
 
 
 def _rail_case(file: str) -> str:
-    return CASE_SHORT + (
-        "laws:\n  travel: {type: linear, speed: 1.0}\n" if "laws:" not in CASE_SHORT else "") + (
-        "excitations:\n  - {type: rail, support: rail, position: travel, profile: "
-        "{type: tabulated, file: " + json.dumps(file) + "}}\n")
+    return FEATURES.replace("file: rail.csv", "file: " + json.dumps(file))
 
 
 def _special(directory: Path, kind: str, name: str) -> str:
@@ -654,9 +689,11 @@ def test_hostile_paths_at_the_command_line(tmp_path_factory, role, name, kind, o
         path = _special(d, kind, name)
         if kind in ("plain", "dotdot"):
             with contextlib.suppress(OSError):
-                Path(path).write_text(TABLE if role == "table" else "s,r\n0,0\n50,0.001\n100,0\n")
+                Path(path).write_text(LAW_CSV if role == "table" else RAIL_CSV)
         text = _tabulated_case(path) if role == "table" else _rail_case(path)
         (d / "case.yaml").write_text(text)
+        (d / "law.csv").write_text(LAW_CSV)
+        (d / "rail.csv").write_text(RAIL_CSV)
         _command(d, "validate", "case.yaml")
         _command(d, "run", "case.yaml", "-o", out, "-q")
         return
@@ -695,3 +732,143 @@ def test_an_output_name_too_long_is_an_output_error(tmp_path):
         code, err = _command(tmp_path, "run", "case.yaml", "-o", "l" * n, "-q")
         assert code == 4, err
         assert "cannot write result to " in err and "too long" in err, err
+
+
+def test_the_features_case_runs():
+    assert _check_text(FEATURES, FEATURE_DIR, SCRATCH, tier="run") == "ran"
+
+
+# ------------------------------------------------------------ hostile table files (CSV)
+CELLS = ["1e308", "-1e308", "nan", "inf", "-inf", "abc", "", "1" + "0" * 400, "0x10",
+         "5e-324", "-0", "1,2,3,4", "\x00", "1e-308", "  ", "\"1\"", "1;2", "yes"]
+
+
+@settings(max_examples=_examples("TABLES", 0.5), deadline=None, derandomize=not EXPLORE,
+          database=None, suppress_health_check=list(HealthCheck))
+@given(st.sampled_from(["law.csv", "rail.csv"]),
+       st.lists(st.tuples(st.integers(0, 6), st.integers(0, 1), st.sampled_from(CELLS)),
+                max_size=3),
+       st.sampled_from(["keep", "reverse", "one row", "empty", "header only", "duplicate",
+                        "keep", "crlf", "bom", "binary"]))
+def test_hostile_tables_run_or_fail_cleanly(tmp_path_factory, table, cells, shape):
+    d = tmp_path_factory.mktemp("table")
+    (d / "law.csv").write_text(LAW_CSV)
+    (d / "rail.csv").write_text(RAIL_CSV)
+    rows = [line.split(",") for line in (LAW_CSV if table == "law.csv" else RAIL_CSV).split()]
+    for row, col, cell in cells:
+        if row < len(rows):
+            rows[row][col] = cell
+    body = rows[:1] + {"reverse": rows[1:][::-1], "one row": rows[1:2], "empty": [],
+                       "header only": [], "duplicate": rows[1:] + rows[-1:]}.get(shape, rows[1:])
+    text = "\n".join(",".join(r) for r in body) + "\n"
+    data = {"empty": b"", "crlf": text.replace("\n", "\r\n").encode(),
+            "bom": b"\xef\xbb\xbf" + text.encode(),
+            "binary": b"\xff\xfe\x00" + text.encode()}.get(shape, text.encode())
+    (d / table).write_bytes(data)
+    _check_text(FEATURES, d, d, "features.yaml", tier="run" if _tier(repr(data)) == "run"
+                else "validate")
+
+
+# ------------------------------------------------------------ numeric fields of studies
+STUDY_TEXTS = {p.name: p.read_text(encoding="utf-8") for p in STUDIES}
+STUDY_FIELDS = {name: _field_paths(text, load_study(ROOT / "cases" / "studies" / name).study)
+                for name, text in STUDY_TEXTS.items()}
+
+
+@settings(max_examples=_examples("STUDIES", 0.5), deadline=None, derandomize=not EXPLORE,
+          database=None, suppress_health_check=list(HealthCheck))
+@given(st.sampled_from(sorted(STUDY_TEXTS)).flatmap(lambda name: st.tuples(
+    st.just(name), st.lists(st.tuples(st.sampled_from(STUDY_FIELDS[name]),
+                                       st.sampled_from(HOSTILE)), min_size=1, max_size=2))))
+def test_numeric_fields_of_studies_plan_or_fail_cleanly(study):
+    from sdsm.batch.study import study_from_text, validate_cases
+
+    name, changes = study
+    text = _with_values(STUDY_TEXTS[name], changes)
+    tier = _tier(text)
+    try:
+        with time_bound():
+            doc = study_from_text(text, path=ROOT / "cases" / "studies" / name)
+            if tier != "load":
+                for _, _, error in validate_cases(doc):
+                    if error is not None:
+                        _clean(error)
+            if tier == "run":
+                plan_study(doc, check=True)
+            OUTCOMES["loaded" if tier == "load" else "valid"] += 1
+    except SdsmError as err:
+        _clean(err)
+
+
+# ------------------------------------------------------------ what the fuzz runs found
+def test_a_binary_value_is_shown_on_one_line():
+    # found by the numeric-field fuzz: a YAML !!binary in place of a number was shown as a
+    # block scalar, a message of two lines
+    text = _with_values(CASE_TEXTS["hanging_short.yaml"],
+                        [(("components", 1, "mass"), "!!binary AAAA")])
+    with pytest.raises(SdsmError) as info:
+        sdsm.case_from_text(text, name="h.yaml")
+    assert str(info.value) == ("h.yaml:17: components.car.mass: expected a number, got "
+                               "!!binary | AAAA")
+
+
+@pytest.mark.parametrize("kind", ["dev_zero", "fifo", "dir"])
+def test_a_study_file_is_read_only_from_a_bounded_regular_file(tmp_path, kind):
+    # found by the hostile-path fuzz: `sdsm batch plan /dev/zero` read until the kernel killed
+    # it (-9); a FIFO blocked
+    from sdsm.batch.study import StudyError
+
+    path = _special(tmp_path, kind, "study.yaml")
+    with time_bound(20), pytest.raises(StudyError) as info:
+        load_study(path)
+    expected = {"dev_zero": "is a device, not a regular file",
+                "fifo": "is a FIFO (named pipe), not a regular file",
+                "dir": "is a directory, not a study file"}[kind]
+    assert str(info.value) == f"{path}: {expected}"
+
+
+def test_a_study_base_is_read_only_from_a_bounded_regular_file(tmp_path):
+    from sdsm.batch.study import StudyError
+
+    os.mkfifo(tmp_path / "base.yaml")
+    (tmp_path / "study.yaml").write_text("base: base.yaml\n")
+    with time_bound(20), pytest.raises(StudyError) as info:
+        load_study(tmp_path / "study.yaml")
+    assert str(info.value) == (f"{tmp_path / 'study.yaml'}:1: base: {tmp_path / 'base.yaml'}: "
+                               "is a FIFO (named pipe), not a regular file")
+
+
+def test_a_manifest_naming_a_device_as_its_study_is_not_read(planned_study, tmp_path):
+    # the study path of a manifest edited (digests recomputed) to /dev/zero: reading it to
+    # compare hashes would never end; the manifest's own copy of the study is used
+    directory, original = planned_study
+    doc = copy.deepcopy(original)
+    doc["study"]["path"] = "/dev/zero"
+    doc["digests"] = manifest_mod.field_digests(doc)
+    (tmp_path / manifest_mod.MANIFEST_NAME).write_text(json.dumps(doc))
+    with time_bound(20):
+        manifest = manifest_mod.load_manifest(tmp_path)
+    assert len(manifest.tasks) == 4
+
+
+@pytest.mark.parametrize("command", ["validate", "run"])
+def test_a_case_file_name_with_a_newline_stays_on_one_line(tmp_path, command):
+    # found by the hostile-path fuzz: `sdsm validate` printed the path raw, so a name with a
+    # newline split its error line in two
+    path = _special(tmp_path, "fifo", "a\nb.yaml")
+    code, err = _command(tmp_path, command, path, *(["-o", "out.h5"] if command == "run" else []))
+    assert code == 2
+    assert err == f"error: {_one(path)}: is a FIFO (named pipe), not a regular file\n"
+
+
+def test_a_study_file_name_with_a_newline_stays_on_one_line(tmp_path):
+    path = tmp_path / "a\nb.yaml"
+    path.write_text("base: " + str(ROOT / "cases" / "hanging_short.yaml") + "\n")
+    code, err = _command(tmp_path, "validate", str(path))
+    assert code == 2 and len(err.splitlines()) == 1, err
+    assert err.startswith(f"error: {_one(path)}: "), err
+    assert "the file name gives the study name 'a\\nb', not a safe name" in err, err
+
+
+def _one(text) -> str:
+    return " ".join(str(text).split())
