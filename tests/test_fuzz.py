@@ -3,6 +3,7 @@ one-line typed error; never an unexpected exception (which the CLI reports as an
 error with exit code 70)."""
 import contextlib
 import copy
+import functools
 import json
 import math
 import os
@@ -574,6 +575,14 @@ def _rail_case(file: str) -> str:
     return FEATURES.replace("file: rail.csv", "file: " + json.dumps(file))
 
 
+@functools.lru_cache(maxsize=1)
+def _short_result() -> Path:
+    """A result file to export (written once)."""
+    path, _ = sdsm.run_case(sdsm.case_from_text(CASE_SHORT), SCRATCH / "short.h5",
+                            handle_signals=False)
+    return Path(path)
+
+
 def _special(directory: Path, kind: str, name: str) -> str:
     """A path of the given kind in ``directory`` (created there; never outside tmp)."""
     path = directory / name
@@ -664,7 +673,8 @@ def _command(directory: Path, *argv, timeout: float = HANG_SECONDS,
 
 @settings(max_examples=_examples("PATHS", 0.1), deadline=None, derandomize=not EXPLORE,
           database=None, suppress_health_check=list(HealthCheck))
-@given(st.sampled_from(["case", "output", "table", "rail", "study"]), st.sampled_from(NAMES),
+@given(st.sampled_from(["case", "output", "table", "rail", "study", "schema", "export",
+                        "check"]), st.sampled_from(NAMES),
        st.sampled_from(KINDS), st.sampled_from(OUTPUT_KINDS))
 def test_hostile_paths_at_the_command_line(tmp_path_factory, role, name, kind, out_kind):
     d = tmp_path_factory.mktemp("hostile")
@@ -676,6 +686,15 @@ def test_hostile_paths_at_the_command_line(tmp_path_factory, role, name, kind, o
         # an existing file at -o that is not ours is the safe writer's to refuse (not merged
         # yet: test_an_existing_file_not_ours_is_kept); any other file must stay as it was
         _command(d, "run", str(case), "-o", out, "-q", target=out)
+        return
+    if role in ("schema", "export"):
+        out = _special(d, out_kind, name)
+        argv = (["schema", "-o", out] if role == "schema" else
+                ["export", str(_short_result()), "--csv", "-o", out])
+        _command(d, *argv, target=out)  # an existing file not ours at -o: see run above
+        return
+    if role == "check":
+        _command(d, "check", _special(d, kind, name))
         return
     if role == "case":
         path = _special(d, kind, name)
@@ -872,3 +891,13 @@ def test_a_study_file_name_with_a_newline_stays_on_one_line(tmp_path):
 
 def _one(text) -> str:
     return " ".join(str(text).split())
+
+
+@pytest.mark.parametrize("kind", ["fifo", "dir", "link_file"])
+def test_the_schema_is_never_written_into_a_fifo_or_through_a_link(tmp_path, kind):
+    # found by the hostile-path fuzz: `sdsm schema -o FIFO` opened the FIFO and blocked
+    path = _special(tmp_path, kind, "schema.json")
+    code, err = _command(tmp_path, "schema", "-o", path, timeout=30)
+    assert code == 4
+    assert err == (f"error: cannot write the schema to {path}: not a regular file (a symlink, "
+                   "directory, device or FIFO is never replaced)\n")

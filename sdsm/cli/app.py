@@ -453,10 +453,17 @@ def schema(
     with _guard(_debug(ctx, debug)):
         from sdsm.case import write_case_schema
         from sdsm.errors import OutputError
+        from sdsm.output.atomic import atomic_path
 
         try:
             output.parent.mkdir(parents=True, exist_ok=True)
-            write_case_schema(output)
+            # never opened for writing: a FIFO there would block, a device or a symlink's
+            # target would be written; a whole new file is renamed onto a regular one only
+            if output.is_symlink() or (output.exists() and not output.is_file()):
+                raise OutputError(f"cannot write the schema to {output}: not a regular file "
+                                  "(a symlink, directory, device or FIFO is never replaced)")
+            with atomic_path(output, 0o644) as tmp:
+                write_case_schema(tmp)
         except OSError as exc:
             raise OutputError(f"cannot write the schema to {output}: "
                               f"{exc.strerror or exc}") from None
