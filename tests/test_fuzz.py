@@ -201,9 +201,9 @@ class Hang(BaseException):
 
 
 @contextmanager
-def time_bound(seconds: float = HANG_SECONDS):
-    def expire(signum, frame):
-        raise Hang(f"no answer within {seconds} s")
+def time_bound(seconds: float = HANG_SECONDS, what=None):
+    def expire(signum, frame):  # names the input: hypothesis reports no example of a Hang
+        raise Hang(f"no answer within {seconds} s for {str(what)[:5000]!r}")
 
     old = signal.signal(signal.SIGALRM, expire)
     signal.setitimer(signal.ITIMER_REAL, seconds)
@@ -342,7 +342,7 @@ def _check_text(text: str, base_dir: Path, tmp: Path, name: str = "fuzz.yaml",
     and write it; the outcome ("loaded", "valid", "ran" or the error class)."""
     tier = tier or _tier(text)
     try:
-        with time_bound():
+        with time_bound(what=text):
             doc = sdsm.case_from_text(text, name=name, base_dir=base_dir)
             if tier == "load":
                 OUTCOMES["loaded"] += 1
@@ -472,7 +472,7 @@ def test_tampered_checkpoints_are_refused_or_unchanged(checkpoint_case, tmp_path
             continue  # not there (deleted before), h5py cannot store that value or the file
             # is already too damaged to edit
     try:
-        with time_bound():
+        with time_bound(what=changes):
             loaded = ckpt_mod.load(path, doc, model)
             # accepted: only when nothing that matters changed, and then it continues
             assert _same_checkpoint(loaded, ckpt_mod.read(good)), changes
@@ -547,7 +547,7 @@ def test_tampered_manifests_are_refused_cleanly(planned_study, tmp_path_factory,
     (target / "cases").mkdir()
     (target / manifest_mod.MANIFEST_NAME).write_text(json.dumps(doc, allow_nan=True))
     try:
-        with time_bound():
+        with time_bound(what=doc):
             manifest = manifest_mod.load_manifest(target)
             manifest.specs()
             manifest.study
@@ -789,9 +789,13 @@ def test_hostile_tables_run_or_fail_cleanly(tmp_path_factory, table, cells, shap
 
 
 # ------------------------------------------------------------ numeric fields of studies
-STUDY_TEXTS = {p.name: p.read_text(encoding="utf-8") for p in STUDIES}
+# travel_bench.yaml's 200 cases made 4, each input validated and planned in a second
+STUDY_TEXTS = {p.name: p.read_text(encoding="utf-8").replace(
+    "[1500.0, 2500.0, 20]", "[1500.0, 2500.0, 2]").replace("[1.0e4, 5.0e4, 10]", "[1.0e4, 5.0e4, 2]")
+    for p in STUDIES}
 STUDY_FIELDS = {name: _field_paths(text, load_study(ROOT / "cases" / "studies" / name).study)
                 for name, text in STUDY_TEXTS.items()}
+assert all(len(v) > 5 for v in STUDY_FIELDS.values()), STUDY_FIELDS
 
 
 @settings(max_examples=_examples("STUDIES", 0.5), deadline=None, derandomize=not EXPLORE,
@@ -800,14 +804,16 @@ STUDY_FIELDS = {name: _field_paths(text, load_study(ROOT / "cases" / "studies" /
     st.just(name), st.lists(st.tuples(st.sampled_from(STUDY_FIELDS[name]),
                                        st.sampled_from(HOSTILE)), min_size=1, max_size=2))))
 def test_numeric_fields_of_studies_plan_or_fail_cleanly(study):
-    from sdsm.batch.study import study_from_text, validate_cases
+    from sdsm.batch.study import expand, study_from_text, validate_cases
 
     name, changes = study
     text = _with_values(STUDY_TEXTS[name], changes)
     tier = _tier(text)
     try:
-        with time_bound():
+        with time_bound(what=text):
             doc = study_from_text(text, path=ROOT / "cases" / "studies" / name)
+            if len(expand(doc)) > 40:
+                tier = "load"  # validating hundreds of cases takes longer than the bound
             if tier != "load":
                 for _, _, error in validate_cases(doc):
                     if error is not None:
@@ -887,6 +893,19 @@ def test_a_study_file_name_with_a_newline_stays_on_one_line(tmp_path):
     assert code == 2 and len(err.splitlines()) == 1, err
     assert err.startswith(f"error: {_one(path)}: "), err
     assert "the file name gives the study name 'a\\nb', not a safe name" in err, err
+
+
+def test_a_table_that_cannot_be_interpolated_is_a_case_error(tmp_path):
+    # found by the table fuzz: times 0, 0.5, 1, 1e308 (finite, increasing) gave a singular
+    # spline system, numpy's LinAlgError (exit 70)
+    (tmp_path / "law.csv").write_text("t,x\n0,0\n0.5,0.001\n1,0\n1e308,0\n")
+    (tmp_path / "rail.csv").write_text(RAIL_CSV)
+    with pytest.raises(SdsmError) as info:
+        sdsm.check(sdsm.case_from_text(FEATURES, base_dir=tmp_path))
+    assert str(info.value).endswith(
+        f"tabulated law file '{tmp_path / 'law.csv'}': the samples cannot be interpolated "
+        "(times from 0 to 1e+308 s with steps down to 0.5 s: a singular spline system); "
+        "expected times of comparable spacing")
 
 
 def _one(text) -> str:

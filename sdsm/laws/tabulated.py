@@ -229,4 +229,10 @@ def load_tabulated(
         index, text = problem
         line = f" line {lines[index]}:" if index >= 0 else ""
         raise CaseError(f"tabulated law file '{path}':{line} {text}")
-    return Tabulated(times, values)
+    try:
+        return Tabulated(times, values)
+    except np.linalg.LinAlgError:  # finite samples whose spline system is singular
+        raise CaseError(f"tabulated law file '{path}': the samples cannot be interpolated (times "
+                        f"from {times[0]:g} to {times[-1]:g} s with steps down to "
+                        f"{float(np.diff(times).min()):g} s: a singular spline system); "
+                        "expected times of comparable spacing") from None
