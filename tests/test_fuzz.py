@@ -227,7 +227,8 @@ def _clean(err: SdsmError) -> str:
 HOSTILE = [".inf", "-.inf", ".nan", "0", "-0.0", "1.0e+308", "-1.0e+308", "5.0e-324", "-1",
            "yes", "no", "true", "on", "off", "1" + "0" * 5000, "-1" + "0" * 5000, "abc", "'12'",
            "1e3", "0x10", "1_000", "[1, 2]", "[]", "{}", "null", '""', "2.5e-310", "-5.0e-324",
-           "1.7976931348623157e+308", "9007199254740993", "{a: 1}", "!!binary AAAA"]
+           "1.7976931348623157e+308", "9007199254740993", "{a: 1}", "!!binary AAAA",
+           "2001-12-14", "!!set {a: null}"]
 SENTINEL = "FUZZ__VALUE__FUZZ"
 
 
@@ -906,6 +907,20 @@ def test_a_table_that_cannot_be_interpolated_is_a_case_error(tmp_path):
         f"tabulated law file '{tmp_path / 'law.csv'}': the samples cannot be interpolated "
         "(times from 0 to 1e+308 s with steps down to 0.5 s: a singular spline system); "
         "expected times of comparable spacing")
+
+
+@pytest.mark.parametrize("value, kind", [("!!binary AAAA", "bytes"), ("2001-12-14", "date")])
+def test_a_study_value_that_is_not_plain_data_is_a_study_error(value, kind):
+    # found by the study fuzz: a YAML binary (or timestamp) among a parameter's values reached
+    # json.dumps when the cases were expanded (TypeError, exit 70)
+    from sdsm.batch.study import StudyError, study_from_text
+
+    text = _with_values(STUDY_TEXTS["hanging_sweep.yaml"], [(("parameters", 0, "values", 0),
+                                                            value)])
+    with pytest.raises(StudyError) as info:
+        study_from_text(text, path=Path("s.yaml"))
+    assert str(info.value) == ("s.yaml:7: parameters[0].values[0]: must be a number, a text, a "
+                               "boolean, null or a list or mapping of them, got " + kind)
 
 
 def _one(text) -> str:

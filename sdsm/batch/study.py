@@ -319,6 +319,9 @@ def _values_problems(values) -> list[tuple[str, tuple]]:
         for k, v in enumerate(values):
             if isinstance(v, float) and not math.isfinite(v):
                 return [("must be a finite number", (k,))]
+            if not _plain_value(v):  # written as --set text into manifests and summaries
+                return [("must be a number, a text, a boolean, null or a list or mapping of "
+                         f"them, got {type(v).__name__}", (k,))]
         return []
     if isinstance(values, (Linspace, Logspace)):
         key = "linspace" if isinstance(values, Linspace) else "logspace"
@@ -336,6 +339,17 @@ def _values_problems(values) -> list[tuple[str, tuple]]:
         return [(f"high must exceed low (finite numbers), got low {spec.low!r}, "
                  f"high {spec.high!r}", (key,))]
     return []
+
+
+def _plain_value(value) -> bool:
+    """Whether ``value`` is plain JSON data (no YAML binary, timestamp or set)."""
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return True
+    if isinstance(value, (list, tuple)):
+        return all(_plain_value(v) for v in value)
+    if isinstance(value, dict):
+        return all(isinstance(k, str) and _plain_value(v) for k, v in value.items())
+    return False
 
 
 def _sample_count(values) -> range:
