@@ -1,6 +1,20 @@
-"""Fuzzed case documents: every mutation of a valid case either runs or fails with the
-one-line typed error; never an unexpected exception (which the CLI reports as an internal
-error with exit code 70)."""
+"""Fuzzing: every input either runs or fails with the one-line typed error (exit 1-4), within
+a time bound; never an unexpected exception (which the CLI reports as an internal error with
+exit code 70), never a hang, nothing half-written.
+
+The inputs: mutated case documents and arbitrary YAML data; every numeric field of the shipped
+cases (and of a case of the features none of them has: tabulated laws and rail profiles,
+linear, polynomial and constant laws, a constant tension, a force) and of the shipped studies,
+set to non-finite, extreme, boolean, huge-integer, text, list and null values; hostile CSV
+tables; tampered checkpoints (each field deleted, retyped, NaN; bytes flipped) and manifests
+(each field deleted or retyped, digests recomputed or not); hostile file names and paths
+(newlines, ``$(...)``, quotes, long names, ``..``, FIFOs, /dev/zero, symlinks, directories)
+for case, study, table, result and ``-o`` paths of forked command lines.
+
+The default run is derandomized (the same inputs every time) and short; ``SDSM_FUZZ_EXAMPLES``
+scales every test, ``SDSM_FUZZ_<TEST>`` sets one test's count, ``SDSM_FUZZ_VALIDATE`` and
+``SDSM_FUZZ_RUN`` the shares of the case inputs validated and run (README, Reliability).
+"""
 import contextlib
 import copy
 import functools
@@ -699,7 +713,7 @@ def test_hostile_paths_at_the_command_line(tmp_path_factory, role, name, kind, o
         return
     if role == "case":
         path = _special(d, kind, name)
-        if kind == "plain" or (kind == "dotdot" and not Path(path).exists()):
+        if kind == "plain" or (kind == "dotdot" and not os.path.exists(path)):
             with contextlib.suppress(OSError):
                 Path(path).write_text(CASE_SHORT)
         _command(d, "validate", path)
@@ -730,8 +744,9 @@ def test_hostile_paths_at_the_command_line(tmp_path_factory, role, name, kind, o
     if code == 0:
         _command(d, "batch", "slurm", batch)
         script = Path(batch, "job.sbatch")
-        if script.exists():
-            assert "PWNED" not in script.read_text() or "'" in script.read_text()
+        if script.exists():  # a hostile directory name is only ever inside quotes
+            for line in script.read_text().splitlines():
+                assert "PWNED" not in line or "'" in line.split("PWNED")[0], line
 
 
 @pytest.mark.xfail(strict=True, reason="refusing an existing file that is not ours is the safe "
