@@ -495,8 +495,8 @@ def test_tampered_checkpoints_are_refused_or_unchanged(checkpoint_case, tmp_path
             try:
                 sdsm.run(model, resume_from=loaded, stop=lambda: time.monotonic() > limit)
             except SdsmError as err:
-                _clean(err)
-            OUTCOMES["resumed"] += 1
+                assert err.exit_code in (3, 75), err  # stopped by the bound, or physics
+            OUTCOMES["resumed"] += 1  # one input, one count
     except SdsmError as err:
         _clean(err)
 
