@@ -243,10 +243,11 @@ def validate(
                     messages = list(getattr(exc, "errors", None) or [str(exc)])
                     if debug:
                         traceback.print_exc()
+                    shown = one_line(path)  # a file name may hold a newline; a line never
                     for message in messages:
                         message = one_line(message)
-                        if not message.startswith(str(path)):
-                            message = f"{path}: {message}"
+                        if not message.startswith(shown):
+                            message = f"{shown}: {message}"
                         err(f"error: {message}")
                     raise typer.Exit(exc.exit_code) from None
         except typer.Exit as exc:
@@ -255,7 +256,7 @@ def validate(
         finally:
             process.started()  # the rest of the cases with garbage collection
         try:
-            typer.echo(f"ok  {path}")
+            typer.echo(f"ok  {one_line(path)}")
         except BrokenPipeError:  # `| head`: the reader has what it wanted (sdsm.cli.process)
             raise typer.Exit(process.pipe_closed()) from None
     if code:

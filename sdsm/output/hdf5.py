@@ -28,6 +28,7 @@ within a block.
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 from dataclasses import replace
@@ -132,7 +133,10 @@ def check_writable(path: str | os.PathLike, *, create_parents: bool = False,
     """
     target = Path(os.path.abspath(os.fspath(path)))
     shown = os.fspath(path)
-    check_target(target, RESULT, force=force, shown=shown)
+    try:
+        check_target(target, RESULT, force=force, shown=shown)
+    except OSError as exc:  # a name longer than the file system takes (ENAMETOOLONG)
+        raise OutputError(f"cannot write result to {shown}: {_reason(exc)}") from None
     parent = target.parent
     if create_parents:
         try:
@@ -152,6 +156,10 @@ def check_writable(path: str | os.PathLike, *, create_parents: bool = False,
         try:
             probe = temporary(target, ".probe")
         except OSError as exc:
+            if exc.errno == errno.ENAMETOOLONG:  # the name and its temporary's suffix
+                raise OutputError(f"cannot write result to {shown}: the file name is too long "
+                                  f"({len(os.fsencode(target.name))} bytes; at most about 200, "
+                                  "so that its temporary's name fits)") from None
             raise OutputError(f"cannot write result to {shown}: directory {parent} is not "
                               f"writable ({_reason(exc)})") from None
         with contextlib.suppress(OSError):
