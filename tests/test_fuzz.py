@@ -41,7 +41,7 @@ from sdsm.batch import manifest as manifest_mod
 from sdsm.batch.study import load_study, plan_study
 from sdsm.errors import SdsmError
 from sdsm.output.atomic import writer
-from sdsm.solve import checkpoint as ckpt_mod
+from sdsm.output import checkpoint as ckpt_mod
 from tests.forkrun import Forked
 
 BASE = {
@@ -765,7 +765,8 @@ def test_an_output_name_too_long_is_an_output_error(tmp_path):
     for n in (300, 240):
         code, err = _command(tmp_path, "run", "case.yaml", "-o", "l" * n, "-q")
         assert code == 4, err
-        assert "cannot write result to " in err and "too long" in err, err
+        # 300 bytes: the name itself (lstat); 240: its temporary's name (the probe)
+        assert "l" * n + ": " in err and "too long" in err and err.count("\n") == 1, err
 
 
 def test_the_features_case_runs():
@@ -947,5 +948,6 @@ def test_the_schema_is_never_written_into_a_fifo_or_through_a_link(tmp_path, kin
     path = _special(tmp_path, kind, "schema.json")
     code, err = _command(tmp_path, "schema", "-o", path, timeout=30)
     assert code == 4
-    assert err == (f"error: cannot write the schema to {path}: not a regular file (a symlink, "
-                   "directory, device or FIFO is never replaced)\n")
+    what = {"fifo": "a FIFO", "dir": "directory", "link_file": "symlink"}[kind]
+    assert err.startswith(f"error: {path}: refusing ") and err.count("\n") == 1, err
+    assert what in err, err
