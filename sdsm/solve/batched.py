@@ -165,15 +165,21 @@ def _step_maps(kernel, ts, hs, constants, work=None):
     when the matrices and the step do not change over the chunk, ``(T0, B)`` with
     ``s_{k+1} = T0 s_k + B[k]``."""
     C, L = coefficient_table(kernel, ts)
-    steady = ts.size > 1 and _invariant_prefix(C, hs) == ts.size
+    steady = ts.size > 1 and _invariant_prefix(C, hs, ts) == ts.size
     T, B = _maps_of(kernel, C, L, ts, hs, constants, steady, work)
     return (T, None) if B is None else (T, B[1] @ B[0].T)
 
 
-def _invariant_prefix(C, hs) -> int:
-    """How many leading steps share the first step's matrices and step size (the step sizes of
-    equal output intervals differ by round-off only)."""
-    same = np.all(C == C[0], axis=1) & (np.abs(hs - hs[0]) <= 1e-13 * hs[0])
+def _invariant_prefix(C, hs, ts) -> int:
+    """How many leading steps share the first step's matrices and step size.
+
+    The step sizes of equal output intervals differ by the round-off of the step times: each
+    output time ``t0 + k dt`` is rounded once (half an ulp of ``|t|``), so a difference of two,
+    divided into sub-steps, is off by at most about ``eps |t|``. Steps whose sizes agree to
+    ``4 eps max|t|`` are the same step: a map built with the first one's size differs from
+    theirs no more than the step times themselves are known."""
+    tol = 4.0 * np.finfo(float).eps * float(np.max(np.abs(ts))) if ts.size else 0.0
+    same = np.all(C == C[0], axis=1) & (np.abs(hs - hs[0]) <= tol)
     return int(same.size if same.all() else np.argmin(same))
 
 
@@ -341,7 +347,7 @@ def integrate(kernel, times: np.ndarray, s0: np.ndarray, counts: np.ndarray, con
         if table is None or stop > table[1]:
             table = _table_block(kernel, times, counts, m, ends, done, stop, total, constants[1])
         ts, hs, C, L = (block[done - table[0]: stop - table[0]] for block in table[2:])
-        prefix = _invariant_prefix(C, hs)
+        prefix = _invariant_prefix(C, hs, ts)
         steady = prefix == ts.size
         keep = prefix if (steady or prefix >= size) else min(ts.size, size)
         # a time-invariant chunk: the next may be 8 times longer (up to ``wide``); otherwise
