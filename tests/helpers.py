@@ -102,3 +102,27 @@ solver: {{end_time: 1.0, output_step: 0.01}}
 modes: {{count: 6}}
 {extra}
 """)
+
+
+# A car travelling down on a hoist rope (time-varying length and tension): lateral string and
+# car on a guide spring and damper, excited through the rope's top; ``solver`` is the case's
+# solver line.
+TRAVEL_ROPE = """
+name: travel
+laws:
+  travel: {{type: jerk_limited, distance: 8, max_speed: 2, max_acceleration: 1, max_jerk: 2, start_time: 0.2}}
+  sway: {{type: harmonic, amplitude: 0.02, frequency: 0.7, ramp_time: 0.5}}
+components:
+  - {{id: rope, type: string, length: {{offset: 10, terms: [{{law: travel}}]}}, linear_density: 1.5, tension: {{type: gravity, end_mass: car}}, trials: 4}}
+  - {{id: car, type: point_mass, mass: 800}}
+  - {{id: top, type: support}}
+  - {{id: shoe, type: spring, stiffness: 2.0e4, direction: lateral, ends: [car, ground]}}
+  - {{id: dash, type: damper, damping: 300, direction: lateral, ends: [car, ground]}}
+interfaces:
+  - {{type: join, points: [rope.start, top]}}
+  - {{type: join, points: [rope.end, car]}}
+excitations:
+  - {{type: motion, support: top, direction: lateral, displacement: sway}}
+{solver}
+output: {{grid_points: 11}}
+"""

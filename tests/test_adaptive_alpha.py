@@ -12,7 +12,7 @@ from sdsm.errors import Interrupted
 from sdsm.solve.adaptive_alpha import AdaptiveAlpha, Hermite, error_constant
 from sdsm.solve.generalized_alpha import parameters
 
-from helpers import MOVING, moving_string
+from helpers import MOVING, TRAVEL_ROPE, moving_string
 
 TOLERANCES = (1e-3, 1e-4, 1e-5, 1e-6)
 # The moving string (length, mass, gyroscopic and stiffness matrices all vary in time) over
@@ -132,25 +132,8 @@ def test_steps_grow_as_the_inverse_square_root_of_the_tolerance(string_runs):
         assert s["nlu"] <= 1.1 * s["steps"] and s["nfev"] == s["nlu"] + 2 * s["segments"], s
 
 
-TRAVEL = """
-name: travel
-laws:
-  travel: {type: jerk_limited, distance: 8, max_speed: 2, max_acceleration: 1, max_jerk: 2, start_time: 0.2}
-  sway: {type: harmonic, amplitude: 0.02, frequency: 0.7, ramp_time: 0.5}
-components:
-  - {id: rope, type: string, length: {offset: 10, terms: [{law: travel}]}, linear_density: 1.5, tension: {type: gravity, end_mass: car}, trials: 4}
-  - {id: car, type: point_mass, mass: 800}
-  - {id: top, type: support}
-  - {id: shoe, type: spring, stiffness: 2.0e4, direction: lateral, ends: [car, ground]}
-  - {id: dash, type: damper, damping: 300, direction: lateral, ends: [car, ground]}
-interfaces:
-  - {type: join, points: [rope.start, top]}
-  - {type: join, points: [rope.end, car]}
-excitations:
-  - {type: motion, support: top, direction: lateral, displacement: sway}
-solver: {end_time: 1.0, output_step: 0.02, method: GA, rtol: 1.0e-4, atol: 1.0e-6}
-output: {grid_points: 11}
-"""
+TRAVEL = TRAVEL_ROPE.format(
+    solver="solver: {end_time: 1.0, output_step: 0.02, method: GA, rtol: 1.0e-4, atol: 1.0e-6}")
 
 
 @pytest.fixture(scope="module")
