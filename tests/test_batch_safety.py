@@ -468,3 +468,20 @@ def test_cases_studies_holds_only_studies():
     assert files and all(p.suffix == ".yaml" and is_study_file(p) for p in files), files
     for path in files:
         assert load_study(path).base_path.is_file()
+
+
+def test_an_edited_manifest_value_with_a_newline_stays_on_one_line(tmp_path, monkeypatch):
+    """Found by the fuzz: a format version edited to hold a newline split the message."""
+    import json
+
+    from sdsm.batch.manifest import load_manifest
+    from sdsm.batch.tasks import ManifestError
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "arr").mkdir()
+    path = tmp_path / "arr" / "manifest.json"
+    path.write_text(json.dumps({"format": "sdsm-batch-manifest", "format_version": "a\nb"}))
+    with pytest.raises(ManifestError) as info:
+        load_manifest(tmp_path / "arr")
+    assert str(info.value) == (f"{path}: manifest format version 'a\\nb', this sdsm reads "
+                               "version 1; re-plan the study")

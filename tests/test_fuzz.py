@@ -444,8 +444,8 @@ def _tamper(path: Path, action: str, name: str, value, offset: int) -> None:
             if action == "delete":
                 del f[name]
             elif action == "nan":
-                data = f[name][()]
-                if data.size:
+                data = np.asarray(f[name][()])  # an earlier tampering may have retyped it
+                if data.dtype.kind == "f" and data.size:
                     data.reshape(-1)[offset % data.size] = math.nan
                 del f[name]
                 f[name] = data

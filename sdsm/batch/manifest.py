@@ -292,6 +292,13 @@ def _option(value: str) -> str:
     return value if value.isprintable() else _shown_value(value)
 
 
+def _printed(value: Any) -> str:
+    """A manifest's value in a message: as it is when printable, else its ``repr`` (a value
+    edited to hold a newline must not break the message's one line)."""
+    text = str(value)
+    return text if text.isprintable() else _shown_value(value)
+
+
 def _shown_value(value: Any) -> str:
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
@@ -348,12 +355,13 @@ def load_manifest(directory: str | os.PathLike, *, check_study: bool = True) -> 
     if not isinstance(data, dict) or data.get("format") != MANIFEST_FORMAT:
         raise ManifestError(f"{path}: not an sdsm batch manifest")
     if data.get("format_version") != MANIFEST_VERSION:
-        raise ManifestError(f"{path}: manifest format version {data.get('format_version')}, "
-                            f"this sdsm reads version {MANIFEST_VERSION}; re-plan the study")
+        raise ManifestError(f"{path}: manifest format version "
+                            f"{_printed(data.get('format_version'))}, this sdsm reads version "
+                            f"{MANIFEST_VERSION}; re-plan the study")
     if data.get("sdsm_version") != _version():
-        raise ManifestError(f"{path}: planned with sdsm {data.get('sdsm_version')}, this is sdsm "
-                            f"{_version()}; re-plan with sdsm batch plan (results of different "
-                            "versions are not mixed)")
+        raise ManifestError(f"{path}: planned with sdsm {_printed(data.get('sdsm_version'))}, "
+                            f"this is sdsm {_version()}; re-plan with sdsm batch plan (results "
+                            "of different versions are not mixed)")
     _check_structure(path, data)
     _check_digests(path, data)
     study = data["study"]
