@@ -103,16 +103,28 @@ def poll() -> None:
         raise Terminated(signum)
 
 
+def _install(signums) -> dict:
+    """Put :func:`_handler` on ``signums`` (from the main thread only: elsewhere Python cannot
+    set handlers) and return the handlers it replaced, for :func:`_restore`."""
+    previous = {}
+    if threading.current_thread() is threading.main_thread():
+        previous = {s: signal.getsignal(s) for s in signums}
+        for signum in signums:
+            signal.signal(signum, _handler)
+    return previous
+
+
+def _restore(previous: dict) -> None:
+    for signum, handler in previous.items():
+        signal.signal(signum, handler if handler is not None else signal.SIG_DFL)
+
+
 @contextlib.contextmanager
 def deferred():
     """Within the block ``SIGTERM`` and ``SIGINT`` are noted, and raised by :func:`poll` (or
     at the end of the block, when no poll came after them). Inside :func:`armed`, ``SIGTERM``
     also requests the stop as there."""
-    previous = {}
-    if threading.current_thread() is threading.main_thread():
-        previous = {s: signal.getsignal(s) for s in DEFERRED}
-        for signum in DEFERRED:
-            signal.signal(signum, _handler)
+    previous = _install(DEFERRED)
     if not _state["deferred"]:
         _state["pending"] = 0
     if _state["armed"] and _state["requested"] and not _state["taken"]:
@@ -125,8 +137,7 @@ def deferred():
         yield
     finally:
         _state["deferred"] -= 1
-        for signum, handler in previous.items():
-            signal.signal(signum, handler if handler is not None else signal.SIG_DFL)
+        _restore(previous)
     if not _state["deferred"] and _state["pending"]:
         signum, _state["pending"] = _state["pending"], 0
         if signum == signal.SIGINT:
@@ -179,11 +190,7 @@ def armed():
     Installs the handler when called from the main thread (restoring the previous handlers
     afterwards) and clears any earlier request on entry of the outermost block.
     """
-    previous = {}
-    if threading.current_thread() is threading.main_thread():
-        previous = {s: signal.getsignal(s) for s in SIGNALS}
-        for signum in SIGNALS:
-            signal.signal(signum, _handler)
+    previous = _install(SIGNALS)
     if not _state["armed"]:
         _state["requested"] = 0
         _state["taken"] = False
@@ -194,8 +201,7 @@ def armed():
         _state["armed"] -= 1
         if not _state["armed"]:
             _unwatch()
-        for signum, handler in previous.items():
-            signal.signal(signum, handler if handler is not None else signal.SIG_DFL)
+        _restore(previous)
 
 
 __all__ = ["DEFERRED", "GRACE", "SIGNALS", "Terminated", "armed", "deferred", "install", "poll",
