@@ -126,3 +126,32 @@ excitations:
 {solver}
 output: {{grid_points: 11}}
 """
+
+
+def alpha(model, times, rho=0.9, max_step=None, *, implementation=None, y0=None, loop=None):
+    """``(z, z', counts)`` of ``generalized_alpha`` on the output ``times`` through the
+    integrator contract (:func:`sdsm.solve.integrators.create`, ``implementation``
+    ``"reference"``, ``"variant"`` or None for the registry's rule) and the run's loop
+    (:func:`sdsm.solve.integrate.advance`); ``loop`` (a ``SimpleNamespace`` with ``counts``,
+    ``y``, ``end`` and ``k``) keeps what was filled when the run fails."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from sdsm.solve import integrators
+    from sdsm.solve.integrate import advance, initial_state
+
+    n = model.n
+    times = np.asarray(times, dtype=float)
+    settings = SimpleNamespace(method="generalized_alpha", spectral_radius=rho,
+                               max_step=max_step, rtol=1e-3, atol=1e-6)
+    y0 = np.concatenate(initial_state(model)) if y0 is None else np.asarray(y0, dtype=float)
+    if loop is None:
+        loop = SimpleNamespace()
+    loop.counts, loop.y = dict(nfev=0, njev=0, nlu=0, steps=0), np.empty((times.size, 2 * n))
+    loop.end, loop.k = times.size, 1
+    loop.y[0] = y0[: 2 * n]
+    integrator = integrators.create(model, settings, times[0], y0, times[-1], grid=times,
+                                    implementation=implementation)
+    advance(integrator, times, loop, "generalized_alpha", None, lambda: False)
+    return loop.y[:, :n], loop.y[:, n:], dict(loop.counts)

@@ -5,18 +5,18 @@ from __future__ import annotations
 import numpy as np
 
 from sdsm.solve import batched
-from sdsm.solve import integrate
+from sdsm.assembly import model as assembled
 
 
 def poison_rhs_after(monkeypatch, t0: float) -> None:
     """The first-order right-hand side is NaN for ``t > t0`` (an ODE integrator then fails)."""
-    real = integrate.first_order
+    real = assembled.first_order
 
     def poisoned(model):
         fun, jac = real(model)
         return (lambda t, y: fun(t, y) * (np.nan if t > t0 else 1.0)), jac
 
-    monkeypatch.setattr(integrate, "first_order", poisoned)
+    monkeypatch.setattr(assembled, "first_order", poisoned)
 
 
 def poison_alpha_loads_after(monkeypatch, t0: float) -> None:
@@ -25,8 +25,8 @@ def poison_alpha_loads_after(monkeypatch, t0: float) -> None:
     per-step loads ``g`` of a shared map (run by the time-invariant filter)."""
     real = batched._maps_of
 
-    def poisoned(kernel, C, L, ts, hs, constants, steady, work=None):
-        T, B = real(kernel, C, L, ts, hs, constants, steady, work)
+    def poisoned(kernel, C, L, ts, hs, constants, steady, work=None, load=None):
+        T, B = real(kernel, C, L, ts, hs, constants, steady, work, load)
         if B is None:
             T = T.copy()
             T[ts > t0, :, -1] = np.nan

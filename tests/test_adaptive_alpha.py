@@ -3,6 +3,7 @@ local error constant against the exact one-step error, its error in units of the
 against converged DOP853 runs, the work it spends (steps ~ tol^(-1/2), bounded right-hand
 sides), law breakpoints, exact resumption from a checkpoint and the step-by-step API."""
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -56,8 +57,9 @@ def test_error_constant_is_the_one_step_displacement_error(rho):
     for h in (1e-2, 5e-3, 2.5e-3):
         a = -omega**2 * z(t0 + (am - af) * h)
         y0 = [z(t0), omega * math.cos(omega * t0), a]
-        step = AdaptiveAlpha(_Oscillator(omega), t0, y0, t0 + h, rtol=1.0, atol=1.0,
-                             rho_inf=rho, first_step=h)
+        settings = SimpleNamespace(rtol=1.0, atol=1.0, spectral_radius=rho, max_step=None)
+        step = AdaptiveAlpha(SimpleNamespace(kernel=_Oscillator(omega)), settings, t0, y0,
+                             t0 + h, first_step=h)
         step.step()
         assert step.t == t0 + h
         jerk = -omega**3 * math.cos(omega * t0)

@@ -137,9 +137,9 @@ def test_a_case_failing_mid_run_is_recorded_with_its_partial_result_and_the_othe
     turns NaN after t = 0.5 s (standing in for a blow-up; a rope going slack is found when
     the study is planned, and runs the same way: tests/test_batch_safety.py): its integrator fails, its result up to then is kept and flagged,
     the other cases finish."""
-    import sdsm.solve.integrate as integrate
+    import sdsm.assembly.model as assembled
 
-    real = integrate.first_order
+    real = assembled.first_order
     calls = []
 
     def poisoned(model):
@@ -149,7 +149,7 @@ def test_a_case_failing_mid_run_is_recorded_with_its_partial_result_and_the_othe
             return fun, jac
         return (lambda t, y: fun(t, y) * (np.nan if t > 0.5 else 1.0)), jac
 
-    monkeypatch.setattr(integrate, "first_order", poisoned)
+    monkeypatch.setattr(assembled, "first_order", poisoned)
     Path("fail.yaml").write_text(FAILING_STUDY, encoding="utf-8")
     res = invoke("sweep", "fail.yaml", "-o", "out")
     assert res.exit_code == 1

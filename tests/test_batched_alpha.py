@@ -1,7 +1,8 @@
-"""The batched generalized-alpha path (sdsm.solve.batched) takes the steps of the generic
-integrator: same states to round-off on shipped cases (varying length, constant length, beam
-with rigid body, general mass), on non-uniform grids and across chunk boundaries; it stops on
-request between chunks and reports a non-finite state with its time."""
+"""The batched variant of generalized-alpha (sdsm.solve.batched.BatchedAlpha) under the
+integrator contract takes the steps of the reference implementation: same states to round-off
+on shipped cases (varying length, constant length, beam with rigid body, general mass), on
+non-uniform grids and across chunk boundaries; it stops on request between chunks and reports a
+non-finite state with its time."""
 from pathlib import Path
 
 import numpy as np
@@ -10,9 +11,10 @@ import pytest
 import sdsm
 from sdsm.errors import PhysicsError
 from sdsm.solve import batched
-from sdsm.solve.generalized_alpha import Stopped, integrate_model, integrate_stepwise
+from sdsm.errors import Interrupted
 from sdsm.solve.integrate import initial_state, output_times
 
+from helpers import alpha
 from test_generalized_alpha import assert_model_path_equals_generic
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
@@ -28,7 +30,7 @@ def forced(monkeypatch, request):
     """Batched for every size, with small chunks that end inside output intervals and
     coefficient-table blocks that end inside chunks; the time-invariant chunks by the step loop
     or by the Schur-basis filter (sdsm.solve.lti)."""
-    monkeypatch.setattr(batched, "MAX_BATCHED_N", 10_000)
+    monkeypatch.setattr(batched, "preferred", lambda model, load=None: True)
     monkeypatch.setattr(batched, "MAX_CHUNK", 7)
     monkeypatch.setattr(batched, "TABLE_STEPS", 10)
     monkeypatch.setattr(batched, "MAX_STEADY_CHUNK", 7)
@@ -43,81 +45,99 @@ def test_batched_equals_the_generic_integrator(forced, case, end):
     """Moving length with prescribed sway (pencil mass), constant length, beam + rigid body
     with rail laws, two ropes with weights (general mass): states agree to round-off relative to
     their size (the bounds of test_generalized_alpha's fused-path test)."""
-    assert_model_path_equals_generic(case, end)
+    assert_model_path_equals_generic(case, end, "variant")
 
 
 def test_non_uniform_grid_and_step_sizes(forced):
     """Output intervals of different lengths, each split into its own number of sub-steps."""
     model = _model("travel_lateral", 3.0, "components.hoist.trials=4")
     times = np.concatenate([np.linspace(0.0, 1.0, 11), np.linspace(1.03, 3.0, 40)])
-    z0, zd0 = initial_state(model)
-    ref = integrate_stepwise(model.kernel, times, z0, zd0, 0.6, 0.012)
-    got = integrate_model(model.kernel, times, z0, zd0, 0.6, 0.012)
+    ref = alpha(model, times, 0.6, 0.012, implementation="reference")
+    got = alpha(model, times, 0.6, 0.012, implementation="variant")
     assert got[2]["steps"] == ref[2]["steps"] > times.size
     scale = np.abs(ref[0]).max()
     assert np.abs(got[0] - ref[0]).max() <= 1e-10 * scale
     assert np.abs(got[1] - ref[1]).max() <= 1e-8 * np.abs(ref[1]).max()
 
 
-def test_small_models_take_the_batched_path_through_sdsm_run(monkeypatch):
-    """A case run with solver.method generalized_alpha goes through sdsm.solve.batched."""
-    model = _model("hanging_rope_lateral", 0.4, "components.hoist.trials=4",
-                   "solver.method=generalized_alpha", "solver.max_step=0.005")
-    assert model.n <= batched.MAX_BATCHED_N
+def test_the_registry_rule_picks_the_variant_for_small_models(monkeypatch):
+    """A case run with solver.method generalized_alpha goes through BatchedAlpha at 23
+    coordinates (the rule: n <= 24) and through the reference above; the result equals the
+    reference implementation's."""
+    from sdsm.solve import integrators
+
+    model = _model("hanging_rope_lateral", 0.4, "solver.method=generalized_alpha",
+                   "solver.max_step=0.005")
+    assert model.n == 23 and batched.preferred(model)
+    assert integrators.select("generalized_alpha", model) is batched.BatchedAlpha
+    big = _model("mine_conveyance", 0.1)
+    assert big.n > batched.BATCHED_N
+    assert integrators.select("generalized_alpha", big) is not batched.BatchedAlpha
     calls = []
-    original = batched.integrate
+    original = batched.BatchedAlpha.step
 
-    def spy(*args, **kwargs):
+    def spy(self):
         calls.append(1)
-        return original(*args, **kwargs)
+        return original(self)
 
-    monkeypatch.setattr(batched, "integrate", spy)
+    monkeypatch.setattr(batched.BatchedAlpha, "step", spy)
     result = sdsm.run(model)
-    assert calls == [1]
-    times = result.time
-    z0, zd0 = initial_state(model)
-    ref = integrate_stepwise(model.kernel, times, z0, zd0, 0.9, 0.005)
+    assert calls
+    ref = alpha(model, result.time, 0.9, 0.005, implementation="reference")
     assert np.abs(result.z - ref[0]).max() <= 1e-10 * np.abs(ref[0]).max()
 
 
 def test_stop_between_chunks_and_continue_from_the_last_output(forced):
-    """``stop()`` is asked between chunks; the run stops with the state at the last output it
-    completed (:class:`Stopped`), the outputs so far equal the full run's, and continuing from
-    that state (``start``) gives the full run's outputs to round-off."""
-    model = _model("travel_lateral", 2.0, "components.hoist.trials=4")
-    times = output_times(model.t_span[0], 2.0, 0.05)
-    z0, zd0 = initial_state(model)
-    full = integrate_model(model.kernel, times, z0, zd0, 0.8, 0.01)
+    """``stop()`` is asked between chunks (one step of the contract each); the run stops with
+    the state at the last output it completed (the checkpoint of :class:`Interrupted`), the
+    outputs so far equal the full run's, and continuing from the checkpoint gives the full
+    run's outputs to round-off."""
+    model = _model("travel_lateral", 2.0, "components.hoist.trials=4",
+                   "solver.method=generalized_alpha", "solver.max_step=0.01",
+                   "solver.spectral_radius=0.8")
+    full = sdsm.run(model)
     asked = []
 
     def stop():
         asked.append(1)
-        return len(asked) >= 3
+        return len(asked) >= 4
 
-    z, zd = np.empty_like(full[0]), np.empty_like(full[1])
-    with pytest.raises(Stopped) as info:
-        integrate_model(model.kernel, times, z0, zd0, 0.8, 0.01, stop=stop, out=(z, zd))
-    k, d, v, a, stats = info.value.start
-    assert len(asked) == 3
+    with pytest.raises(Interrupted) as info:
+        sdsm.run(model, stop=stop)
+    ckpt = info.value.checkpoint
+    k = ckpt.next_index
+    assert len(asked) == 4
     assert k == 1 + (3 * 7) // 5  # three chunks of seven steps, five steps an output interval
-    assert stats["steps"] == 3 * 7
-    assert np.array_equal(z[:k], full[0][:k]) and np.array_equal(zd[:k], full[1][:k])
-    assert np.array_equal(d, full[0][k - 1]) and np.array_equal(v, full[1][k - 1])
-    rest = integrate_model(model.kernel, times, None, None, 0.8, 0.01, start=info.value.start,
-                           out=(z, zd))
-    scale = np.abs(full[0]).max()
-    assert np.abs(rest[0] - full[0]).max() <= 1e-12 * scale
-    assert rest[2]["steps"] == 3 * 7 + 5 * (times.size - k)  # the steps after output k - 1
+    assert ckpt.counts["steps"] == 3 * 7
+    assert np.array_equal(ckpt.z, full.z[:k]) and np.array_equal(ckpt.zdot, full.zdot[:k])
+    n = model.n
+    assert np.array_equal(ckpt.state[:n], full.z[k - 1])
+    assert ckpt.time == full.time[k - 1]
+    rest = sdsm.run(model, resume_from=ckpt)
+    scale = np.abs(full.z).max()
+    assert np.abs(rest.z - full.z).max() <= 1e-12 * scale
+    # the steps after output k - 1, added to the checkpoint's
+    assert rest.stats["steps"] == 3 * 7 + 5 * (full.time.size - k)
 
 
 def test_non_finite_state_names_the_time(forced):
+    """A state that is not finite after the first chunk: the step ends at the last finite
+    output (here none after the start) and the next step raises the error with the time of the
+    first non-finite output."""
+    from types import SimpleNamespace
+
     model = _model("travel_lateral", 1.0, "components.hoist.trials=4")
     times = output_times(model.t_span[0], 1.0, 0.05)
     z0, zd0 = initial_state(model)
     z0 = z0.copy()
     z0[0] = np.nan
+    settings = SimpleNamespace(spectral_radius=0.8, max_step=0.01)
+    integrator = batched.BatchedAlpha(model, settings, times[0], np.concatenate([z0, zd0]),
+                                      times[-1], grid=times)
+    integrator.step()
+    assert integrator.t == times[0] and integrator.values(np.array([])).shape == (2 * model.n, 0)
     with pytest.raises(PhysicsError, match="non-finite") as info:
-        integrate_model(model.kernel, times, z0, zd0, 0.8, 0.01)
+        integrator.step()
     assert info.value.time == pytest.approx(times[1])
 
 

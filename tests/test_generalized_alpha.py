@@ -9,7 +9,9 @@ import pytest
 
 import sdsm
 from sdsm.errors import CaseError
-from sdsm.solve.generalized_alpha import integrate, parameters, spectral_radius
+from alpha_reference import integrate
+from helpers import alpha
+from sdsm.solve.generalized_alpha import parameters, spectral_radius
 
 from helpers import hanging_rope, moving_string
 
@@ -181,24 +183,28 @@ def test_high_mode_damping_is_controlled_by_rho_inf(rho_inf):
     assert np.abs(amp / amp[0] - 1.0).max() < 1e-6
 
 
-@pytest.mark.parametrize("case, end", [("travel_lateral", 8.0), ("car_compensated_axial", 0.5),
-                                       ("mine_conveyance", 1.0)])
-def test_fused_model_path_equals_the_generic_integrator(case, end):
-    """integrate_model (fused kernel, preassembled Newmark maps, dgesv) takes the same steps as
-    the generic integrate on Model.reference_matrices: the states agree to round-off relative
-    to their size (one-factor and general mass paths, prescribed motion, moving lengths).
-    Velocities carry the round-off of the stiff high modes amplified by cond(M) ~ 1e9 in both
-    paths, hence their looser bound (an algorithmic slip gives O(1) differences)."""
-    assert_model_path_equals_generic(case, end)
+@pytest.mark.parametrize("case, end, implementation", [
+    ("travel_lateral", 8.0, "reference"), ("car_compensated_axial", 0.5, "reference"),
+    ("mine_conveyance", 1.0, "reference"),
+    # the variant where the registry's rule takes it (n <= 24: 15 and 18 coordinates)
+    ("travel_lateral", 8.0, "variant"), ("car_compensated_axial", 0.5, "variant")])
+def test_both_implementations_equal_the_textbook_scheme(case, end, implementation):
+    """Both implementations of ``generalized_alpha`` (the step-by-step reference on the fused
+    kernel with preassembled Newmark maps and dgesv, and the batched variant) take the steps of
+    the textbook scheme on the model's matrices (tests/alpha_reference.py): the states agree to
+    round-off relative to their size (one-factor and general mass paths, prescribed motion,
+    moving lengths). Velocities carry the round-off of the stiff high modes amplified by
+    cond(M) ~ 1e9 in both, hence their looser bound (an algorithmic slip gives O(1)
+    differences)."""
+    assert_model_path_equals_generic(case, end, implementation)
 
 
-def assert_model_path_equals_generic(case: str, end: float) -> None:
-    """integrate_model on the shipped ``case`` (to ``end``) against the generic integrate on
-    Model.reference_matrices, three steps an output: the same steps, states to round-off
-    (displacements 1e-9, velocities 1e-7 of their scale); also used for the batched path."""
+def assert_model_path_equals_generic(case: str, end: float, implementation=None) -> None:
+    """``generalized_alpha`` on the shipped ``case`` (to ``end``) through the integrator
+    contract against the textbook scheme on Model.matrices, three steps an output: the same
+    steps, states to round-off (displacements 1e-9, velocities 1e-7 of their scale)."""
     from pathlib import Path
 
-    from sdsm.solve.generalized_alpha import integrate_model
     from sdsm.solve.integrate import initial_state, output_times
 
     path = Path(__file__).resolve().parents[1] / "cases" / f"{case}.yaml"
@@ -206,8 +212,8 @@ def assert_model_path_equals_generic(case: str, end: float) -> None:
     step = model.meta.solver.output_step
     times = output_times(model.t_span[0], end, step)
     z0, zd0 = initial_state(model)
-    ref = integrate(model.reference_matrices, times, z0, zd0, 0.8, step / 3)
-    got = integrate_model(model.kernel, times, z0, zd0, 0.8, step / 3)
+    ref = integrate(model.matrices, times, z0, zd0, 0.8, step / 3)
+    got = alpha(model, times, 0.8, step / 3, implementation=implementation)
     assert got[2]["steps"] == ref[2]["steps"] == 3 * (times.size - 1)
     scale = np.abs(ref[0]).max()
     assert scale > 0

@@ -3,8 +3,10 @@ generalized-alpha path: the states equal the step-by-step recurrence and the ste
 integrator to round-off (modal path and Schur fallback, undamped and damped, across chunks and
 stop/resume); the Schur path is taken exactly when the eigenvectors are ill-conditioned; a
 non-finite load or map is reported with its time."""
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,8 +14,10 @@ import pytest
 import sdsm
 from sdsm.errors import PhysicsError
 from sdsm.solve import batched, lti
-from sdsm.solve.generalized_alpha import Stopped, integrate_model, integrate_stepwise
+from sdsm.errors import Interrupted
 from sdsm.solve.integrate import initial_state, output_times
+
+from helpers import alpha
 
 SWAY = """
 name: sway
@@ -73,12 +77,12 @@ def _run(trials, end, rho, h, damper=""):
     model = sdsm.build(sdsm.case_from_text(SWAY.format(trials=trials, end=end, damper=damper)))
     times = output_times(model.t_span[0], end, 0.05)
     z0, zd0 = initial_state(model)
-    ref = integrate_stepwise(model.kernel, times, z0, zd0, rho, h)
+    ref = alpha(model, times, rho, h, implementation="reference")
     return model, times, z0, zd0, ref
 
 
 def _close(got, ref, tol, steps=True):
-    assert got[2]["steps"] == ref[2]["steps"] or not steps
+    assert not steps or got[2]["steps"] == ref[2]["steps"]
     for a, b in zip(got[:2], ref[:2]):
         scale = np.abs(b).max()
         assert scale > 0
@@ -105,7 +109,7 @@ def test_constant_length_runs_equal_the_stepwise_integrator(monkeypatch, damper,
         return original(self, *args)
 
     monkeypatch.setattr(lti.StepFilter, "run", spy)
-    got = integrate_model(model.kernel, times, z0, zd0, rho, h)
+    got = alpha(model, times, rho, h, implementation="variant")
     assert forms and all(f.modal == modal for f in forms)
     _close(got, ref, 1e-10)
 
@@ -117,24 +121,28 @@ def test_stop_and_resume_in_long_time_invariant_chunks(monkeypatch):
     by the round-off of their step sizes)."""
     monkeypatch.setattr(batched, "MAX_CHUNK", 100)
     monkeypatch.setattr(batched, "MAX_STEADY_CHUNK", 500)
-    model, times, z0, zd0, _ = _run(3, 12.0, 0.8, 0.004)
-    full = integrate_model(model.kernel, times, z0, zd0, 0.8, 0.004)
+    text = SWAY.format(trials=3, end=12.0, damper="").replace(
+        "output_step: 0.05}", "output_step: 0.05, method: generalized_alpha, max_step: 0.004, "
+        "spectral_radius: 0.8}")
+    model = sdsm.build(sdsm.case_from_text(text))
+    assert batched.preferred(model)
+    full = sdsm.run(model)
     asked = []
 
     def stop():
         asked.append(1)
-        return len(asked) >= 2
+        return len(asked) >= 3
 
-    z, zd = np.empty_like(full[0]), np.empty_like(full[1])
-    with pytest.raises(Stopped) as info:
-        integrate_model(model.kernel, times, z0, zd0, 0.8, 0.004, stop=stop, out=(z, zd))
-    k, d, v, a, stats = info.value.start
-    assert stats["steps"] == 100 + 500 and k == 1 + 600 // 13  # 13 steps an output
-    assert np.array_equal(z[:k], full[0][:k]) and np.array_equal(d, full[0][k - 1])
-    rest = integrate_model(model.kernel, times, None, None, 0.8, 0.004, start=info.value.start,
-                           out=(z, zd))
-    assert rest[2]["steps"] == 600 + 13 * (times.size - k)  # the steps after output k - 1
-    _close(rest, full, 1e-10, steps=False)
+    with pytest.raises(Interrupted) as info:
+        sdsm.run(model, stop=stop)
+    ckpt = info.value.checkpoint
+    k = ckpt.next_index
+    assert ckpt.counts["steps"] == 100 + 500 and k == 1 + 600 // 13  # 13 steps an output
+    assert np.array_equal(ckpt.z, full.z[:k]) and np.array_equal(ckpt.state[:model.n],
+                                                                  full.z[k - 1])
+    rest = sdsm.run(model, resume_from=ckpt)
+    assert rest.stats["steps"] == 600 + 13 * (full.time.size - k)  # the steps after k - 1
+    _close((rest.z, rest.zdot, {}), (full.z, full.zdot, {}), 1e-10, steps=False)
 
 
 def test_long_chunks_stop_where_the_length_starts_and_resume_after_it(monkeypatch):
@@ -150,7 +158,7 @@ def test_long_chunks_stop_where_the_length_starts_and_resume_after_it(monkeypatc
     model = sdsm.build(sdsm.case_from_text(text))
     times = output_times(model.t_span[0], 6.0, 0.05)
     z0, zd0 = initial_state(model)
-    ref = integrate_stepwise(model.kernel, times, z0, zd0, 0.8, 0.005)
+    ref = alpha(model, times, 0.8, 0.005, implementation="reference")
     chunks = []
     original = batched._advance
 
@@ -159,7 +167,7 @@ def test_long_chunks_stop_where_the_length_starts_and_resume_after_it(monkeypatc
         return original(T, B, state, rows, work)
 
     monkeypatch.setattr(batched, "_advance", spy)
-    got = integrate_model(model.kernel, times, z0, zd0, 0.8, 0.005)
+    got = alpha(model, times, 0.8, 0.005, implementation="variant")
     _close(got, ref, 1e-10)
     # 1 s standing = 200 steps (the step ending past t = 1 s already moves): chunks of 16 and
     # 128 steps and the head of a 400-step candidate; then 16-step chunks while it moves
@@ -173,22 +181,24 @@ def test_non_finite_load_in_a_filtered_chunk_names_the_time(monkeypatch):
     """A load that turns NaN after t = 2.02 s inside a long time-invariant chunk: the error
     names the next output time and the outputs before it equal the clean run's."""
     model, times, z0, zd0, _ = _run(3, 4.0, 0.8, 0.005)
-    clean = integrate_model(model.kernel, times, z0, zd0, 0.8, 0.005)
+    clean = alpha(model, times, 0.8, 0.005, implementation="variant")
     real = batched._maps_of
 
-    def poisoned(kernel, C, L, ts, hs, constants, steady, work=None):
-        T, B = real(kernel, C, L, ts, hs, constants, steady, work)
+    def poisoned(kernel, C, L, ts, hs, constants, steady, work=None, load=None):
+        T, B = real(kernel, C, L, ts, hs, constants, steady, work, load)
         assert B is not None and ts.size > batched.MIN_FILTER_STEPS
         g = B[1].copy()
         g[ts > 2.02] = np.nan
         return T, (B[0], g)
 
     monkeypatch.setattr(batched, "_maps_of", poisoned)
-    z, zd = np.full_like(clean[0], 7.0), np.full_like(clean[1], 7.0)
+    from types import SimpleNamespace
+
+    loop = SimpleNamespace()
     with pytest.raises(PhysicsError, match="non-finite") as info:
-        integrate_model(model.kernel, times, z0, zd0, 0.8, 0.005, out=(z, zd))
-    assert info.value.time == pytest.approx(2.05) and info.value.reached == 41
-    assert np.array_equal(z[:41], clean[0][:41])
+        alpha(model, times, 0.8, 0.005, implementation="variant", loop=loop)
+    assert info.value.time == pytest.approx(2.05) and loop.k == 41
+    assert np.array_equal(loop.y[:41, :model.n], clean[0][:41])
 
 
 def test_a_non_finite_step_map_takes_the_step_loop(monkeypatch):
@@ -197,15 +207,15 @@ def test_a_non_finite_step_map_takes_the_step_loop(monkeypatch):
     model, times, z0, zd0, _ = _run(3, 2.0, 0.8, 0.005)
     real = batched._maps_of
 
-    def poisoned(kernel, C, L, ts, hs, constants, steady, work=None):
-        T, B = real(kernel, C, L, ts, hs, constants, steady, work)
+    def poisoned(kernel, C, L, ts, hs, constants, steady, work=None, load=None):
+        T, B = real(kernel, C, L, ts, hs, constants, steady, work, load)
         T = T.copy()
         T[0, 0] = np.nan
         return T, B
 
     monkeypatch.setattr(batched, "_maps_of", poisoned)
     with pytest.raises(PhysicsError, match="non-finite") as info:
-        integrate_model(model.kernel, times, z0, zd0, 0.8, 0.005)
+        alpha(model, times, 0.8, 0.005, implementation="variant")
     assert info.value.time == pytest.approx(times[1])
 
 
@@ -217,19 +227,21 @@ def test_the_filter_runs_without_scipy_signal():
     script = (
         "import sys, sdsm\n"
         "from sdsm.solve import lti\n"
-        "from sdsm.solve.generalized_alpha import integrate_model\n"
+        "from helpers import alpha\n"
         "from sdsm.solve.integrate import initial_state, output_times\n"
         "calls, run = [], lti.StepFilter.run\n"
         "lti.StepFilter.run = lambda self, *a: calls.append(1) or run(self, *a)\n"
         f"model = sdsm.build(sdsm.case_from_text({SWAY.format(trials=3, end=2.0, damper='')!r}))\n"
         "times = output_times(model.t_span[0], 2.0, 0.05)\n"
         "z0, zd0 = initial_state(model)\n"
-        "integrate_model(model.kernel, times, z0, zd0, 0.8, 0.05)\n"
+        "alpha(model, times, 0.8, 0.05, implementation='variant')\n"
         "print(len(calls) > 0, 'scipy.signal' in sys.modules)\n"
-        "integrate_model(model.kernel, times, z0, zd0, 0.8, 0.005)\n"
+        "alpha(model, times, 0.8, 0.005, implementation='variant')\n"
         "print(len(calls) > 0, 'scipy.signal' in sys.modules)\n")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [str(Path(__file__).parent)] + os.environ.get("PYTHONPATH", "").split(os.pathsep)))
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                         check=True).stdout.split()
+                         check=True, env=env).stdout.split()
     assert out == ["False", "False", "True", "False"]
 
 

@@ -40,11 +40,16 @@ HANGING = [("components.car.mass=1500.0", "components.hoist.linear_density=2.0")
                              ("components.hoist.linear_density=3.0",)],
      ("solver.end_time=3.0",)),
 ])
-def test_stacked_equals_case_by_case(name, variants, common):
-    """Coordinates to 1e-12 relative; velocities to 1e-11: the high string modes amplify
-    round-off, so that the case-by-case paths themselves (batched, stepwise, the reference
-    :func:`sdsm.solve.generalized_alpha.integrate`) differ by up to 5e-12 in ``z'`` here."""
-    from sdsm.solve import generalized_alpha
+def test_stacked_equals_case_by_case(name, variants, common, monkeypatch):
+    """Against each case run alone by the reference implementation (step by step, one LU
+    solve a step, as the stacked group solves): coordinates to 1e-12 relative; velocities to
+    1e-11: the high string modes amplify round-off, so that the case-by-case implementations
+    themselves (stepwise and the textbook scheme of tests/alpha_reference.py) differ by up to
+    5e-12 in ``z'`` here (the batched variant's explicit inverses, up to 4e-9)."""
+    from alpha_reference import integrate
+    from sdsm.solve import batched
+
+    monkeypatch.setattr(batched, "preferred", lambda model, load=None: False)
 
     models = _models(name, variants, *common)
     group = run_group(models)
@@ -53,8 +58,8 @@ def test_stacked_equals_case_by_case(name, variants, common):
         assert got.time.shape == alone.time.shape
         # the round-off spread of the case-by-case paths: the reference integrator against the
         # shipped one (the lengthening rope's stiff high modes amplify round-off to 1e-11)
-        ref_z, ref_zd, _ = generalized_alpha.integrate(model.matrices, alone.time, alone.z[0],
-                                                       alone.zdot[0], 0.9)
+        ref_z, ref_zd, _ = integrate(model.matrices, alone.time, alone.z[0], alone.zdot[0],
+                                     0.9)
         spread = max(_rel(ref_z, alone.z), _rel(ref_zd, alone.zdot))
         assert _rel(got.z, alone.z) < max(1e-12, 3 * spread)
         assert _rel(got.zdot, alone.zdot) < max(1e-11, 3 * spread)

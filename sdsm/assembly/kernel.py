@@ -255,7 +255,7 @@ class Kernel:
     def structural(self, t: float, wm: float, wg: float, wk: float, state: np.ndarray):
         """``(A, r)`` of one implicit structural step at ``t``: ``A = wm M + wg G + wk K`` and
         ``r = f - M a - G v - K d`` for ``state = [d, v, a]`` (see
-        :func:`sdsm.solve.generalized_alpha.integrate_model`)."""
+        :class:`sdsm.solve.generalized_alpha.FixedAlpha`)."""
         c, n = self.fill(t), self.n
         scale = self._scale.get((wm, wg, wk))
         if scale is None:

@@ -42,6 +42,13 @@ class Method:
     stability: float | None = None
     """Imaginary-axis extent of an explicit method's stability region (module doc)."""
 
+    @property
+    def restarts(self) -> bool:
+        """Whether a law breakpoint ends a segment (a new integrator starts there, so no step
+        straddles a jump of a law's jerk); a fixed-step method steps on the output grid
+        instead."""
+        return self.family != "fixed_structural"
+
 
 METHODS = {m.name: m for m in (
     Method("RK45", "explicit", stability=3.3),

@@ -284,7 +284,7 @@ def _fits(ckpt: Checkpoint, path, model) -> None:
     tol = 1e-9 * max(1.0, abs(float(grid[-1])))
     if s.method not in FIXED_STEP:
         # the segments the scipy loop integrates: law breakpoints end them
-        # (sdsm.solve.integrate._march_ode); the time lies in its segment
+        # (sdsm.solve.integrate, Method.restarts); the time lies in its segment
         t_end = float(grid[-1])
         bounds = [float(b) for b in model.meta.breakpoints if b < t_end] + [t_end]
         segments = len(bounds)

@@ -64,10 +64,10 @@ used (they lag ``z''`` by ``(alpha_m - alpha_f) h``, which would make a quintic 
 A law breakpoint ends a segment, as for the scipy methods: a new integrator starts there from
 ``(z, z')`` with the acceleration of the equations of motion.
 
-The integrator follows scipy's ``OdeSolver`` interface (``step()``, ``t``, ``t_old``, ``y``,
-``t_bound``, ``status``, ``dense_output()``, ``nfev``, ``njev``, ``nlu``, ``h_abs``), so the
-loop of :mod:`sdsm.solve.integrate` drives it as it drives the scipy methods; ``state`` is the
-checkpoint state ``(z, z', a)`` from which a resumed run repeats the uninterrupted one exactly.
+The integrator implements the contract of :mod:`sdsm.solve.integrators` (scipy's ``OdeSolver``
+interface plus ``values``, ``state`` and ``nsteps``), so the loop of :mod:`sdsm.solve.integrate`
+drives it as it drives the scipy methods; ``state`` is the checkpoint state ``(z, z', a)`` from
+which a resumed run repeats the uninterrupted one exactly.
 
 >>> from sdsm.solve.adaptive_alpha import error_constant
 >>> round(error_constant(1.0) * 12, 12)
@@ -100,43 +100,46 @@ def _rms(x: np.ndarray) -> float:
 class AdaptiveAlpha:
     """Generalized-alpha with error control on one segment ``[t0, t_bound]``.
 
-    Parameters
+    Parameters (the integrator contract, :mod:`sdsm.solve.integrators`)
     ----------
-    kernel : Kernel
-        The model's :attr:`~sdsm.assembly.model.Model.kernel`.
+    model : Model
+        Its :attr:`~sdsm.assembly.model.Model.kernel` is integrated (anything with the
+        kernel's ``n``, ``fill``, ``residual``, ``solve`` and ``structural``).
+    settings : Solver
+        ``rtol``, ``atol`` (as for scipy's methods, see the module docstring; ``atol`` in the
+        units of the coordinates), ``spectral_radius`` (``rho_inf``), ``max_step``.
     t0, t_bound : float
         Start and end of the segment [s].
     y0 : array
         ``[z, z']`` (the acceleration from the equations of motion) or ``[z, z', a]`` (a
         checkpoint state, continued as is).
-    rtol, atol : float
-        Tolerances, as for scipy's methods (see the module docstring); ``atol`` in the units of
-        the coordinates.
-    rho_inf : float
-        Spectral radius at infinity.
     span : float
         ``T`` of the error per unit step (default: ``t_bound - t0``): the run's span.
-    max_step, first_step : float, optional
-        Step bounds [s] as in scipy.
+    first_step : float, optional
+        The first step [s] (a resumed run's).
     load : array, optional
         A constant load added to ``f`` (the held actuator inputs of a controlled step).
+    grid
+        Not used (the steps are chosen by the error estimate, outputs interpolated).
     """
 
-    def __init__(self, kernel, t0: float, y0, t_bound: float, *, rtol: float, atol: float,
-                 rho_inf: float = 0.9, span: float | None = None, max_step: float = math.inf,
-                 first_step: float | None = None, load=None):
+    def __init__(self, model, settings, t0: float, y0, t_bound: float, *, grid=None,
+                 span: float | None = None, first_step: float | None = None, load=None):
+        kernel = model.kernel
         n = kernel.n
         self.kernel, self.n = kernel, n
-        self.am, self.af, self.gamma, self.beta = parameters(rho_inf)
-        self.C = error_constant(rho_inf)
-        self.rtol, self.atol = float(rtol), float(atol)
+        self.am, self.af, self.gamma, self.beta = parameters(
+            getattr(settings, "spectral_radius", 0.9))
+        self.C = error_constant(getattr(settings, "spectral_radius", 0.9))
+        self.rtol, self.atol = float(settings.rtol), float(settings.atol)
         self.t = self.t_old = float(t0)
         self.t_bound = float(t_bound)
         self.direction = 1.0
         self.span = float(span) if span is not None else self.t_bound - self.t
+        max_step = settings.max_step
         self.max_step = math.inf if max_step is None else float(max_step)
         self.load = None if load is None else np.asarray(load, dtype=float)
-        self.nfev = self.njev = self.nlu = self.nrejected = 0
+        self.nfev = self.njev = self.nlu = self.nrejected = self.nsteps = 0
         y0 = np.asarray(y0, dtype=float)
         self.d, self.v = y0[:n].copy(), y0[n:2 * n].copy()
         self.a = y0[2 * n:3 * n].copy() if y0.size == 3 * n else self._acceleration(
@@ -150,7 +153,7 @@ class AdaptiveAlpha:
         else:
             self.h_abs = 0.0
 
-    # ------------------------------------------------------------------ OdeSolver interface
+    # ------------------------------------------------------------------ the contract
     @property
     def y(self) -> np.ndarray:
         """``[z, z']`` at :attr:`t`."""
@@ -191,6 +194,7 @@ class AdaptiveAlpha:
         self.t = self.t_bound if last else t + h
         self.d, self.v, self.a = d, v, a
         self.h_abs = h * factor
+        self.nsteps += 1
         if last:
             self.status = "finished"
         return None
@@ -198,6 +202,10 @@ class AdaptiveAlpha:
     def dense_output(self) -> "Hermite":
         """The cubic Hermite interpolant of the last step."""
         return Hermite(self.t_old, self.t, self.d_old, self.v_old, self.d, self.v)
+
+    def values(self, times) -> np.ndarray:
+        """``[z; z']`` at ``times`` inside the last step (:meth:`dense_output`)."""
+        return self.dense_output()(times)
 
     # ------------------------------------------------------------------ internals
     def _attempt(self, t: float, h: float):
@@ -276,13 +284,4 @@ class Hermite:
         return np.vstack((z, zd))
 
 
-def solver(model, settings, t0: float, y0, t_bound: float, *, span: float,
-           first_step: float | None = None, load=None) -> AdaptiveAlpha:
-    """The integrator of ``model`` on ``[t0, t_bound]`` with the case's solver ``settings``
-    (``rtol``, ``atol``, ``spectral_radius``, ``max_step``)."""
-    return AdaptiveAlpha(model.kernel, t0, y0, t_bound, rtol=settings.rtol, atol=settings.atol,
-                         rho_inf=getattr(settings, "spectral_radius", 0.9), span=span,
-                         max_step=settings.max_step, first_step=first_step, load=load)
-
-
-__all__ = ["AdaptiveAlpha", "Hermite", "NAME", "error_constant", "solver"]
+__all__ = ["AdaptiveAlpha", "Hermite", "NAME", "error_constant"]

@@ -31,16 +31,15 @@ chunk of steps (bounded in memory, :data:`CHUNK_BYTES`):
    chunk while the matrices stay constant). Otherwise one small matrix-vector product
    per step in Python (the chunk's arrays are reused from chunk to chunk).
 
-The steps are the steps of :func:`sdsm.solve.generalized_alpha.integrate` (same times, same
-equations), so the states agree with it to round-off (``tests/test_batched_alpha.py``,
-``tests/test_lti.py``). The stacked inverse and product cost
-about ``8 n^3`` flops a step against ``2/3 n^3`` for one LU solve, so above
-:data:`MAX_BATCHED_N` coordinates (the measured crossover on the 2-core test machine) the
-step-by-step path (:func:`sdsm.solve.generalized_alpha.integrate_stepwise`) is used instead.
-Stop requests are asked between chunks, so a stopped run continues from its last output; in
-time-invariant chunks the continued run agrees with an uninterrupted one to round-off (the
-shared map of a chunk is built with the chunk's first step size, and equal output intervals'
-step sizes differ in the last bits), elsewhere bitwise.
+The steps are the steps of :class:`sdsm.solve.generalized_alpha.FixedAlpha` (same times, same
+equations), so the states agree with it to round-off (``tests/test_integrators.py``,
+``tests/test_lti.py``). The stacked inverse and product cost about ``8 n^3`` flops a step
+against ``2/3 n^3`` for one LU solve, so the registry takes this variant only for small models
+(:data:`RULE`). Stop requests are asked between chunks (a chunk is one step of the integrator
+contract), so a stopped run continues from its last output; in time-invariant chunks the
+continued run agrees with an uninterrupted one to round-off (the shared map of a chunk is built
+with the chunk's first step size, and equal output intervals' step sizes differ in the last
+bits), elsewhere bitwise.
 """
 from __future__ import annotations
 
@@ -56,8 +55,6 @@ CHUNK_BYTES = 32 * 2**20
 """Memory bound of one chunk's stacked arrays [bytes]."""
 MAX_CHUNK = 128
 """Most steps per chunk (small chunks stay in cache)."""
-MAX_BATCHED_N = 12
-"""Largest model size (coordinates) integrated in batches."""
 MAX_STEADY_CHUNK = 16384
 """Most steps per chunk while the matrices do not change (see :func:`steady_chunk_size`)."""
 MIN_FILTER_STEPS = 64
@@ -183,7 +180,7 @@ def _invariant_prefix(C, hs, ts) -> int:
     return int(same.size if same.all() else np.argmin(same))
 
 
-def _maps_of(kernel, C, L, ts, hs, constants, steady, work=None):
+def _maps_of(kernel, C, L, ts, hs, constants, steady, work=None, load=None):
     """:func:`_step_maps` from the coefficient table ``(C, L)``: ``(T, None)``, or when
     ``steady`` (the matrices and the step are those of the first step throughout)
     ``(T0, (W, g))`` with the load terms ``B[k] = W g[k]`` in factors (``W``: ``3n x n``,
@@ -198,10 +195,14 @@ def _maps_of(kernel, C, L, ts, hs, constants, steady, work=None):
         # time-invariant matrices over the chunk (e.g. a constant length): one step map
         # s_{k+1} = T0 s_k + W g_k, only the load term changes
         g = e[:, kernel.cia[rest]] @ (C[0, kernel.ria[rest]] * kernel.Ha[:, rest]).T
+        if load is not None:
+            g += load
         M, G, K = ((C[:1, kernel.pos[k]] @ kernel._flat[k]).reshape(1, n, n) for k in "MGK")
         ext = _maps(M, G, K, np.eye(n)[None], hs[:1], constants, n, ts, work)[0]
         return ext[:, : 3 * n], (ext[:, 3 * n:], g)
     g = (C[:, kernel.ria[rest]] * e[:, kernel.cia[rest]]) @ kernel.Ha[:, rest].T
+    if load is not None:
+        g += load
     M, G, K = ((C[:, kernel.pos[k]] @ kernel._flat[k]).reshape(nk, n, n) for k in "MGK")
     return _varying_maps(M, G, K, g, hs, constants, n, ts, work), None
 
@@ -311,77 +312,135 @@ def steady_chunk_size(kernel) -> int:
     return int(max(1, min(MAX_STEADY_CHUNK, CHUNK_BYTES // per_step)))
 
 
-def integrate(kernel, times: np.ndarray, s0: np.ndarray, counts: np.ndarray, constants, *,
-              label: str = "generalized_alpha",
-              progress: Callable[[float], None] | None = None,
-              should_stop: Callable[[], bool] | None = None, out=None):
-    """Generalized-alpha steps of ``kernel`` from the state ``s0 = [d, v, a]`` at ``times[0]``
-    (``counts[k]`` equal steps in output interval ``k``), filling ``(z, z')`` at ``times``
-    (``out``, or new arrays). Returns ``(z, z', steps, stop)``: ``stop`` is None for a run to
-    the end; when ``should_stop()`` (asked between chunks) returns true, the run ends and
-    ``stop = (k, s)``: outputs ``< k`` are filled and ``s = [d, v, a]`` is the state at output
-    ``k - 1`` (to continue from). A :class:`PhysicsError` carries ``reached``: the outputs
-    filled before the failure.
+RULE = ("n <= 24 coordinates: a batched step costs about 8 n^3 flops in stacked LAPACK calls "
+        "and a step-by-step one 2/3 n^3 flops plus the interpreter's cost of its dozen calls "
+        "(about 1e5 flops of time at the few GFlop/s of one core), so the batched step is the "
+        "cheaper while 22/3 n^3 < 1e5")
+"""The rule of the registry (:mod:`sdsm.solve.integrators`) that chooses :class:`BatchedAlpha`
+over the step-by-step :class:`~sdsm.solve.generalized_alpha.FixedAlpha`."""
+BATCHED_N = 24
+"""The size of :data:`RULE`: ``(1e5 * 3 / 22) ** (1 / 3)`` = 23.9, rounded."""
+
+
+def preferred(model, load=None) -> bool:
+    """:data:`RULE`."""
+    return model.n <= BATCHED_N
+
+
+class BatchedAlpha:
+    """Method ``generalized_alpha`` with its algebra done for a chunk of steps at once (module
+    docstring), under the integrator contract (:mod:`sdsm.solve.integrators`): one
+    :meth:`step` is one chunk, ending on an output time, and :meth:`values` gives the chunk's
+    outputs. The steps are those of :class:`~sdsm.solve.generalized_alpha.FixedAlpha`.
 
     Chunks: :func:`chunk_size` steps; after a time-invariant chunk the next may be 8 times
     longer, up to :func:`steady_chunk_size` (a candidate whose matrices start to change ends
-    there when its time-invariant head has at least :func:`chunk_size` steps)."""
-    n = kernel.n
-    counts = np.asarray(counts, dtype=int)
-    # equal sub-step counts (the usual case): the step's interval by division, no arrays over
-    # all outputs (a 10^6-sample run would hold three more of them)
-    m = int(counts[0]) if counts.size and np.all(counts == counts[0]) else 0
-    ends = None if m else np.cumsum(counts)  # steps done when output k+1 is reached
-    z_out, zd_out = out if out is not None else (np.empty((times.size, n)),
-                                                 np.empty((times.size, n)))
-    z_out[0], zd_out[0] = s0[:n], s0[n: 2 * n]
-    last = np.array(s0[:3 * n], dtype=float)  # the state at output k_out - 1
-    state = last.copy()
-    total = m * counts.size if m else (int(ends[-1]) if ends.size else 0)
-    size, wide = chunk_size(n), max(steady_chunk_size(kernel), chunk_size(n))
-    done, k_out, work, span, table = 0, 1, {}, size, None
-    while done < total:
-        if should_stop is not None and done and should_stop():
-            return z_out, zd_out, done, (k_out, last.copy())
-        stop = min(total, done + span)
+    there when its time-invariant head has at least :func:`chunk_size` steps). A state that
+    turns non-finite inside a chunk ends the step at the last finite output; the next
+    :meth:`step` raises the :class:`PhysicsError`.
+    """
+
+    def __init__(self, model, settings, t0: float, y0, t_bound: float, *, grid=None,
+                 span=None, first_step=None, load=None):
+        from sdsm.solve.generalized_alpha import output_grid, parameters, start_state, \
+            step_counts
+
+        kernel = model.kernel
+        self.kernel, self.n = kernel, kernel.n
+        self.constants = parameters(getattr(settings, "spectral_radius", 0.9))
+        self.times = times = output_grid(grid, t0, t_bound)
+        self.t_bound = float(t_bound)
+        self.load = None if load is None else np.asarray(load, dtype=float)
+        s0, self.nfev = start_state(kernel, t0, y0, self.load)
+        counts = self.counts = step_counts(times, settings.max_step)
+        # equal sub-step counts (the usual case): the step's interval by division, no arrays
+        # over all outputs (a 10^6-sample run would hold three more of them)
+        self.m = int(counts[0]) if counts.size and np.all(counts == counts[0]) else 0
+        self.ends = None if self.m else np.cumsum(counts)  # steps done at output k+1
+        self.total = self.m * counts.size if self.m else (
+            int(self.ends[-1]) if self.ends.size else 0)
+        self.size = chunk_size(self.n)
+        self.wide = max(steady_chunk_size(kernel), self.size)
+        self.s = np.array(s0, dtype=float)  # the state at output k_out - 1
+        self.state_end = self.s.copy()      # the state after the last step done
+        self.done, self.k_out, self.work, self.span, self.table = 0, 1, {}, self.size, None
+        self.njev = self.nlu = self.nsteps = 0
+        self.h_abs = None
+        self.t_old = self.t = float(times[0])
+        self.picked = np.empty((0, 3 * self.n))
+        self.failure = None
+        self.status = "running" if self.total else "finished"
+
+    @property
+    def y(self) -> np.ndarray:
+        return self.s[: 2 * self.n].copy()
+
+    @property
+    def state(self) -> np.ndarray:
+        return self.s.copy()
+
+    def step(self) -> None:
+        """The next chunk of steps."""
+        if self.failure is not None:
+            raise self.failure
+        kernel, times, constants, n = self.kernel, self.times, self.constants, self.n
+        m, ends, done, size = self.m, self.ends, self.done, self.size
+        stop = min(self.total, done + self.span)
+        table = self.table
         if table is None or stop > table[1]:
-            table = _table_block(kernel, times, counts, m, ends, done, stop, total, constants[1])
+            table = self.table = _table_block(kernel, times, self.counts, m, ends, done, stop,
+                                              self.total, constants[1])
         ts, hs, C, L = (block[done - table[0]: stop - table[0]] for block in table[2:])
         prefix = _invariant_prefix(C, hs, ts)
         steady = prefix == ts.size
         keep = prefix if (steady or prefix >= size) else min(ts.size, size)
         # a time-invariant chunk: the next may be 8 times longer (up to ``wide``); otherwise
         # back to ``size`` (a long candidate whose matrices change costs one long table)
-        span = min(wide, 8 * keep) if steady else size
+        self.span = min(self.wide, 8 * keep) if steady else size
         if keep < ts.size:
             stop = done + keep
             ts, hs, C, L = ts[:keep], hs[:keep], C[:keep], L[:keep]
-        T, B = _maps_of(kernel, C, L, ts, hs, constants, keep > 1 and keep <= prefix, work)
+        T, B = _maps_of(kernel, C, L, ts, hs, constants, keep > 1 and keep <= prefix,
+                        self.work, self.load)
         # outputs reached in this chunk: output k+1 after step ends[k]
+        k_out = self.k_out
         if m:
             k_hi = stop // m
             rows = np.arange(k_out, k_hi + 1) * m - done
         else:
             k_hi = int(np.searchsorted(ends, stop, side="right"))
             rows = ends[k_out - 1: k_hi] - done
-        picked, state = _advance(T, B, state, rows, work)
+        picked, state = _advance(T, B, self.state_end, rows, self.work)
+        self.nfev += stop - done
+        self.nlu += stop - done
+        self.nsteps += stop - done
         bad = ~np.all(np.isfinite(picked[:, : 2 * n]), axis=1)
         if np.any(bad):
             good = int(np.argmax(bad))
-            z_out[k_out: k_out + good] = picked[:good, :n]
-            zd_out[k_out: k_out + good] = picked[:good, n: 2 * n]
-            raise _non_finite(times, k_out + good, label)
-        z_out[k_out: k_hi + 1] = picked[:, :n]
-        zd_out[k_out: k_hi + 1] = picked[:, n: 2 * n]
+            picked = picked[:good]
+            self.failure = _non_finite(times, k_out + good)
+            k_hi = k_out + good - 1
+        elif not np.all(np.isfinite(state)) and k_hi + 1 < times.size:
+            self.failure = _non_finite(times, k_hi + 1)
+        self.t_old = self.t
+        self.picked = picked
         if picked.shape[0]:
-            last = picked[-1].copy()
-        if not np.all(np.isfinite(state)) and k_hi + 1 < times.size:
-            raise _non_finite(times, k_hi + 1, label)
-        k_out = k_hi + 1
-        done = stop
-        if progress is not None and k_out > 1:
-            progress(float(times[k_out - 1]))
-    return z_out, zd_out, total, None
+            self.s = picked[-1].copy()
+            self.t = float(times[k_hi])
+        self.k_out, self.done, self.state_end = k_hi + 1, stop, state
+        if self.done >= self.total and self.failure is None:
+            self.status = "finished"
+        return None
+
+    def values(self, times) -> np.ndarray:
+        """``[z; z']`` at output times of the last chunk."""
+        times = np.atleast_1d(np.asarray(times, dtype=float))
+        mine = self.times[self.k_out - self.picked.shape[0]: self.k_out]
+        at = np.searchsorted(mine, times)
+        if times.size and (at.max() >= mine.size or not np.all(mine[at] == times)):
+            raise ValueError(f"generalized_alpha gives values at the output times of its "
+                             f"steps only ({mine[:1]} .. {mine[-1:]}), asked for {times}")
+        return self.picked[at, : 2 * self.n].T
 
 
 def _table_block(kernel, times, counts, m, ends, done, stop, total, af):
@@ -440,7 +499,7 @@ def _advance(T, B, state, rows, work):
     return S[rows, :n3], S[-1, :n3].copy()
 
 
-def _non_finite(times, k: int, label: str) -> PhysicsError:
+def _non_finite(times, k: int, label: str = "generalized_alpha") -> PhysicsError:
     """The error of a state that is not finite at output ``k`` (``reached``: outputs before
     it are filled)."""
     exc = PhysicsError(f"state became non-finite at t = {times[k]:.6g} s ({label})",
@@ -450,5 +509,5 @@ def _non_finite(times, k: int, label: str) -> PhysicsError:
     return exc
 
 
-__all__ = ["CHUNK_BYTES", "MAX_BATCHED_N", "TABLE_STEPS", "chunk_size", "coefficient_table",
-           "integrate"]
+__all__ = ["BATCHED_N", "BatchedAlpha", "CHUNK_BYTES", "RULE", "TABLE_STEPS", "chunk_size",
+           "coefficient_table", "preferred"]

@@ -32,13 +32,16 @@ low modes keep second-order accurate, barely damped amplitudes.
 Step size: the integrator steps on the output grid; each output interval is divided into the
 fewest equal sub-steps not larger than ``solver.max_step`` (default: one step per output
 interval), so outputs are step values, never interpolated.
+
+:class:`FixedAlpha` is the reference implementation of the method ``generalized_alpha`` under
+the integrator contract (:mod:`sdsm.solve.integrators`), one step at a time;
+:class:`sdsm.solve.batched.BatchedAlpha` takes the same steps with the algebra of many steps
+done at once.
 """
 from __future__ import annotations
 
-from typing import Callable
-
 import numpy as np
-import scipy.linalg
+from scipy.linalg.lapack import dgesv
 
 from sdsm.errors import PhysicsError
 
@@ -63,189 +66,6 @@ def step_counts(times: np.ndarray, max_step: float | None) -> np.ndarray:
     return np.maximum(1, np.ceil(dt / max_step - 1e-9).astype(int))
 
 
-def _frame(times, max_step, z0, start, out, end):
-    """What every integrator here starts from: ``(times, sub-step counts, end, n, z, z')``,
-    with the output arrays ``out`` (or new ones)."""
-    times = np.asarray(times, dtype=float)
-    counts = step_counts(times, max_step)
-    end = times.size if end is None else int(end)
-    n = (start[1] if start is not None else z0).size
-    z_out, zd_out = out if out is not None else (np.empty((times.size, n)),
-                                                 np.empty((times.size, n)))
-    return times, counts, end, n, z_out, zd_out
-
-
-def integrate(matrices: Callable, times: np.ndarray, z0: np.ndarray, zd0: np.ndarray,
-              rho_inf: float = 0.9, max_step: float | None = None, *,
-              progress: Callable[[float], None] | None = None, label: str = "generalized_alpha",
-              matvec: Callable | None = None, solve: Callable | None = None,
-              stop: Callable[[], bool] | None = None, start=None, out=None,
-              end: int | None = None):
-    """Integrate ``M z'' + G z' + K z = f`` from ``times[0]`` and return ``(z, z', stats)`` at
-    ``times``; ``matrices(t) -> (M, G, K, f)``.
-
-    ``matvec(A, x)`` and ``solve(A, b)`` default to dense products and LU solves; structured
-    matrices (banded, sparse) pass their own (the matrices are only ever scaled, added,
-    multiplied with vectors and solved with).
-    ``stats``: ``nfev`` matrix evaluations, ``nlu`` LU decompositions, ``steps``.
-
-    Interruption and continuation: ``stop()`` is asked before each output interval and, when
-    true, :class:`Stopped` is raised with the state ``(k, d, v, a, stats)`` at output ``k - 1``;
-    ``start`` is such a tuple to continue from (bitwise the same as not stopping), with ``out``
-    the ``(z, z')`` arrays whose first ``k`` rows are filled. ``end`` limits the run to the
-    first ``end`` output times. A :class:`PhysicsError` carries ``reached``: the number of
-    output rows filled before the failure.
-    """
-    if matvec is None:
-        matvec = np.dot
-    if solve is None:
-        solve = np.linalg.solve
-    am, af, gamma, beta = parameters(rho_inf)
-    times, counts, end, n, z_out, zd_out = _frame(times, max_step, z0, start, out, end)
-    if start is not None:
-        first, d, v, a, stats = start
-        d, v, a = (np.array(x, dtype=float) for x in (d, v, a))
-        nfev, steps = int(stats.get("nfev", 0)), int(stats.get("steps", 0))
-    else:
-        d = np.array(z0, dtype=float)
-        v = np.array(zd0, dtype=float)
-        t = float(times[0])
-        M, G, K, f = matrices(t)
-        nfev, steps, first = 1, 0, 1
-        try:
-            a = solve(M, f - matvec(G, v) - matvec(K, d))
-        except (np.linalg.LinAlgError, scipy.linalg.LinAlgError, ValueError) as exc:
-            raise _failure(f"{label}: singular mass matrix at t = {t:.6g} s ({exc})", t, 0)
-        z_out[0], zd_out[0] = d, v
-    for k in range(first, end):
-        if stop is not None and stop():
-            raise Stopped(k, d, v, a, dict(nfev=nfev, njev=0, nlu=steps, steps=steps))
-        m = int(counts[k - 1])
-        h = (times[k] - times[k - 1]) / m
-        for j in range(m):
-            t_n = times[k - 1] + j * h
-            ts = t_n + (1.0 - af) * h
-            M, G, K, f = matrices(ts)
-            nfev += 1
-            dp = d + h * v + (h * h * (0.5 - beta)) * a
-            vp = v + (h * (1.0 - gamma)) * a
-            lhs = (1.0 - am) * M + ((1.0 - af) * h * gamma) * G + ((1.0 - af) * h * h * beta) * K
-            rhs = (f - am * matvec(M, a) - matvec(G, (1.0 - af) * vp + af * v)
-                   - matvec(K, (1.0 - af) * dp + af * d))
-            try:
-                a_new = solve(lhs, rhs)
-            except (np.linalg.LinAlgError, scipy.linalg.LinAlgError, ValueError) as exc:
-                raise _failure(f"{label}: singular iteration matrix at t = {ts:.6g} s "
-                               f"({exc})", ts, k)
-            d = dp + (h * h * beta) * a_new
-            v = vp + (h * gamma) * a_new
-            a = a_new
-            steps += 1
-        if not (np.all(np.isfinite(d)) and np.all(np.isfinite(v))):
-            raise _failure(f"state became non-finite at t = {times[k]:.6g} s ({label})",
-                           float(times[k]), k, np.concatenate((d, v)))
-        z_out[k], zd_out[k] = d, v
-        if progress is not None:
-            progress(float(times[k]))
-    return z_out, zd_out, dict(nfev=nfev, njev=0, nlu=steps, steps=steps)
-
-
-def integrate_model(kernel, times: np.ndarray, z0: np.ndarray, zd0: np.ndarray,
-                    rho_inf: float = 0.9, max_step: float | None = None, *,
-                    progress: Callable[[float], None] | None = None,
-                    label: str = "generalized_alpha", stop: Callable[[], bool] | None = None,
-                    start=None, out=None, end: int | None = None):
-    """:func:`integrate` for an assembled model through its fused
-    :class:`~sdsm.assembly.kernel.Kernel`: batched (:mod:`sdsm.solve.batched`, one stacked
-    solve per chunk of steps and one matrix-vector product per step) for models of at most
-    :data:`~sdsm.solve.batched.MAX_BATCHED_N` coordinates, :func:`integrate_stepwise` above.
-    ``stop``, ``start``, ``out`` and ``end`` as in :func:`integrate` (``stop()`` is asked
-    between chunks of steps; :class:`Stopped` then carries the state at the last output)."""
-    from sdsm.solve import batched
-
-    if kernel.n > batched.MAX_BATCHED_N:
-        return integrate_stepwise(kernel, times, z0, zd0, rho_inf, max_step, progress=progress,
-                                  label=label, stop=stop, start=start, out=out, end=end)
-    times, counts, end, n, z_out, zd_out = _frame(times, max_step, z0, start, out, end)
-    s0, first, nfev, steps = _kernel_start(kernel, times, z0, zd0, start, z_out, zd_out)
-    base = first - 1  # the run continues from output ``base``
-    if end - base > 1:
-        try:
-            _, _, done, halt = batched.integrate(
-                kernel, times[base:end], s0, counts[base:end - 1], parameters(rho_inf),
-                label=label, progress=progress, should_stop=stop,
-                out=(z_out[base:end], zd_out[base:end]))
-        except PhysicsError as exc:
-            exc.reached = base + getattr(exc, "reached", 0)
-            raise
-        steps, nfev = steps + done, nfev + done
-        if halt is not None:
-            k, s = halt
-            raise Stopped(base + k, s[:n], s[n:2 * n], s[2 * n:3 * n],
-                          dict(nfev=nfev, njev=0, nlu=steps, steps=steps))
-    return z_out, zd_out, dict(nfev=nfev, njev=0, nlu=steps, steps=steps)
-
-
-def integrate_stepwise(kernel, times: np.ndarray, z0: np.ndarray, zd0: np.ndarray,
-                       rho_inf: float = 0.9, max_step: float | None = None, *,
-                       progress: Callable[[float], None] | None = None,
-                       label: str = "generalized_alpha", stop: Callable[[], bool] | None = None,
-                       start=None, out=None, end: int | None = None):
-    """:func:`integrate` for an assembled model through its fused
-    :class:`~sdsm.assembly.kernel.Kernel`, step by step: the same steps, with the Newmark
-    predictors and updates as two preassembled linear maps of the state ``s = [d, v, a]`` and
-    the step system from :meth:`Kernel.structural` (one product each for the matrix and the
-    residual), solved by LAPACK ``dgesv``. Agrees with :func:`integrate` to round-off
-    (``tests/test_generalized_alpha.py``); ``stop``, ``start``, ``out`` and ``end`` as there."""
-    from scipy.linalg.lapack import dgesv
-
-    am, af, gamma, beta = parameters(rho_inf)
-    times, counts, end, n, z_out, zd_out = _frame(times, max_step, z0, start, out, end)
-    s, first, nfev, steps = _kernel_start(kernel, times, z0, zd0, start, z_out, zd_out)
-    maps = {}
-    for k in range(first, end):
-        if stop is not None and stop():
-            raise Stopped(k, s[:n].copy(), s[n:2 * n].copy(), s[2 * n:].copy(),
-                          dict(nfev=nfev, njev=0, nlu=steps, steps=steps))
-        m = int(counts[k - 1])
-        h = (times[k] - times[k - 1]) / m
-        if h not in maps:
-            maps[h] = newmark_maps(n, h, am, af, gamma, beta)
-        bar, update, weights = maps[h]
-        for j in range(m):
-            ts = float(times[k - 1] + j * h + (1.0 - af) * h)
-            A, r = kernel.structural(ts, *weights, bar @ s)
-            _, _, a_new, info = dgesv(A, r)
-            if info != 0:
-                raise _failure(f"{label}: singular iteration matrix at t = {ts:.6g} s "
-                               f"(LAPACK dgesv info {info})", ts, k)
-            s = update @ np.concatenate((s, a_new))
-            steps += 1
-            nfev += 1
-        if not np.all(np.isfinite(s[: 2 * n])):
-            raise _failure(f"state became non-finite at t = {times[k]:.6g} s ({label})",
-                           float(times[k]), k, s[: 2 * n].copy())
-        z_out[k], zd_out[k] = s[:n], s[n: 2 * n]
-        if progress is not None:
-            progress(float(times[k]))
-    return z_out, zd_out, dict(nfev=nfev, njev=0, nlu=steps, steps=steps)
-
-
-def _kernel_start(kernel, times, z0, zd0, start, z_out, zd_out):
-    """``(s = [d, v, a], first output to compute, nfev, steps)``: from ``start`` (a
-    :class:`Stopped` state), or from ``z0``, ``z0'`` at ``times[0]`` with the acceleration of
-    the equations of motion (then output 0 is filled)."""
-    if start is not None:
-        first, d, v, a, stats = start
-        s = np.concatenate([d, v, a]).astype(float)
-        return s, first, int(stats.get("nfev", 0)), int(stats.get("steps", 0))
-    t = float(times[0])
-    kernel.fill(t)
-    a0 = kernel.solve(t, kernel.residual(t, np.concatenate([z0, zd0])))
-    z_out[0], zd_out[0] = z0, zd0
-    return np.concatenate([z0, zd0, a0]).astype(float), 1, 1, 0
-
-
 def newmark_maps(n: int, h: float, am, af, gamma, beta):
     """``(bar, update, weights)``: the generalized-midpoint state ``bar @ s`` the step system is
     evaluated at, the Newmark update ``[s, a_new] -> s_new`` and the step system's weights."""
@@ -263,32 +83,112 @@ def newmark_maps(n: int, h: float, am, af, gamma, beta):
     return np.ascontiguousarray(bar), np.ascontiguousarray(update), weights
 
 
-class Stopped(Exception):
-    """A stop request between two output intervals: the state to continue from (``start``)."""
-
-    def __init__(self, k, d, v, a, stats):
-        super().__init__(f"stopped before output {k}")
-        self.start = (k, d, v, a, stats)
-
-
-def _failure(message: str, t: float, reached: int, state=None) -> PhysicsError:
-    """The error at output ``reached``; ``state``: the non-finite ``[z, z']`` (for
-    :func:`sdsm.solve.diagnose.locate`)."""
-    exc = PhysicsError(message, time=t)
-    exc.reached = reached
-    if state is not None:
-        exc.quantity, exc.state = "state", state
-    return exc
+def start_state(kernel, t0: float, y0, load=None) -> tuple[np.ndarray, int]:
+    """``(s = [d, v, a], evaluations)`` at ``t0``: ``y0`` as given when it is already a
+    ``[z, z', a]`` state, else ``[z, z']`` with the acceleration of the equations of motion
+    (one evaluation)."""
+    n = kernel.n
+    y0 = np.asarray(y0, dtype=float)
+    if y0.size == 3 * n:
+        return y0.copy(), 0
+    kernel.fill(t0)
+    r = kernel.residual(t0, y0[: 2 * n])
+    if load is not None:
+        r = r + load
+    return np.concatenate((y0[: 2 * n], kernel.solve(t0, r))), 1
 
 
-def run(model, settings, times: np.ndarray, z0: np.ndarray, zd0: np.ndarray, *,
-        progress: Callable[[float], None] | None = None, **options):
-    """Integrate an assembled :class:`~sdsm.assembly.model.Model` on the output ``times`` with
-    the case's ``settings`` (``spectral_radius``, ``max_step``); returns ``(z, z', stats)``.
-    ``options`` (``stop``, ``start``, ``out``, ``end``) go to :func:`integrate`."""
-    rho = getattr(settings, "spectral_radius", 0.9)
-    return integrate_model(model.kernel, times, z0, zd0, rho, settings.max_step,
-                           progress=progress, **options)
+def output_grid(grid, t0: float, t_bound: float) -> np.ndarray:
+    """The output times a fixed-step integrator steps on, checked against its segment."""
+    if grid is None:
+        raise ValueError("a fixed-step integrator needs the output grid of its segment")
+    grid = np.asarray(grid, dtype=float)
+    if grid.size < 1 or grid[0] != t0 or grid[-1] != t_bound:
+        raise ValueError(f"the output grid must run from t0 = {t0!r} to t_bound = "
+                         f"{t_bound!r}, got {grid[:1]} .. {grid[-1:]}")
+    return grid
+
+
+class FixedAlpha:
+    """Method ``generalized_alpha``: fixed steps that divide each output interval, one step of
+    :meth:`step` per output interval (its sub-steps ``solver.max_step`` apart at most), under
+    the integrator contract (:mod:`sdsm.solve.integrators`).
+
+    The Newmark predictors and updates are two preassembled linear maps of the state
+    ``s = [d, v, a]`` (:func:`newmark_maps`); the step system comes from
+    :meth:`sdsm.assembly.kernel.Kernel.structural` (one product each for the matrix and the
+    residual) and is solved by LAPACK ``dgesv``. Counters: ``nfev`` matrix evaluations (one per
+    step, one more for the initial acceleration), ``nlu`` = ``nsteps`` LU solves.
+    """
+
+    def __init__(self, model, settings, t0: float, y0, t_bound: float, *, grid=None,
+                 span=None, first_step=None, load=None):
+        kernel = model.kernel
+        self.kernel, self.n = kernel, kernel.n
+        self.am, self.af, self.gamma, self.beta = parameters(
+            getattr(settings, "spectral_radius", 0.9))
+        self.grid = output_grid(grid, t0, t_bound)
+        self.counts = step_counts(self.grid, settings.max_step)
+        self.t_bound = float(t_bound)
+        self.load = None if load is None else np.asarray(load, dtype=float)
+        self.s, self.nfev = start_state(kernel, t0, y0, self.load)
+        self.njev = self.nlu = self.nsteps = 0
+        self.j = 0
+        self.h_abs = None
+        self.status = "running" if self.grid.size > 1 else "finished"
+        self._maps = {}
+
+    @property
+    def t(self) -> float:
+        return float(self.grid[self.j])
+
+    @property
+    def t_old(self) -> float:
+        return float(self.grid[max(0, self.j - 1)])
+
+    @property
+    def y(self) -> np.ndarray:
+        return self.s[: 2 * self.n].copy()
+
+    @property
+    def state(self) -> np.ndarray:
+        return self.s.copy()
+
+    def step(self) -> None:
+        """The sub-steps of the next output interval."""
+        j, n = self.j, self.n
+        m = int(self.counts[j])
+        h = (self.grid[j + 1] - self.grid[j]) / m
+        maps = self._maps.get(h)
+        if maps is None:
+            maps = self._maps[h] = newmark_maps(n, h, self.am, self.af, self.gamma, self.beta)
+        bar, update, weights = maps
+        s, t0 = self.s, self.grid[j]
+        for i in range(m):
+            ts = float(t0 + i * h + (1.0 - self.af) * h)
+            A, r = self.kernel.structural(ts, *weights, bar @ s)
+            if self.load is not None:
+                r = r + self.load
+            _, _, a_new, info = dgesv(A, r)
+            self.nfev += 1
+            self.nlu += 1
+            if info != 0:
+                raise PhysicsError(f"generalized_alpha: singular iteration matrix at "
+                                   f"t = {ts:.6g} s (LAPACK dgesv info {info})", time=ts)
+            s = update @ np.concatenate((s, a_new))
+            self.nsteps += 1
+        self.s, self.j = s, j + 1
+        if self.j == self.grid.size - 1:
+            self.status = "finished"
+        return None
+
+    def values(self, times) -> np.ndarray:
+        """``[z; z']`` at the end of the last step (the only output time inside it)."""
+        times = np.atleast_1d(np.asarray(times, dtype=float))
+        if times.size and not np.all(times == self.grid[self.j]):
+            raise ValueError(f"generalized_alpha gives values at its step ends only "
+                             f"(t = {self.t!r}), asked for {times}")
+        return np.repeat(self.s[: 2 * self.n, None], times.size, axis=1)
 
 
 def amplification_matrix(omega_h: float, xi_h: float, rho_inf: float) -> np.ndarray:
@@ -311,5 +211,5 @@ def spectral_radius(omega_h: float, rho_inf: float, xi_h: float = 0.0) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(amplification_matrix(omega_h, xi_h, rho_inf)))))
 
 
-__all__ = ["Stopped", "amplification_matrix", "integrate", "integrate_model", "newmark_maps",
-           "integrate_stepwise", "parameters", "run", "spectral_radius", "step_counts"]
+__all__ = ["FixedAlpha", "amplification_matrix", "newmark_maps", "output_grid", "parameters",
+           "spectral_radius", "start_state", "step_counts"]

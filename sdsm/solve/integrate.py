@@ -1,10 +1,12 @@
-"""Time integration of an assembled model.
+"""Time integration of an assembled model: the one loop every method is driven by.
 
-The loop drives one of scipy's ``OdeSolver`` classes, or the error-controlled
-generalized-alpha integrator ``GA`` (:mod:`sdsm.solve.adaptive_alpha`, the same interface),
-step by step (what ``solve_ivp`` does internally), evaluates its dense output at the output
-times, checks the state after each step and reports progress; implicit methods get the analytic
-Jacobian of :func:`first_order`.
+:func:`advance` steps an integrator of the contract in :mod:`sdsm.solve.integrators` (scipy's
+``OdeSolver`` classes, the error-controlled generalized-alpha ``GA``, the fixed-step
+``generalized_alpha`` and its batched variant) to the end of its segment, as ``solve_ivp``
+does internally: it asks for a stop before every step, checks the state after it, takes the
+integrator's values at the output times the step passed and reports progress. :func:`run`
+(segment by segment, from a checkpoint when resumed) and :class:`sdsm.Simulation` (one control
+step at a time) both use it.
 """
 from __future__ import annotations
 
@@ -14,9 +16,9 @@ from typing import Callable
 import numpy as np
 import scipy.linalg
 
-from sdsm.assembly.model import Model, first_order
+from sdsm.assembly.model import Model
 from sdsm.case.schema import CoordinatesInitial, RestInitial
-from sdsm.case.methods import ADAPTIVE, FIXED_STEP, IMPLICIT, METHODS
+from sdsm.case.methods import ADAPTIVE, FIXED_STEP, IMPLICIT, METHODS  # noqa: F401 (re-exported)
 from sdsm.errors import BuildError, CaseError, Interrupted, PhysicsError, SdsmError
 from sdsm.solve import stop as _stop
 from sdsm.solve.checkpoint import Checkpoint
@@ -112,10 +114,9 @@ def run(model: Model, solver=None, *, progress: Callable[[float], None] | None =
     if resume_from is None:
         loop.y[0] = np.concatenate(initial_state(model))
     stop = stop if stop is not None else _stop.requested
-    march = _march_structural if settings.method in FIXED_STEP else _march_ode
     try:
         if loop.k < times.size:  # a finished checkpoint (sdsm.solve.checkpoint.finished): done
-            march(model, settings, loop, stop, progress)
+            _march(model, settings, loop, stop, progress)
     except PhysicsError as exc:
         locate(exc, model, times[:loop.k], loop.y[:loop.k])  # the component and quantity
         exc.partial = loop.result(status=PhysicsError.exit_code, message=str(exc),
@@ -204,66 +205,39 @@ def _check_resumable(ckpt: Checkpoint, model: Model, settings, times) -> None:
                         f"{model.n}, {expected})")
 
 
-def _march_ode(model, settings, loop: _Loop, stop, progress) -> None:
-    """The ``OdeSolver`` loop (scipy's methods and ``GA``), segment by segment (a law
-    breakpoint ends a segment)."""
+def _march(model, settings, loop: _Loop, stop, progress) -> None:
+    """Integrate segment by segment (a law breakpoint ends a segment for the methods that
+    restart there, :attr:`sdsm.case.methods.Method.restarts`), from the checkpoint when
+    resumed."""
+    from sdsm.solve import integrators
+
     times, end = loop.times, loop.end
     t_end = float(times[end - 1])
     if not t_end > times[0]:
         return
-    make = _adaptive_factory(model, settings, times) if settings.method in ADAPTIVE else \
-        _scipy_factory(model, settings)
-    bounds = [b for b in model.meta.breakpoints if b < t_end] + [t_end]
+    restarts = METHODS[settings.method].restarts
+    bounds = ([b for b in model.meta.breakpoints if b < t_end] if restarts else []) + [t_end]
+    span = float(times[-1] - times[0])
     segment, ta, ya, first = 0, float(times[0]), loop.y[0].copy(), None
     if loop.resume is not None:
         r = loop.resume
         segment, ta, ya, first = r.segment, r.time, np.array(r.state, dtype=float), r.step
     for s in range(segment, len(bounds)):
         tb = bounds[s]
-        integrator = make(ta, ya, tb, min(first, tb - ta) if first is not None and tb > ta
-                          else None)
+        # the output grid from the segment's start (a fixed-step method steps on it)
+        grid = times[int(np.searchsorted(times, ta, side="left")): end] if not restarts \
+            else None
+        integrator = integrators.create(
+            model, settings, ta, ya, tb, grid=grid, span=span,
+            first_step=min(first, tb - ta) if first is not None and tb > ta else None)
         first = None
         try:
             advance(integrator, times, loop, settings.method, progress, stop,
-                     settings.max_steps)
+                    settings.max_steps)
         except _Stop:
-            raise loop.interrupted(integrator.t, np.array(getattr(integrator, "state",
-                                                                   integrator.y)),
-                                   segment=s, step=getattr(integrator, "h_abs", None)) from None
-        ta, ya = tb, integrator.y.copy()
-
-
-def _scipy_factory(model, settings):
-    """``make(t0, y0, t_bound, first_step)``: scipy's ``OdeSolver`` of ``settings.method``."""
-    import scipy.integrate
-
-    fun, jac = first_order(model)
-    options = dict(rtol=settings.rtol, atol=settings.atol)
-    if settings.max_step is not None:
-        options["max_step"] = settings.max_step
-    if settings.method in IMPLICIT:
-        options["jac"] = jac
-    cls = getattr(scipy.integrate, settings.method)
-
-    def make(t0, y0, t_bound, first_step):
-        opts = options if first_step is None else dict(options, first_step=first_step)
-        return cls(fun, t0, y0, t_bound, **opts)
-
-    return make
-
-
-def _adaptive_factory(model, settings, times):
-    """``make(t0, y0, t_bound, first_step)``: :mod:`sdsm.solve.adaptive_alpha` with the
-    error per unit step of the whole run (its span ``T``)."""
-    from sdsm.solve import adaptive_alpha
-
-    span = float(times[-1] - times[0])
-
-    def make(t0, y0, t_bound, first_step):
-        return adaptive_alpha.solver(model, settings, t0, y0, t_bound, span=span,
-                                     first_step=first_step)
-
-    return make
+            raise loop.interrupted(integrator.t, integrator.state, segment=s,
+                                   step=integrator.h_abs) from None
+        ta, ya = tb, integrator.state
 
 
 class _Stop(Exception):
@@ -279,12 +253,13 @@ def _marked(message: str, t: float, state=None) -> PhysicsError:
 
 
 def advance(integrator, times, loop: _Loop, method, progress, stop,
-             max_steps: int | None = None) -> None:
-    """Step ``integrator`` to the end of its segment, filling ``loop.y`` at the output times it
-    passes (from index ``loop.k``). A law breakpoint ends a segment, so no step straddles a
-    jump of a law's jerk. ``stop()`` is asked before every step; ``loop.counts["steps"]``
-    reaching ``max_steps`` (the run's, over all segments) is a physics error."""
+            max_steps: int | None = None) -> None:
+    """Step ``integrator`` (the contract of :mod:`sdsm.solve.integrators`) to the end of its
+    segment, filling ``loop.y`` at the output times it passes (from index ``loop.k``).
+    ``stop()`` is asked before every step; ``loop.counts["steps"]`` reaching ``max_steps``
+    (the run's, over all segments) is a physics error."""
     counts, y, end = loop.counts, loop.y, loop.end
+    taken = counts["steps"]
     try:
         while integrator.status == "running":
             if stop():
@@ -294,8 +269,7 @@ def advance(integrator, times, loop: _Loop, method, progress, stop,
             except (OverflowError, FloatingPointError, ZeroDivisionError, ValueError) as exc:
                 raise _marked(f"numerical failure at t = {integrator.t:.6g} s ({method}): "
                               f"{type(exc).__name__}: {exc}", integrator.t) from None
-            counts["steps"] += 1
-            if max_steps is not None and counts["steps"] >= max_steps \
+            if max_steps is not None and taken + integrator.nsteps >= max_steps \
                     and integrator.status == "running":
                 raise _marked(f"solver.max_steps: {max_steps} integrator steps "
                               f"taken at t = {integrator.t:.6g} s of {times[-1]:g} s ({method}: "
@@ -305,56 +279,22 @@ def advance(integrator, times, loop: _Loop, method, progress, stop,
             if integrator.status == "failed":
                 raise _marked(f"integrator {method} failed at t = {integrator.t:.6g} s: "
                               f"{message}", integrator.t)
-            if not np.all(np.isfinite(integrator.y)):
+            state = integrator.y
+            if not np.all(np.isfinite(state)):
                 raise _marked(f"state became non-finite at t = {integrator.t:.6g} s "
-                              f"({method})", integrator.t, integrator.y.copy())
+                              f"({method})", integrator.t, state)
             k1 = min(end, int(np.searchsorted(times, integrator.t, side="right")))
             if integrator.status == "finished" and integrator.t_bound >= times[end - 1]:
                 k1 = end
             if k1 > loop.k:
-                y[loop.k:k1] = integrator.dense_output()(times[loop.k:k1]).T
+                y[loop.k:k1] = integrator.values(times[loop.k:k1]).T
                 loop.k = k1
             if progress is not None:
                 progress(integrator.t)
     finally:
+        counts["steps"] = taken + int(integrator.nsteps)
         for name in ("nfev", "njev", "nlu"):
             counts[name] += int(getattr(integrator, name))
-
-
-def _march_structural(model, settings, loop: _Loop, stop, progress) -> None:
-    """The generalized-alpha path (:mod:`sdsm.solve.generalized_alpha`): fixed steps that divide
-    each output interval, the same :class:`Result` and statistics (``nfev`` = matrix
-    evaluations, ``nlu`` = LU solves, ``steps``)."""
-    from sdsm.solve import generalized_alpha
-
-    n = model.n
-    # the integrator writes into the output rows themselves (no second copy of 10^6 samples)
-    z, zd = loop.y[:, :n], loop.y[:, n:]
-    start, z0, zd0 = None, None, None
-    if loop.resume is not None:
-        r = loop.resume
-        state = np.asarray(r.state, dtype=float).reshape(3, n)
-        start = (loop.k, state[0], state[1], state[2], dict(loop.counts))
-    else:
-        z0, zd0 = loop.y[0, :n], loop.y[0, n:]
-    try:
-        _, _, counts = generalized_alpha.run(model, settings, loop.times, z0, zd0,
-                                             progress=progress, stop=stop, start=start,
-                                             out=(z, zd), end=loop.end)
-    except generalized_alpha.Stopped as stopped:
-        k, d, v, a, counts = stopped.start
-        _reached(loop, k, counts)
-        raise loop.interrupted(loop.times[k - 1], np.concatenate([d, v, a])) from None
-    except PhysicsError as exc:
-        _reached(loop, getattr(exc, "reached", 0), loop.counts)
-        raise
-    _reached(loop, loop.end, counts)
-
-
-def _reached(loop: _Loop, k: int, counts: dict) -> None:
-    """Outputs ``< k`` of ``loop.y`` are filled (by the integrator, in place)."""
-    loop.k = max(1, k) if k else loop.k
-    loop.counts.update(counts)
 
 
 def run_group(models, *, stop: Callable[[], bool] | None = None,

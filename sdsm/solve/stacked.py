@@ -5,7 +5,7 @@ Cases of a study often differ only in parameter values (a car mass, a rope densi
 reduced models have the same coordinates, the same constant stacks' shapes and the same scalar
 factors at the same places, only the numbers differ. :func:`signature` states that structure
 (the kernel's block layout, the shapes and the time grid); models with equal signatures take
-the same steps ``t_n``, ``h`` of :func:`sdsm.solve.generalized_alpha.integrate`, so with the
+the same steps ``t_n``, ``h`` of :class:`sdsm.solve.generalized_alpha.FixedAlpha`, so with the
 state ``s = [d, v, a]`` of every case as one row of ``S`` (shape ``(cases, 3n)``) each step is
 
 1. ``S_bar = S @ bar^T``: the generalized-midpoint states (``bar`` depends on ``h`` and the

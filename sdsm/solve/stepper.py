@@ -15,10 +15,11 @@ Each :meth:`Simulation.step` integrates
 from ``sim.t`` to ``sim.t + dt`` (zero-order hold: the input given to a step acts over the
 whole step, as from a digital controller with a sample-and-hold output). ``B`` comes from the
 case's ``actuators`` (:mod:`sdsm.assembly.actuators`); an actuator not named in ``inputs`` is
-zero. The integrator is the case's: an ``OdeSolver`` restarted at every step (the input jumps
-there) and at the law breakpoints inside it, through the same loop as :func:`sdsm.run`
-(:func:`sdsm.solve.integrate.advance`; the error-controlled generalized-alpha ``GA`` in the
-same way), or the fixed-step generalized-alpha integrator on the step.
+zero. The integrator is the case's (:mod:`sdsm.solve.integrators`), restarted at every step
+(the input jumps there) and, for the methods that restart at law breakpoints, at those inside
+it, driven by the same loop as :func:`sdsm.run` (:func:`sdsm.solve.integrate.advance`); the
+fixed-step ``generalized_alpha`` divides each step into sub-steps no longer than
+``solver.max_step``.
 With zero inputs and steps equal to ``output_step`` the stepped run equals :func:`sdsm.run`
 to the solver tolerance.
 """
@@ -30,15 +31,13 @@ from types import SimpleNamespace
 from typing import Callable, Mapping
 
 import numpy as np
-import scipy.integrate
 
 from sdsm.assembly.actuators import Control
-from sdsm.assembly.model import Model, first_order
+from sdsm.assembly.model import Model
+from sdsm.case.methods import METHODS
 from sdsm.errors import ChannelError, InputError
-from sdsm.solve import adaptive_alpha, generalized_alpha
-from sdsm.solve.integrate import (
-    ADAPTIVE, FIXED_STEP, IMPLICIT, advance, check_configuration, initial_state, output_times,
-)
+from sdsm.solve import integrators
+from sdsm.solve.integrate import advance, check_configuration, initial_state, output_times
 from sdsm.solve.result import InputSeries, Result
 
 QUANTITIES = ("displacement", "velocity", "acceleration")
@@ -85,7 +84,6 @@ class Simulation:
         self._times, self._states, self._applied = [self._t], [self._y.copy()], []
         self._load = np.zeros(model.n)
         self._last = np.zeros(len(self.control.ids))
-        self._fun, self._jac = self._rhs(), first_order(model)[1]
         self._counts = dict(nfev=0, njev=0, nlu=0, steps=0)
         self._wall = 0.0
         self._channels = self._channel_table()
@@ -229,14 +227,6 @@ class Simulation:
                              f"end of the run (solver.end_time = {end:g} s)")
         return end if t1 > end - tol else t1
 
-    def _rhs(self):
-        n = self.model.n
-
-        def fun(t, y):
-            return np.concatenate([y[n:], self._acceleration(t, y)])
-
-        return fun
-
     def _acceleration(self, t: float, y: np.ndarray) -> np.ndarray:
         """``z''`` at ``t`` for the state ``y = [z, z']`` under the inputs held now, through
         the model's fused kernel (as :meth:`Result.zddot`)."""
@@ -245,44 +235,24 @@ class Simulation:
         return kernel.solve(t, kernel.residual(t, y) + self._load)
 
     def _integrate(self, t0: float, t1: float) -> np.ndarray:
+        """``[z, z']`` at ``t1`` from the state at ``t0`` under the held load: the case's
+        integrator (:mod:`sdsm.solve.integrators`) restarted at ``t0`` (the input jumps there)
+        and, for the methods that restart, at the law breakpoints inside the step; the same
+        loop as :func:`sdsm.run`."""
         s = self.settings
-        if s.method in FIXED_STEP:
-            return self._integrate_structural(t0, t1)
-        options = dict(rtol=s.rtol, atol=s.atol)
-        if s.max_step is not None:
-            options["max_step"] = s.max_step
-        if s.method in IMPLICIT:
-            options["jac"] = self._jac
-        inside = [b for b in self.model.meta.breakpoints if t0 < b < t1]
+        restarts = METHODS[s.method].restarts
+        inside = [b for b in self.model.meta.breakpoints if t0 < b < t1] if restarts else []
         ta, ya = t0, self._y.copy()
         buffer = np.empty((2, ya.size))
         for tb in inside + [t1]:
-            if s.method in ADAPTIVE:
-                # the tolerance is spent per unit step of the whole run, as in sdsm.run
-                integrator = adaptive_alpha.solver(
-                    self.model, s, ta, ya, tb, span=self.end_time - self.start_time,
-                    load=self._load)
-            else:
-                integrator = getattr(scipy.integrate, s.method)(self._fun, ta, ya, tb,
-                                                                **options)
+            # the tolerance of GA is spent per unit step of the whole run, as in sdsm.run
+            integrator = integrators.create(
+                self.model, s, ta, ya, tb, grid=np.array([ta, tb]),
+                span=self.end_time - self.start_time, load=self._load)
             segment = SimpleNamespace(counts=self._counts, y=buffer, end=2, k=1)
             advance(integrator, np.array([ta, tb]), segment, s.method, None, _never)
-            ta, ya = tb, integrator.y.copy()
+            ta, ya = tb, buffer[1].copy()
         return ya
-
-    def _integrate_structural(self, t0: float, t1: float) -> np.ndarray:
-        n, s, model = self.model.n, self.settings, self.model
-
-        def matrices(t):
-            M, G, K, f = model.matrices(t)
-            return M, G, K, f + self._load
-
-        z, zd, counts = generalized_alpha.integrate(
-            matrices, np.array([t0, t1]), self._y[:n], self._y[n:],
-            getattr(s, "spectral_radius", 0.9), s.max_step)
-        for key in ("nfev", "nlu", "steps"):
-            self._counts[key] += counts[key]
-        return np.concatenate([z[-1], zd[-1]])
 
     def _channel_table(self) -> dict:
         """``{name: (0|1|2 for Q, Q', Q'', coefficient vector on Q)}``."""

@@ -48,8 +48,8 @@ from sdsm.reference import (  # noqa: E402
     moving_string_displacement,
     rod_end_mass_frequencies,
 )
-from sdsm.solve import generalized_alpha  # noqa: E402
 
+from alpha_reference import integrate as alpha_integrate  # noqa: E402
 from fe import FEComponent, band_matvec, integrate  # noqa: E402
 from timing import timed  # noqa: E402
 from helpers import MOVING, hanging_rope, moving_string, moving_travel, rod_with_car  # noqa: E402
@@ -244,9 +244,8 @@ def _fe_travel(model_sdsm, n_el, case):
 def _fe_alpha(fe, times, y0, h, rho):
     def solve(A, b):
         return scipy.linalg.solve_banded((1, 1), A, b, check_finite=False)
-    z, _, stats = generalized_alpha.integrate(lambda t: fe.matrices(t), times, y0[:fe.n],
-                                              y0[fe.n:], rho, h, matvec=band_matvec,
-                                              solve=solve)
+    z, _, stats = alpha_integrate(lambda t: fe.matrices(t), times, y0[:fe.n], y0[fe.n:], rho, h,
+                                  matvec=band_matvec, solve=solve)
     return z, stats
 
 
