@@ -49,8 +49,9 @@ class BuildError(SdsmError):
 
 
 class InputError(SdsmError, ValueError):
-    """A bad call of the step-by-step API (:class:`sdsm.Simulation`): an input name that is not
-    an actuator, a value that is not a finite number, a step outside the run."""
+    """A bad call of the Python API: of the step-by-step API (:class:`sdsm.Simulation`) an input
+    name that is not an actuator, a value that is not a finite number, a step outside the run;
+    a ``transport`` of :func:`sdsm.modes` that is not ``full`` or ``frozen``."""
 
     exit_code = 2
 

@@ -1,8 +1,53 @@
-"""Natural frequencies and mode shapes of the system frozen at one instant.
+"""Natural frequencies and mode shapes of the system at one instant.
 
-The frozen system has the lengths of time ``t`` held still: no length rate, material speed or
-accelerations (so tensions are static). Its free vibration obeys ``K phi = omega^2 M phi`` on
-the independent coordinates; both matrices are symmetric and ``M`` is positive definite.
+Two readings of "the system at ``t``" (``transport``):
+
+``full`` (the default)
+    The equations of motion ``M z'' + G z' + K z = f`` with their coefficients at ``t`` held
+    (a frozen-coefficient analysis): the material speed ``v`` and the length rate enter as they
+    do in the run, through the transport (convective) terms of ``D/Dt = d/dt + beta d/dxi``
+    (:mod:`sdsm.components.distributed`): the Coriolis term ``2 rho v w_xt`` in ``G``, the
+    convective stiffness ``rho v^2 w_xx`` in ``K``, and the damping in ``G``. The free
+    vibration ``z = x e^{lambda t}`` solves the quadratic eigenproblem
+
+        (lambda^2 M + lambda G + K) x = 0,
+
+    which the first-order (companion) form on the state ``[z, z']`` makes a linear one of
+    twice the size,
+
+        [[0, I], [-K, -G]] y = lambda [[I, 0], [0, M]] y,      y = [x, lambda x],
+
+    solved by QZ (``scipy.linalg.eig``): it takes any ``G`` and ``K`` (a moving boundary makes
+    ``K`` unsymmetric and the length rate gives ``G`` a symmetric part). The reported
+    ``omega = |Im lambda|`` [rad/s] is the damped frequency, ``damping_ratio = -Re lambda /
+    |lambda|`` (negative where the frozen coefficients feed energy in: a shortening rope), the
+    modes by ascending ``omega`` (any overdamped ones, a real ``lambda``, first with ``omega =
+    0``, by ``|lambda|``); the shape is the displacement half ``x`` of ``y``, complex
+    (a travelling wave: the parts of the string do not pass their rest line together).
+
+    When the system is gyroscopic and conservative (``G`` skew-symmetric, ``K`` symmetric
+    positive definite: a fixed length, a constant material speed, no damping, like a belt
+    span) the structure-preserving form is used instead: on ``y = [lambda x, x]``
+
+        lambda [[M, 0], [0, K]] y + [[G, K], [-K, 0]] y = 0,
+
+    a symmetric positive definite ``B = L L^T`` and a skew-symmetric ``A``, so
+    ``i L^-1 A L^-T`` is Hermitian and ``eigh`` gives ``lambda = i omega`` purely imaginary to
+    round-off (no spurious real parts; frequencies to ~1e-14, QZ rounds to ~1e-11), as
+    Lagrange's theorem has them for ``K > 0``.
+
+``frozen``
+    The configuration at ``t`` held still: the lengths fixed, no length rate, no material
+    speed, no accelerations (tensions static), no damping. ``G`` then holds only the damping,
+    which is dropped, and what is left is ``K phi = omega^2 M phi`` with both matrices
+    symmetric, ``M`` positive definite (``eigh``). This drops the Coriolis and convective
+    terms of the transport: on an axially moving string it returns the stationary frequency
+    ``n pi c / l`` at every speed, where the full form gives ``n pi c (1 - v^2/c^2) / l``
+    (33 % lower at ``v/c = 0.5``). It is the quasi-static view of the frequencies of a
+    travelling system (``frequency_map`` along a trip) and the stationary reference.
+
+Both agree where the system is at rest at ``t``, unaccelerated and undamped (the full form then
+has ``G = 0`` and the same ``K`` and solves the same ``eigh``).
 """
 from __future__ import annotations
 
@@ -11,13 +56,23 @@ from dataclasses import dataclass
 import numpy as np
 
 from sdsm.assembly.model import Model
-from sdsm.errors import BuildError
+from sdsm.errors import BuildError, InputError
+
+TRANSPORT = ("full", "frozen")
+"""The values of ``transport`` (:func:`modes`, ``sdsm modes --transport``)."""
+
+_SYMMETRY = 1e-10
+"""Relative size of ``G + G^T`` and ``K - K^T`` below which the structure-preserving form is
+used (the assembled matrices of a conservative gyroscopic system meet it to ~1e-14)."""
 
 
 @dataclass(frozen=True)
 class Modes:
-    """``omega`` [rad/s] and ``frequency`` [Hz] ascending; ``shapes`` ``(count, n_Q)`` are the
-    mode shapes in every component's generalized coordinates (mass-normalised in ``z``)."""
+    """``omega`` [rad/s] and ``frequency`` [Hz] ascending (``transport='full'``: the damped
+    frequencies ``|Im lambda|``, any overdamped modes first with ``omega = 0``); ``shapes``
+    ``(count, n_Q)`` are the mode shapes in every component's generalized coordinates
+    (mass-normalised in ``z``, ``x^H M x = 1``; complex where the transport or damping makes
+    them travelling waves, their largest coordinate real and positive)."""
 
     time: float
     omega: np.ndarray
@@ -25,20 +80,43 @@ class Modes:
     labels: tuple[str, ...]
     units: tuple[str, ...] = ()
     """Unit of each coordinate (``m``, ``rad`` or ``1``: see :mod:`sdsm.assembly.coordinates`)."""
+    damping_ratio: np.ndarray | None = None
+    """``-Re lambda / |lambda|`` [-] of each mode (zero for ``frozen`` and a conservative
+    system; negative where the frozen coefficients feed energy in)."""
+    eigenvalues: np.ndarray | None = None
+    """``lambda`` [1/s] of each mode (``Im lambda >= 0``; ``i omega`` for ``frozen``)."""
+    transport: str = "frozen"
+    """How the transport terms were taken: ``full`` or ``frozen`` (see the module)."""
+
+    def __post_init__(self):
+        if self.damping_ratio is None:
+            object.__setattr__(self, "damping_ratio", np.zeros_like(self.omega))
+        if self.eigenvalues is None:
+            object.__setattr__(self, "eigenvalues", 1j * np.asarray(self.omega))
 
     @property
     def frequency(self) -> np.ndarray:
         return self.omega / (2.0 * np.pi)
 
 
-def modes(model: Model, at: float | None = None, count: int | None = None) -> Modes:
-    """Modal analysis at time ``at`` (default the start time); ``count`` default from the case.
+def modes(model: Model, at: float | None = None, count: int | None = None,
+          transport: str = "full") -> Modes:
+    """Modal analysis at time ``at`` (default the start time); ``count`` default from the case;
+    ``transport`` ``full`` (the quadratic eigenproblem of the equations of motion at ``at``)
+    or ``frozen`` (the configuration held still, undamped): see the module.
 
     Raises :class:`BuildError` when the system has an unrestrained rigid-body motion (a zero
-    eigenvalue) or is unstable (a negative one), naming the coordinate the mode moves most.
+    eigenvalue) or is unstable (a negative ``omega^2``; ``full``: a real positive
+    ``lambda``), naming the coordinate the mode moves most, and :class:`InputError` for a
+    ``transport`` that is not one of :data:`TRANSPORT`.
     """
+    if transport not in TRANSPORT:
+        raise InputError(f"transport {transport!r}: expected one of "
+                         f"{', '.join(TRANSPORT)}")
     t = model.t_span[0] if at is None else float(at)
     count = count or model.meta.modes.count
+    if transport == "full":
+        return _full(model, t, count)
     M, _, K, _ = model.matrices(t, frozen=True)
     K = 0.5 * (K + K.T)
     import scipy.linalg  # on first use: loading and validating cases do not need it
@@ -59,7 +137,101 @@ def modes(model: Model, at: float | None = None, count: int | None = None) -> Mo
     from sdsm.assembly.coordinates import coordinate_units
 
     return Modes(time=t, omega=np.sqrt(w2[:count]), shapes=shapes, labels=model.labels,
-                 units=coordinate_units(model))
+                 units=coordinate_units(model), transport="frozen")
+
+
+def _full(model: Model, t: float, count: int) -> Modes:
+    """:func:`modes` with ``transport='full'``: the quadratic eigenproblem of ``M, G, K`` at
+    ``t`` (the structure-preserving form when it applies, else the companion form)."""
+    M, G, K, _ = model.matrices(t)
+    M = 0.5 * (M + M.T)
+    solved = _conservative(M, G, K)
+    lam, x = solved if solved is not None else _companion(M, G, K)
+    size = np.abs(lam)
+    scale = max(size.max(), 1e-300)
+    bad, low = None, int(np.argmin(size))
+    if size[low] <= 1e-5 * scale:  # the omega^2 <= 1e-10 of the frozen test, on |lambda|
+        bad, kind = low, "an unrestrained rigid-body motion"
+        _check_pinned_rotation(model, np.abs(model.reduction.T @ x[:, low]), t)
+    else:
+        rising = np.flatnonzero((lam.real > 0.0) & (np.abs(lam.imag) <= 1e-8 * size))
+        if rising.size:
+            bad, kind = int(rising[0]), "an unstable mode"
+    if bad is not None:
+        q = np.abs(model.reduction.T @ x[:, bad])
+        worst = model.labels[int(np.argmax(q))]
+        raise BuildError(f"modal analysis at t = {t:g} s: the system has {kind} "
+                         f"(lambda = {lam[bad].real:.3g} 1/s), mostly in coordinate "
+                         f"'{worst}'; restrain it with a spring, support or fixed interface")
+    order = np.lexsort((size, np.abs(lam.imag)))[:count]  # overdamped (omega = 0) first
+    lam, x = lam[order], _normalised(x[:, order], M)
+    shapes = (model.reduction.T @ x).T
+    from sdsm.assembly.coordinates import coordinate_units
+
+    return Modes(time=t, omega=np.abs(lam.imag), shapes=shapes, labels=model.labels,
+                 units=coordinate_units(model), damping_ratio=-lam.real / np.abs(lam),
+                 eigenvalues=lam, transport="full")
+
+
+def _conservative(M, G, K):
+    """``(lambda, x)`` by the structure-preserving form of the module (``lambda = i omega``,
+    ``omega`` ascending, ``x`` the displacement parts as columns), or None when ``G`` is not
+    skew-symmetric or ``K`` not symmetric positive definite.
+
+    With ``M = Lm Lm^T`` and ``K = Lk Lk^T``, ``L^-1 A L^-T`` of ``B = diag(M, K)`` is
+    ``[[Lm^-1 G Lm^-T, Lm^-1 Lk], [-(Lm^-1 Lk)^T, 0]]``: formed from the factors, never from
+    ``K`` and ``M`` of very different size."""
+    import scipy.linalg
+
+    g, k = np.abs(G).max(initial=0.0), np.abs(K).max(initial=0.0)
+    if (np.abs(G + G.T).max(initial=0.0) > _SYMMETRY * g
+            or np.abs(K - K.T).max(initial=0.0) > _SYMMETRY * k):
+        return None
+    if g == 0.0:  # no transport and no damping: the eigh of the frozen form
+        w2, phi = scipy.linalg.eigh(0.5 * (K + K.T), M)
+        return (1j * np.sqrt(w2), phi) if w2[0] > 1e-10 * max(w2[-1], 1e-300) else None
+    try:
+        Lm = np.linalg.cholesky(M)
+        Lk = np.linalg.cholesky(0.5 * (K + K.T))
+    except np.linalg.LinAlgError:
+        return None
+    n = M.shape[0]
+    C = scipy.linalg.solve_triangular(Lm, Lk, lower=True)
+    Gt = scipy.linalg.solve_triangular(Lm, scipy.linalg.solve_triangular(
+        Lm, 0.5 * (G - G.T), lower=True).T, lower=True).T
+    S = np.block([[Gt, C], [-C.T, np.zeros((n, n))]])
+    S = 0.5 * (S - S.T)
+    w, u = scipy.linalg.eigh(1j * S)  # S u = -i w u: lambda = i w, in +-w pairs
+    x = scipy.linalg.solve_triangular(Lk.T, u[n:, n:], lower=False)
+    return 1j * w[n:], x
+
+
+def _companion(M, G, K):
+    """``(lambda, x)`` of the companion form of the module: every ``lambda`` with
+    ``Im lambda >= 0`` (both of a real pair), ordered by ``|lambda|``; ``x`` the displacement
+    parts as columns. QZ of a real pencil returns a real eigenvalue with an imaginary part of
+    exactly zero and the others in exact conjugate pairs."""
+    import scipy.linalg
+
+    n = M.shape[0]
+    eye, zero = np.eye(n), np.zeros((n, n))
+    lam, v = scipy.linalg.eig(np.block([[zero, eye], [-K, -G]]),
+                              np.block([[eye, zero], [zero, M]]))
+    keep = np.flatnonzero(lam.imag >= 0.0)
+    keep = keep[np.argsort(np.abs(lam[keep]), kind="stable")]
+    return lam[keep], v[:n, keep]
+
+
+def _normalised(x: np.ndarray, M: np.ndarray) -> np.ndarray:
+    """Columns scaled to ``x^H M x = 1`` and turned so that the largest coordinate is real and
+    positive; real when no column has an imaginary part above 1e-12 of its size (a standing
+    wave)."""
+    x = x / np.sqrt(np.einsum("ik,ij,jk->k", x.conj(), M, x).real)
+    top = x[np.argmax(np.abs(x), axis=0), np.arange(x.shape[1])]
+    x = x * (np.abs(top) / top)
+    if np.abs(x.imag).max(initial=0.0) <= 1e-12 * np.abs(x).max(initial=0.0):
+        return np.ascontiguousarray(x.real)
+    return x
 
 
 def _check_pinned_rotation(model: Model, q: np.ndarray, t: float) -> None:
@@ -81,15 +253,16 @@ def _check_pinned_rotation(model: Model, q: np.ndarray, t: float) -> None:
                 key=("components", body))
 
 
-def frequency_map(model: Model, times, count: int | None = None) -> np.ndarray:
-    """Natural circular frequencies [rad/s] of the frozen configuration at each of ``times``:
-    an array ``(len(times), count)``, row ``k`` equal to ``modes(model, at=times[k],
-    count).omega`` (``count`` default from the case). How the frequencies of a travelling
-    system drift as its lengths change (a frozen-time, quasi-static view of a time-varying
-    system). Raises as :func:`modes` does at the first time where the system is not
-    restrained."""
+def frequency_map(model: Model, times, count: int | None = None,
+                  transport: str = "full") -> np.ndarray:
+    """Natural circular frequencies [rad/s] of the system at each of ``times``: an array
+    ``(len(times), count)``, row ``k`` equal to ``modes(model, at=times[k], count,
+    transport).omega`` (``count`` default from the case). How the frequencies of a travelling
+    system drift as its lengths change (a frozen-coefficient view of a time-varying system;
+    ``transport='frozen'``: the quasi-static one, the configurations held still). Raises as
+    :func:`modes` does at the first time where the system is not restrained."""
     times = np.atleast_1d(np.asarray(times, dtype=float))
     count = count or model.meta.modes.count
-    rows = [modes(model, at=float(t), count=count).omega for t in times]
+    rows = [modes(model, at=float(t), count=count, transport=transport).omega for t in times]
     width = min(len(r) for r in rows) if rows else 0
     return np.array([r[:width] for r in rows]).reshape(len(rows), width)
