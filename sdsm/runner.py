@@ -60,7 +60,8 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
         none, or it belongs to another case text or sdsm version). ``"auto"``: continue when a
         checkpoint of this case exists, else start from the beginning (study tasks).
     modes_at : float, optional
-        Also write the modes of the system frozen at this time.
+        Also write the modes of the system at this time (:func:`sdsm.solve.modal.modes`,
+        transport full).
     extra_attrs : mapping, optional
         Root attributes for the result (and a partial result), see
         :func:`sdsm.output.hdf5.write_result`.

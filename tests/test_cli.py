@@ -314,8 +314,10 @@ def test_modes_table_and_file(tmp_path):
     res = invoke("modes", case, "-o", out, "--set", "components.car.mass=400")
     assert res.exit_code == 0, res.output
     lines = res.stdout.splitlines()
-    assert lines[0] == "demo: 6 modes of the system frozen at t = 0 s"
-    assert lines[1].split() == ["mode", "frequency", "[Hz]", "omega", "[rad/s]"]
+    assert lines[0] == ("demo: 6 modes of the system at t = 0 s (transport full: with the "
+                        "transport terms and damping)")
+    assert lines[1].split() == ["mode", "frequency", "[Hz]", "omega", "[rad/s]", "damping",
+                                "ratio"]
     assert len(lines) == 8
     expected = sdsm.modes(sdsm.build(sdsm.load_case(case, ["components.car.mass=400"])))
     assert float(lines[2].split()[1]) == pytest.approx(expected.frequency[0], rel=1e-7)
@@ -331,7 +333,7 @@ def test_modes_asked_for_more_than_the_coordinates_says_so(tmp_path):
     n = sdsm.build(sdsm.load_case(case)).n
     res = invoke("modes", case, "--count", n + 3)
     assert res.exit_code == 0, res.output
-    assert res.stdout.splitlines()[0] == f"demo: {n} modes of the system frozen at t = 0 s"
+    assert res.stdout.splitlines()[0].startswith(f"demo: {n} modes of the system at t = 0 s")
     assert res.stderr.strip() == (f"note: {n + 3} modes asked for (--count), the model has {n} "
                                   f"independent coordinates: {n} modes")
 

@@ -306,6 +306,11 @@ def modes(
     along: Optional[str] = typer.Option(
         None, "--along", metavar="T0:T1:N",
         help="Frequencies at N times from T0 to T1 [s] (a frequency map along the trip)."),
+    transport: str = typer.Option(
+        "full", "--transport", metavar="full|frozen",
+        help="full: the equations of motion at the time, with the material speed's gyroscopic "
+        "and convective terms, the length rate and damping (damped frequencies and damping "
+        "ratios); frozen: the configuration held still, undamped (the stationary frequencies)."),
     as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
     overrides: Optional[List[str]] = SetOpt,
     output: Optional[Path] = typer.Option(
@@ -314,17 +319,20 @@ def modes(
     force: bool = ForceOpt,
     debug: bool = DebugOpt,
 ) -> None:
-    """Natural frequencies of the system frozen at one instant, or along the trip."""
+    """Natural frequencies of the system at one instant, or along the trip."""
     with guard(debug_flag(ctx, debug)):
         import sdsm.api as api
         from sdsm.errors import CaseError
         from sdsm.output.hdf5 import resolve_output, write_modes
+        from sdsm.solve.modal import TRANSPORT
 
+        if transport not in TRANSPORT:
+            raise CaseError(f"--transport {transport}: expected {' or '.join(TRANSPORT)}")
         doc = api.load_case(case, overrides or ())
         model = api.build(doc)
         t0, t1 = model.t_span
         if along is not None:
-            _modes_along(doc, model, along, at, count, as_json, output, force)
+            _modes_along(doc, model, along, at, count, as_json, output, force, transport)
             return
         if at is not None and not t0 <= at <= t1:
             raise CaseError(f"--at {at:g}: outside the run [{t0:g}, {t1:g}] s of the case "
@@ -333,7 +341,7 @@ def modes(
         from sdsm.case.locate import located
 
         with located(doc):
-            result = api.modes(model, at=at, count=count)
+            result = api.modes(model, at=at, count=count, transport=transport)
         wanted = count or doc.case.modes.count
         if result.omega.size < wanted:
             err(f"note: {wanted} modes asked for ({'--count' if count else 'modes.count'}), "
@@ -342,18 +350,26 @@ def modes(
             typer.echo(json.dumps({
                 "case": doc.case.name,
                 "time": float(result.time),
+                "transport": result.transport,
                 "frequency_hz": [float(v) for v in result.frequency],
                 "omega_rad_s": [float(v) for v in result.omega],
+                "damping_ratio": [float(v) for v in result.damping_ratio],
             }))
         else:
-            typer.echo(f"{doc.case.name}: {result.omega.size} modes of the system frozen at "
-                       f"t = {result.time:g} s")
-            typer.echo(f"{'mode':>4}  {'frequency [Hz]':>16}  {'omega [rad/s]':>16}")
-            for k, (fr, om) in enumerate(zip(result.frequency, result.omega), start=1):
-                typer.echo(f"{k:>4}  {fr:>16.8g}  {om:>16.8g}")
+            typer.echo(f"{doc.case.name}: {result.omega.size} modes of the system at "
+                       f"t = {result.time:g} s ({_TRANSPORT_NOTE[transport]})")
+            typer.echo(f"{'mode':>4}  {'frequency [Hz]':>16}  {'omega [rad/s]':>16}  "
+                       f"{'damping ratio':>14}")
+            for k, (fr, om, zeta) in enumerate(
+                    zip(result.frequency, result.omega, result.damping_ratio), start=1):
+                typer.echo(f"{k:>4}  {fr:>16.8g}  {om:>16.8g}  {zeta:>14.6g}")
         if target is not None:
             write_modes(result, doc, target, force=force)
             err(f"wrote {output}")
+
+
+_TRANSPORT_NOTE = {"full": "transport full: with the transport terms and damping",
+                   "frozen": "transport frozen: held still, undamped"}
 
 
 def _along_times(text: str, span, case, count: int) -> "list[float]":
@@ -374,7 +390,8 @@ def _along_times(text: str, span, case, count: int) -> "list[float]":
     return [a + (b - a) * k / (n - 1) for k in range(n)]
 
 
-def _modes_along(doc, model, along, at, count, as_json, output, force=False) -> None:
+def _modes_along(doc, model, along, at, count, as_json, output, force=False,
+                 transport="full") -> None:
     from sdsm.errors import CaseError
     from sdsm.output.hdf5 import resolve_output, write_frequency_map
     from sdsm.solve.modal import frequency_map
@@ -383,19 +400,20 @@ def _modes_along(doc, model, along, at, count, as_json, output, force=False) -> 
         raise CaseError("--at and --along exclude each other: give one")
     times = _along_times(along, model.t_span, doc.case, count or doc.case.modes.count)
     target = resolve_output(doc, output, force=force) if output is not None else None
-    omega = frequency_map(model, times, count)
+    omega = frequency_map(model, times, count, transport)
     hz = omega / (2.0 * math.pi)
     if as_json:
-        typer.echo(json.dumps({"case": doc.case.name, "times": times,
+        typer.echo(json.dumps({"case": doc.case.name, "times": times, "transport": transport,
                                "frequency_hz": hz.tolist(), "omega_rad_s": omega.tolist()}))
     else:
-        typer.echo(f"{doc.case.name}: natural frequencies [Hz] of the frozen system along the run")
+        typer.echo(f"{doc.case.name}: natural frequencies [Hz] along the run "
+                   f"({_TRANSPORT_NOTE[transport]})")
         typer.echo(f"{'t [s]':>10}  " + "  ".join(f"{'f' + str(k + 1):>12}"
                                                   for k in range(hz.shape[1])))
         for t, row in zip(times, hz):
             typer.echo(f"{t:>10.4g}  " + "  ".join(f"{v:>12.6g}" for v in row))
     if target is not None:
-        write_frequency_map(times, omega, doc, target, force=force)
+        write_frequency_map(times, omega, doc, target, force=force, transport=transport)
         err(f"wrote {output}")
 
 

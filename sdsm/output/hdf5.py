@@ -224,12 +224,12 @@ def write_modes(modes, doc, path: str | os.PathLike | None = None, *,
 
 
 def write_frequency_map(times, omega, doc, path: str | os.PathLike | None = None, *,
-                        force: bool = False) -> Path:
+                        force: bool = False, transport: str = "full") -> Path:
     """Write a file with the root attributes and only ``/frequency_map``: the natural
-    frequencies of the frozen system at a series of times along the trip (``sdsm modes
-    --along T0:T1:N -o``)."""
-    return _write_file(doc, path, result=None, modes=None, frequency_map=(times, omega),
-                       force=force)
+    frequencies of the system at a series of times along the trip (``sdsm modes --along
+    T0:T1:N -o``), computed with ``transport`` (:mod:`sdsm.solve.modal`)."""
+    return _write_file(doc, path, result=None, modes=None,
+                       frequency_map=(times, omega, transport), force=force)
 
 
 def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=None,
@@ -536,19 +536,30 @@ def _write_modes_group(f, modes) -> None:
     g = f.create_group("modes", track_order=True)
     g.attrs["time"] = float(modes.time)
     g.attrs["count"] = int(np.size(modes.omega))
+    g.attrs["transport"] = str(getattr(modes, "transport", "frozen"))
     _dataset(g, "omega", np.asarray(modes.omega, dtype=float), "rad/s",
-             "natural circular frequencies of the system frozen at the time attribute, "
-             "ascending", series=False)
+             "natural circular frequencies of the system at the time attribute (transport "
+             "full: the damped frequencies |Im lambda|, any overdamped modes first with omega 0; "
+             "frozen: the configuration held still, undamped), ascending", series=False)
     _dataset(g, "frequency", np.asarray(modes.frequency, dtype=float), "Hz",
              "natural frequencies omega / (2 pi), ascending", series=False)
-    shapes = _dataset(g, "shapes", np.asarray(modes.shapes, dtype=float), "m",
+    _dataset(g, "damping_ratio", np.asarray(modes.damping_ratio, dtype=float), "1",
+             "damping ratio -Re lambda / |lambda| of each mode (0 for transport frozen; "
+             "negative where the coefficients at the time feed energy in)", series=False)
+    values = np.asarray(modes.shapes)
+    shapes = _dataset(g, "shapes", np.ascontiguousarray(values.real, dtype=float), "m",
                       "mode shapes (count, nQ) in every component's generalized coordinates, "
-                      "mass-normalised in the independent coordinates (scale arbitrary); "
+                      "mass-normalised in the independent coordinates (x^H M x = 1, scale "
+                      "arbitrary; the real part, shapes_imaginary the imaginary one); "
                       "coordinate names in labels, the unit of each in coordinate_units "
                       "(units: their common unit, or mixed)", series=False)
-    shapes.attrs["labels"] = list(modes.labels)
-    if getattr(modes, "units", ()):
-        _set_coordinate_units(shapes, modes.units)
+    imaginary = _dataset(g, "shapes_imaginary", np.ascontiguousarray(values.imag, dtype=float),
+                         "m", "imaginary part of the mode shapes, as shapes (zero unless the "
+                         "transport or damping makes the modes travelling waves)", series=False)
+    for ds in (shapes, imaginary):
+        ds.attrs["labels"] = list(modes.labels)
+        if getattr(modes, "units", ()):
+            _set_coordinate_units(ds, modes.units)
 
 
 def _set_coordinate_units(ds, units) -> None:
@@ -557,8 +568,9 @@ def _set_coordinate_units(ds, units) -> None:
     ds.attrs["units"] = common_unit(units)
 
 
-def _write_frequency_map_group(f, times, omega) -> None:
+def _write_frequency_map_group(f, times, omega, transport="full") -> None:
     g = f.create_group("frequency_map", track_order=True)
+    g.attrs["transport"] = str(transport)
     ts = _dataset(g, "time", np.asarray(times, dtype=float), "s",
                   "times of the frozen configurations (dimension scale of axis 0)", series=False)
     ts.make_scale("time")

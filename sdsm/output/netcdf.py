@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-_MODE_NAMES = {"omega", "frequency", "shapes"}
+_MODE_NAMES = {"omega", "frequency", "damping_ratio", "shapes", "shapes_imaginary"}
 
 
 def _axis_name(ds, axis: int) -> str:
