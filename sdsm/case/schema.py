@@ -466,9 +466,20 @@ Excitation = Annotated[
 
 # --------------------------------------------------------------------------- initial state
 class StaticInitial(_Model):
-    """Start from static equilibrium of the configuration at the start time, at rest."""
+    """Start at rest in static equilibrium: `K z = f` of the configuration at the start time
+    under gravity, the tensions and the supports' positions, with every rate and acceleration
+    zero (no inertial load of a support's or a length's acceleration at the start)."""
 
     type: Literal["static"] = Field(description="Initial state type.")
+
+
+class QuasiStaticInitial(_Model):
+    """Start at rest with `K z = f(t0)` of the equations of motion at the start time: the
+    static loads plus the inertial and transport loads of the supports' and the lengths' rates
+    and accelerations at t0 (an excitation that starts with a non-zero acceleration bends the
+    rope from the start)."""
+
+    type: Literal["quasi_static"] = Field(description="Initial state type.")
 
 
 class RestInitial(_Model):
@@ -488,7 +499,8 @@ class CoordinatesInitial(_Model):
 
 
 Initial = Annotated[
-    Union[StaticInitial, RestInitial, CoordinatesInitial], Field(discriminator="type")
+    Union[StaticInitial, QuasiStaticInitial, RestInitial, CoordinatesInitial],
+    Field(discriminator="type")
 ]
 
 

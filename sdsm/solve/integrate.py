@@ -17,7 +17,7 @@ import numpy as np
 import scipy.linalg
 
 from sdsm.assembly.model import Model
-from sdsm.case.schema import CoordinatesInitial, RestInitial
+from sdsm.case.schema import CoordinatesInitial, QuasiStaticInitial, RestInitial
 from sdsm.case.methods import ADAPTIVE, FIXED_STEP, IMPLICIT, METHODS  # noqa: F401 (re-exported)
 from sdsm.errors import BuildError, CaseError, Interrupted, PhysicsError, SdsmError
 from sdsm.solve import stop as _stop
@@ -67,8 +67,10 @@ def check_steps(model: Model, settings) -> None:
 
 
 def initial_state(model: Model, initial=None) -> tuple[np.ndarray, np.ndarray]:
-    """``(z0, z0')`` at the start time: static equilibrium (default), rest, or given internal
-    amplitudes; velocities are zero."""
+    """``(z0, z0')`` at the start time, velocities zero: static equilibrium (default: ``K z =
+    f`` of the frozen system, every rate and acceleration zero), quasi-static (``K z = f(t0)``
+    of the equations of motion, with the inertial and transport loads at ``t0``), rest, or
+    given internal amplitudes."""
     initial = initial if initial is not None else model.meta.initial
     t0, n = model.t_span[0], model.n
     T = model.reduction.T
@@ -81,7 +83,7 @@ def initial_state(model: Model, initial=None) -> tuple[np.ndarray, np.ndarray]:
             first = sl.start + comp.basis.n_boundary
             q[first: first + len(amps)] = amps
         return T.T @ q, np.zeros(n)
-    _, _, K, f = model.matrices(t0)
+    _, _, K, f = model.matrices(t0, frozen=not isinstance(initial, QuasiStaticInitial))
     try:
         z0 = scipy.linalg.solve(K, f, assume_a="sym")
     except (scipy.linalg.LinAlgError, ValueError):
