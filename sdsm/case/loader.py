@@ -36,7 +36,8 @@ class CaseDocument:
         The validated case.
     text : str
         The case as YAML after overrides (the original text when there are none); this is
-        what results record.
+        what results record. Written on first use (validating the cases of a study never
+        needs it).
     source : str
         The original file text.
     path : Path or None
@@ -50,16 +51,26 @@ class CaseDocument:
     lines : mapping
         1-based line in :attr:`source` of each key path (``('components', 0, 'mass')``), for
         messages of later stages.
+    data : Any
+        The document after overrides that :attr:`case` was validated from (``None`` without
+        overrides): what :attr:`text` is written from.
     """
 
     case: Case
-    text: str
     source: str
     path: Path | None
     overrides: tuple[str, ...]
-    sha256: str
     base_dir: Path
     lines: Mapping[KeyPath, int] = field(default_factory=dict, repr=False, compare=False)
+    data: Any = field(default=None, repr=False, compare=False)
+
+    @cached_property
+    def text(self) -> str:
+        return dump_yaml(self.data) if self.overrides else self.source
+
+    @cached_property
+    def sha256(self) -> str:
+        return hashlib.sha256(self.text.encode("utf-8")).hexdigest()
 
     @cached_property
     def inputs(self):
@@ -157,16 +168,14 @@ def _document(
         raise _error(
             validation_messages(exc, data, name=name, lines=lines, overrides=applied, model=Case)
         ) from None
-    text = dump_yaml(data) if overrides else source
     return CaseDocument(
         case=case,
-        text=text,
         source=source,
         path=path,
         overrides=overrides,
-        sha256=hashlib.sha256(text.encode("utf-8")).hexdigest(),
         base_dir=base_dir,
         lines=lines,
+        data=data if overrides else None,
     )
 
 
