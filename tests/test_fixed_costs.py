@@ -134,3 +134,38 @@ def test_other_layouts_fall_back_to_one_call_per_time():
     assert "model coefficients out of floating-point range at t = " in message
     t_bad = float(message.split("at t = ")[1].split(" s")[0])
     assert bad_after < t_bad <= bad_after + (t1 - t0) / (COEFFICIENT_SAMPLES - 1) + 1e-6
+
+
+# --------------------------------------------------------------------------- a study's cases
+def test_case_variants_give_what_case_from_text_gives(monkeypatch):
+    """The same documents and the same errors, from one parse of the text, and no YAML written
+    until a document's text is asked for."""
+    from sdsm.case import loader
+
+    base = ROOT / "cases" / "hanging_short.yaml"
+    text = base.read_text(encoding="utf-8")
+    variants = [(), ("components.car.mass=1500.0",), ("components.car.mass=-1",),
+                ("components.nowhere.mass=1",), ("solver.end_time=0.5", "modes.count=2")]
+
+    def outcome(fn, overrides):
+        try:
+            return fn(overrides)
+        except sdsm.errors.CaseError as exc:
+            return exc.errors
+
+    expected = [outcome(lambda o: loader.case_from_text(text, name=str(base),
+                                                        base_dir=base.parent, overrides=o), o)
+                for o in variants]
+    expected_text = expected[1].text
+    parses, dumps = [], []
+    parse, dump = loader.parse_yaml, loader.dump_yaml
+    monkeypatch.setattr(loader, "parse_yaml", lambda *a: parses.append(1) or parse(*a))
+    monkeypatch.setattr(loader, "dump_yaml", lambda *a: dumps.append(1) or dump(*a))
+    variant = loader.case_variants(text, name=str(base), base_dir=base.parent)
+    got = [outcome(variant, o) for o in variants]
+    assert got == expected
+    assert isinstance(got[2], list) and "mass" in got[2][0] and "nowhere" in got[3][0]
+    assert len(parses) == 1 and dumps == []
+    assert got[1].text == expected_text and len(dumps) == 1
+    assert got[1].sha256 == expected[1].sha256 and "mass: 1500.0" in got[1].text
+    assert got[0].text == text  # no overrides: the file's own text, not written again

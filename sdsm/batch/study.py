@@ -34,7 +34,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 from pydantic_core import PydanticCustomError
 
-from sdsm.case.loader import MAX_CASE_BYTES, CaseDocument, case_from_text
+from sdsm.case.loader import MAX_CASE_BYTES, CaseDocument, case_variants
 from sdsm.case.messages import error_of, validation_messages
 from sdsm.case.yamlio import format_key_path, item_id, parse_yaml
 from sdsm.errors import CaseError, SdsmError
@@ -470,12 +470,11 @@ def validate_cases(doc: StudyDocument, overrides: tuple[str, ...] = ()):
     from sdsm.validation import validate
 
     check_paths(doc)
+    variant = case_variants(doc.base_text, name=str(doc.base_path), base_dir=doc.base_path.parent)
     for index, (paths, row) in enumerate(_rows(doc.study)):
         own = tuple(override_text(p, v) for p, v in zip(paths, row))
         try:
-            validate(case_from_text(doc.base_text, name=str(doc.base_path),
-                                    base_dir=doc.base_path.parent,
-                                    overrides=tuple(overrides) + own))
+            validate(variant(tuple(overrides) + own))
         except SdsmError as exc:
             yield index, _shown(own), exc
             continue
@@ -649,13 +648,13 @@ def plan_study(doc: StudyDocument, *, check: bool = True) -> StudyPlan:
     cases: list[PlannedCase] = []
     rows = list(_rows(doc.study))
     first_model = first_case = None
+    variant = case_variants(doc.base_text, name=str(doc.base_path), base_dir=doc.base_path.parent)
     for index, (paths, row) in enumerate(rows):
         overrides = tuple(override_text(p, v) for p, v in zip(paths, row))
         shown = _shown(overrides)
         problem = None
         try:
-            case = case_from_text(doc.base_text, name=str(doc.base_path),
-                                  base_dir=doc.base_path.parent, overrides=overrides)
+            case = variant(overrides)
             check_budget(case.case)
             if check:
                 model = build(case)

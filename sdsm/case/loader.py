@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -138,22 +138,47 @@ def case_from_text(
     CaseError
         When the text is too large, is not YAML, or is not a valid case.
     """
-    with _all_errors():
-        if not isinstance(text, str):
-            raise CaseError(f"{name}: expected the case as text, got {type(text).__name__}")
-        if len(text.encode("utf-8", "surrogatepass")) > MAX_CASE_BYTES:
-            raise CaseError(f"{name}: case text is larger than {_megabytes(MAX_CASE_BYTES)}")
-        base = Path.cwd() if base_dir is None else Path(base_dir)
-        return _document(text, name=name, path=None, base_dir=base, overrides=overrides)
+    return case_variants(text, name=name, base_dir=base_dir)(overrides)
+
+
+def case_variants(
+    text: str, *, name: str = "<string>", base_dir: Path | None = None
+) -> Callable[[Sequence[str]], CaseDocument]:
+    """``overrides -> case_from_text(text, name=name, base_dir=base_dir, overrides=overrides)``
+    (the same document or the same error) with ``text`` parsed once, at the first call that
+    gets that far: the cases of a study are its base text under different overrides."""
+    parsed: list = []
+
+    def variant(overrides: Sequence[str] = ()) -> CaseDocument:
+        with _all_errors():
+            if not isinstance(text, str):
+                raise CaseError(f"{name}: expected the case as text, got {type(text).__name__}")
+            if len(text.encode("utf-8", "surrogatepass")) > MAX_CASE_BYTES:
+                raise CaseError(f"{name}: case text is larger than {_megabytes(MAX_CASE_BYTES)}")
+            base = Path.cwd() if base_dir is None else Path(base_dir)
+            if not parsed:
+                parsed.append(parse_yaml(text.removeprefix("\ufeff"), name))
+            return _validated(text, *parsed[0], name=name, path=None, base_dir=base,
+                              overrides=overrides)
+
+    return variant
 
 
 def _document(
     source: str, *, name: str, path: Path | None, base_dir: Path, overrides: Sequence[str]
 ) -> CaseDocument:
+    data, lines = parse_yaml(source.removeprefix("\ufeff"), name)
+    return _validated(source, data, lines, name=name, path=path, base_dir=base_dir,
+                      overrides=overrides)
+
+
+def _validated(source: str, data: Any, lines, *, name: str, path: Path | None, base_dir: Path,
+               overrides: Sequence[str]) -> CaseDocument:
+    """The document of the parsed ``source`` under ``overrides`` (``data`` is not changed:
+    overrides apply to a copy, validation only reads it)."""
     if isinstance(overrides, str):
         overrides = (overrides,)
     overrides = tuple(overrides)
-    data, lines = parse_yaml(source.removeprefix("\ufeff"), name)
     if data is None:
         raise _error([f"{name}: the case file is empty"])
     if not isinstance(data, dict):
