@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -36,7 +36,8 @@ class CaseDocument:
         The validated case.
     text : str
         The case as YAML after overrides (the original text when there are none); this is
-        what results record.
+        what results record. Written on first use (validating the cases of a study never
+        needs it).
     source : str
         The original file text.
     path : Path or None
@@ -50,16 +51,26 @@ class CaseDocument:
     lines : mapping
         1-based line in :attr:`source` of each key path (``('components', 0, 'mass')``), for
         messages of later stages.
+    data : Any
+        The document after overrides that :attr:`case` was validated from (``None`` without
+        overrides): what :attr:`text` is written from.
     """
 
     case: Case
-    text: str
     source: str
     path: Path | None
     overrides: tuple[str, ...]
-    sha256: str
     base_dir: Path
     lines: Mapping[KeyPath, int] = field(default_factory=dict, repr=False, compare=False)
+    data: Any = field(default=None, repr=False, compare=False)
+
+    @cached_property
+    def text(self) -> str:
+        return dump_yaml(self.data) if self.overrides else self.source
+
+    @cached_property
+    def sha256(self) -> str:
+        return hashlib.sha256(self.text.encode("utf-8")).hexdigest()
 
     @cached_property
     def inputs(self):
@@ -127,22 +138,47 @@ def case_from_text(
     CaseError
         When the text is too large, is not YAML, or is not a valid case.
     """
-    with _all_errors():
-        if not isinstance(text, str):
-            raise CaseError(f"{name}: expected the case as text, got {type(text).__name__}")
-        if len(text.encode("utf-8", "surrogatepass")) > MAX_CASE_BYTES:
-            raise CaseError(f"{name}: case text is larger than {_megabytes(MAX_CASE_BYTES)}")
-        base = Path.cwd() if base_dir is None else Path(base_dir)
-        return _document(text, name=name, path=None, base_dir=base, overrides=overrides)
+    return case_variants(text, name=name, base_dir=base_dir)(overrides)
+
+
+def case_variants(
+    text: str, *, name: str = "<string>", base_dir: Path | None = None
+) -> Callable[[Sequence[str]], CaseDocument]:
+    """``overrides -> case_from_text(text, name=name, base_dir=base_dir, overrides=overrides)``
+    (the same document or the same error) with ``text`` parsed once, at the first call that
+    gets that far: the cases of a study are its base text under different overrides."""
+    parsed: list = []
+
+    def variant(overrides: Sequence[str] = ()) -> CaseDocument:
+        with _all_errors():
+            if not isinstance(text, str):
+                raise CaseError(f"{name}: expected the case as text, got {type(text).__name__}")
+            if len(text.encode("utf-8", "surrogatepass")) > MAX_CASE_BYTES:
+                raise CaseError(f"{name}: case text is larger than {_megabytes(MAX_CASE_BYTES)}")
+            base = Path.cwd() if base_dir is None else Path(base_dir)
+            if not parsed:
+                parsed.append(parse_yaml(text.removeprefix("\ufeff"), name))
+            return _validated(text, *parsed[0], name=name, path=None, base_dir=base,
+                              overrides=overrides)
+
+    return variant
 
 
 def _document(
     source: str, *, name: str, path: Path | None, base_dir: Path, overrides: Sequence[str]
 ) -> CaseDocument:
+    data, lines = parse_yaml(source.removeprefix("\ufeff"), name)
+    return _validated(source, data, lines, name=name, path=path, base_dir=base_dir,
+                      overrides=overrides)
+
+
+def _validated(source: str, data: Any, lines, *, name: str, path: Path | None, base_dir: Path,
+               overrides: Sequence[str]) -> CaseDocument:
+    """The document of the parsed ``source`` under ``overrides`` (``data`` is not changed:
+    overrides apply to a copy, validation only reads it)."""
     if isinstance(overrides, str):
         overrides = (overrides,)
     overrides = tuple(overrides)
-    data, lines = parse_yaml(source.removeprefix("\ufeff"), name)
     if data is None:
         raise _error([f"{name}: the case file is empty"])
     if not isinstance(data, dict):
@@ -157,16 +193,14 @@ def _document(
         raise _error(
             validation_messages(exc, data, name=name, lines=lines, overrides=applied, model=Case)
         ) from None
-    text = dump_yaml(data) if overrides else source
     return CaseDocument(
         case=case,
-        text=text,
         source=source,
         path=path,
         overrides=overrides,
-        sha256=hashlib.sha256(text.encode("utf-8")).hexdigest(),
         base_dir=base_dir,
         lines=lines,
+        data=data if overrides else None,
     )
 
 
