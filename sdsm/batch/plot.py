@@ -1,8 +1,10 @@
 """PNG plots of a result file and of a study summary (matplotlib, Agg backend).
 
 ``plot_result``: per distributed component the envelope (min and max over time) of the
-displacement and of the tension along xi, one figure of every body's responses over time, and
-the natural frequencies when ``/modes`` is present. ``plot_summary``: a metric against one
+displacement and of the tension along xi, one figure of every body's responses over time, the
+natural frequencies when ``/modes`` is present, and the resonance map of a ``/frequency_map``
+(each tracked mode's frequency against the position, the excitation bands shaded, the crossings
+marked). ``plot_summary``: a metric against one
 parameter (a line per value of nothing else) or against two (a colour map on the grid of the
 two, or a scatter when the values do not form a grid).
 """
@@ -103,8 +105,8 @@ def plot_result(path: Path, *, directory: Path) -> list[Path]:
     written = []
     stem = path.stem
     with h5py.File(path, "r") as f:
-        if "time" not in f and "modes" not in f:
-            raise PlotError(f"{path}: not an sdsm result (no /time and no /modes)")
+        if "time" not in f and "modes" not in f and "frequency_map" not in f:
+            raise PlotError(f"{path}: not an sdsm result (no /time, /modes or /frequency_map)")
         name = f.attrs.get("case_name", stem)
         for comp, g in (f["components"].items() if "components" in f else []):
             xi = g["xi"][:]
@@ -151,9 +153,55 @@ def plot_result(path: Path, *, directory: Path) -> list[Path]:
             ax.set_ylabel("frequency [Hz]")
             ax.set_title(f"{name}: natural frequencies at t = {f['modes'].attrs['time']:g} s")
             written.append(_save(fig, directory / f"{stem}_modes.png"))
+        if "frequency_map" in f:
+            written.append(_plot_frequency_map(plt, f["frequency_map"], name,
+                                               directory / f"{stem}_frequency_map.png"))
     if not written:
         raise PlotError(f"{path}: nothing to plot")
     return written
+
+
+def _plot_frequency_map(plt, g, name, target: Path) -> Path:
+    """The resonance map: each tracked mode's frequency against the position (else the time),
+    the excitation bands shaded, the crossings marked (the ascending frequencies when the file
+    has no tracks)."""
+    tracks = g.get("tracks")
+    if "position" in g:
+        x, xlabel = g["position"][:], f"{_text(g['position'].attrs.get('position_name'))} [m]"
+    else:
+        x, xlabel = g["time"][:], "t [s]"
+    fig, ax = plt.subplots(figsize=(8, 5), constrained_layout=True)
+    if tracks is not None:
+        freq = tracks["frequency"][:]
+        labels = [_text(v) for v in tracks.attrs.get("labels", [])]
+    else:
+        freq, labels = g["frequency"][:], []
+    for k in range(freq.shape[1]):
+        ax.plot(x, freq[:, k], lw=1.5,
+                label=labels[k] if k < len(labels) else f"f{k + 1}")
+    crossings = g.get("crossings")
+    if crossings is not None:
+        band = float(crossings.attrs.get("band", 0.0))
+        for f0 in np.atleast_1d(crossings.attrs.get("excitation_hz", [])):
+            ax.axhspan(f0 * (1.0 - band), f0 * (1.0 + band), color="tab:red", alpha=0.15)
+            ax.axhline(f0, color="tab:red", lw=0.8, ls="--")
+    if crossings is not None and crossings["excitation"].shape[0]:
+        ax.plot(crossings["position"][:] if "position" in g else crossings["time"][:],
+                crossings["frequency"][:], "o", color="tab:red", mfc="none", ms=8,
+                label="crossings")
+    positive = freq[freq > 0.0]
+    if positive.size and positive.max() > 20.0 * positive.min():
+        ax.set_yscale("log")  # rope frequencies fall as 1/l over a long trip
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("frequency [Hz]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(f"{name}: resonance map ({_text(g.attrs.get('transport'))} transport)")
+    return _save(fig, target)
+
+
+def _text(value) -> str:
+    return value.decode("utf-8") if isinstance(value, bytes) else str(value)
 
 
 # --------------------------------------------------------------------------- summaries

@@ -311,6 +311,14 @@ def modes(
         help="full: the equations of motion at the time, with the material speed's gyroscopic "
         "and convective terms, the length rate and damping (damped frequencies and damping "
         "ratios); frozen: the configuration held still, undamped (the stationary frequencies)."),
+    excite: Optional[List[str]] = typer.Option(
+        None, "--excite", metavar="F|laws",
+        help="With --along: an excitation frequency [Hz] (repeat for more), or 'laws' for the "
+        "case's harmonic laws (building sway): report every crossing of the tracked modes."),
+    band: Optional[float] = typer.Option(
+        None, "--band", metavar="B",
+        help="Relative half-width of each excitation band [f (1 - B), f (1 + B)] [-] "
+        "(default 0.05: +-5 %)."),
     as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
     overrides: Optional[List[str]] = SetOpt,
     output: Optional[Path] = typer.Option(
@@ -319,7 +327,8 @@ def modes(
     force: bool = ForceOpt,
     debug: bool = DebugOpt,
 ) -> None:
-    """Natural frequencies of the system at one instant, or along the trip."""
+    """Natural frequencies of the system at one instant, or along the trip (the modes tracked
+    by shape, labelled, and their crossings of excitation frequencies: a resonance map)."""
     with guard(debug_flag(ctx, debug)):
         import sdsm.api as api
         from sdsm.errors import CaseError
@@ -328,11 +337,19 @@ def modes(
 
         if transport not in TRANSPORT:
             raise CaseError(f"--transport {transport}: expected {' or '.join(TRANSPORT)}")
+        if along is None and (excite or band is not None):
+            raise CaseError(f"{'--excite' if excite else '--band'}: a resonance map needs "
+                            "--along T0:T1:N (the times of the trip)")
+        if band is not None:
+            from sdsm.solve.resonance import check_band
+
+            check_band(band)
         doc = api.load_case(case, overrides or ())
         model = api.build(doc)
         t0, t1 = model.t_span
         if along is not None:
-            _modes_along(doc, model, along, at, count, as_json, output, force, transport)
+            _modes_along(doc, model, along, at, count, as_json, output, force, transport,
+                         excite or (), band)
             return
         if at is not None and not t0 <= at <= t1:
             raise CaseError(f"--at {at:g}: outside the run [{t0:g}, {t1:g}] s of the case "
@@ -391,30 +408,80 @@ def _along_times(text: str, span, case, count: int) -> "list[float]":
 
 
 def _modes_along(doc, model, along, at, count, as_json, output, force=False,
-                 transport="full") -> None:
+                 transport="full", excite=(), band=None) -> None:
     from sdsm.errors import CaseError
     from sdsm.output.hdf5 import resolve_output, write_frequency_map
-    from sdsm.solve.modal import frequency_map
+    from sdsm.solve import resonance
 
     if at is not None:
         raise CaseError("--at and --along exclude each other: give one")
     times = _along_times(along, model.t_span, doc.case, count or doc.case.modes.count)
+    band = resonance.DEFAULT_BAND if band is None else band
+    excitations = resonance.excitations(doc.case, excite)
+    if excitations and not resonance.lengths_change(model, times):
+        raise CaseError(f"--excite: no length changes over --along {along} (a resonance map "
+                        "follows the frequencies as a rope's length changes; give times of "
+                        "the trip, or a case with a length law)")
     target = resolve_output(doc, output, force=force) if output is not None else None
-    omega = frequency_map(model, times, count, transport)
+    from sdsm.case.locate import located
+
+    with located(doc):
+        rmap = resonance.resonance_map(model, times, count, transport)
+    omega = rmap.ascending
     hz = omega / (2.0 * math.pi)
+    found = resonance.crossings(rmap, excitations, band) if excitations else []
+    low = float(rmap.mac.min()) if rmap.mac.size else 1.0
     if as_json:
-        typer.echo(json.dumps({"case": doc.case.name, "times": times, "transport": transport,
-                               "frequency_hz": hz.tolist(), "omega_rad_s": omega.tolist()}))
+        typer.echo(json.dumps({
+            "case": doc.case.name, "times": times, "transport": transport,
+            "frequency_hz": hz.tolist(), "omega_rad_s": omega.tolist(),
+            "position_name": rmap.position_name, "position_m": rmap.position.tolist(),
+            "lengths_m": {name: rmap.lengths[:, k].tolist()
+                          for k, name in enumerate(rmap.length_names)},
+            "tracks": {"labels": list(rmap.track_labels),
+                       "frequency_hz": rmap.frequency.tolist(),
+                       "damping_ratio": rmap.damping_ratio.tolist(),
+                       "label": rmap.labels.tolist(), "mac": rmap.mac.tolist()},
+            "band": band if excitations else None,
+            "crossings": [_crossing_json(c, rmap) for c in found]}))
     else:
         typer.echo(f"{doc.case.name}: natural frequencies [Hz] along the run "
                    f"({_TRANSPORT_NOTE[transport]})")
-        typer.echo(f"{'t [s]':>10}  " + "  ".join(f"{'f' + str(k + 1):>12}"
-                                                  for k in range(hz.shape[1])))
-        for t, row in zip(times, hz):
-            typer.echo(f"{t:>10.4g}  " + "  ".join(f"{v:>12.6g}" for v in row))
+        typer.echo(f"tracked by shape (MAC between neighbouring times, lowest {low:.3g}); "
+                   f"position: {rmap.position_name}")
+        heads = [f"{n + ' [m]':>12}" for n in rmap.length_names]
+        typer.echo(f"{'t [s]':>10}  {'position [m]':>12}  " + "  ".join(
+            heads + [f"{lab:>12}" for lab in rmap.track_labels]))
+        for i, t in enumerate(times):
+            typer.echo(f"{t:>10.4g}  {rmap.position[i]:>12.6g}  " + "  ".join(
+                [f"{v:>12.6g}" for v in rmap.lengths[i]]
+                + [f"{v:>12.6g}" for v in rmap.frequency[i]]))
+        if excitations:
+            typer.echo(f"crossings of the excitation bands (+-{100 * band:g} %): "
+                       f"{len(found)}")
+            if found:
+                typer.echo(f"{'f [Hz]':>8}  {'mode':<14}  {'kind':<8}  {'t [s]':>9}  "
+                           f"{'in band [s]':>17}  {'position [m]':>12}  " + "  ".join(heads))
+            for c in found:
+                typer.echo(f"{c.excitation:>8.4g}  {c.label:<14}  {c.kind:<8}  {c.time:>9.4f}  "
+                           f"{f'{c.enter:.2f}..{c.leave:.2f}':>17}  {c.position:>12.6g}  "
+                           + "  ".join(f"{v:>12.6g}" for v in c.lengths))
+    if low < resonance.MAC_WARNING:
+        err(f"note: a track's shape changes by MAC {low:.3g} between neighbouring times (below "
+            f"{resonance.MAC_WARNING:g}): the tracking is uncertain there; give more times")
     if target is not None:
-        write_frequency_map(times, omega, doc, target, force=force, transport=transport)
+        write_frequency_map(times, omega, doc, target, force=force, transport=transport,
+                            tracked=rmap, crossings=found if excitations else None,
+                            band=band if excitations else None, excitations=excitations)
         err(f"wrote {output}")
+
+
+def _crossing_json(c, rmap) -> dict:
+    return {"excitation_hz": c.excitation, "source": c.source, "band_hz": list(c.band),
+            "track": c.track, "label": c.label, "kind": c.kind, "time_s": c.time,
+            "enter_s": c.enter, "leave_s": c.leave, "position_m": c.position,
+            "frequency_hz": c.frequency,
+            "lengths_m": dict(zip(rmap.length_names, c.lengths))}
 
 
 # --------------------------------------------------------------------------- schema

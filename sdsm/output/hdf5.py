@@ -224,12 +224,19 @@ def write_modes(modes, doc, path: str | os.PathLike | None = None, *,
 
 
 def write_frequency_map(times, omega, doc, path: str | os.PathLike | None = None, *,
-                        force: bool = False, transport: str = "full") -> Path:
+                        force: bool = False, transport: str = "full", tracked=None,
+                        crossings=None, band: float | None = None, excitations=()) -> Path:
     """Write a file with the root attributes and only ``/frequency_map``: the natural
     frequencies of the system at a series of times along the trip (``sdsm modes --along
-    T0:T1:N -o``), computed with ``transport`` (:mod:`sdsm.solve.modal`)."""
+    T0:T1:N -o``), computed with ``transport`` (:mod:`sdsm.solve.modal`); with ``tracked`` (a
+    :class:`sdsm.solve.resonance.ResonanceMap`) also the position and lengths at each time and
+    ``/frequency_map/tracks``, with ``crossings`` (of the ``excitations``, ``(frequency [Hz],
+    source)``, and their relative ``band``) ``/frequency_map/crossings`` (the layout: README,
+    Output file layout)."""
     return _write_file(doc, path, result=None, modes=None,
-                       frequency_map=(times, omega, transport), force=force)
+                       frequency_map=(times, omega, transport, tracked, crossings, band,
+                                      excitations),
+                       force=force)
 
 
 def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=None,
@@ -568,7 +575,8 @@ def _set_coordinate_units(ds, units) -> None:
     ds.attrs["units"] = common_unit(units)
 
 
-def _write_frequency_map_group(f, times, omega, transport="full") -> None:
+def _write_frequency_map_group(f, times, omega, transport="full", tracked=None,
+                               crossings=None, band=None, excitations=()) -> None:
     g = f.create_group("frequency_map", track_order=True)
     g.attrs["transport"] = str(transport)
     ts = _dataset(g, "time", np.asarray(times, dtype=float), "s",
@@ -581,6 +589,120 @@ def _write_frequency_map_group(f, times, omega, transport="full") -> None:
         ds = _dataset(g, name, np.asarray(values, dtype=float), units, text, series=False)
         ds.dims[0].attach_scale(ts)
         ds.dims[0].label = "time"
+    if tracked is not None:
+        _write_tracks(g, ts, tracked)
+    if crossings is not None:
+        _write_crossings(g, crossings, tracked, band, excitations)
+
+
+def _strings(group, name: str, values, description: str):
+    import h5py
+
+    ds = group.create_dataset(name, data=np.array([str(v) for v in np.ravel(values)],
+                                                  dtype=object).reshape(np.shape(values)),
+                              dtype=h5py.string_dtype())
+    ds.attrs["units"] = "1"
+    ds.attrs["description"] = description
+    return ds
+
+
+def _index_scale(group, name: str, n: int, description: str):
+    scale = _dataset(group, name, np.arange(n), "1", description, series=False)
+    scale.make_scale(name)
+    return scale
+
+
+def _attach(ds, *scales) -> None:
+    for axis, scale in enumerate(scales):
+        if scale is not None:
+            ds.dims[axis].attach_scale(scale)
+            ds.dims[axis].label = scale.name.rsplit("/", 1)[-1]
+
+
+def _write_tracks(g, ts, tracked) -> None:
+    """Position, lengths and ``tracks`` of a :class:`sdsm.solve.resonance.ResonanceMap`."""
+    pos = _dataset(g, "position", np.asarray(tracked.position, dtype=float), "m",
+                   f"position at each time: {tracked.position_name} (sdsm.solve.resonance, "
+                   "Position and lengths)", series=False)
+    pos.attrs["position_name"] = tracked.position_name
+    _attach(pos, ts)
+    comps = _strings(g, "component", list(tracked.length_names),
+                     "id of each distributed component (dimension scale)")
+    comps.make_scale("component")
+    lengths = _dataset(g, "length", np.asarray(tracked.lengths, dtype=float), "m",
+                       "length l(t) of every distributed component at each time", series=False)
+    _attach(lengths, ts, comps)
+    t = g.create_group("tracks", track_order=True)
+    count = tracked.omega.shape[1]
+    t.attrs["labels"] = list(tracked.track_labels)
+    t.attrs["description"] = ("the modes followed through the map by their shape (mass-weighted "
+                              "MAC between neighbouring times, Hungarian assignment): column k "
+                              "is track k, the k-th lowest mode at the first time")
+    track = _index_scale(t, "track", count, "track number, from 0: the k-th lowest mode at the "
+                         "first time (dimension scale)")
+    for name, values, units, text in (
+            ("omega", tracked.omega, "rad/s", "natural circular frequency of each track"),
+            ("frequency", tracked.frequency, "Hz", "natural frequency of each track"),
+            ("damping_ratio", tracked.damping_ratio, "1", "damping ratio of each track")):
+        ds = _dataset(t, name, np.asarray(values, dtype=float), units, text, series=False)
+        _attach(ds, ts, track)
+    labels = _strings(t, "label", tracked.labels, "label of each track at each time: where "
+                      "its kinetic energy lies (<component> n=<half-waves> or <body> "
+                      "<direction>)")
+    _attach(labels, ts, track)
+    step = _index_scale(t, "step", tracked.mac.shape[0], "step i, from time i to time i + 1 "
+                        "(dimension scale)")
+    mac = _dataset(t, "mac", np.asarray(tracked.mac, dtype=float), "1",
+                   "mass-weighted modal assurance criterion of each track between times i and "
+                   "i + 1 (1: the same shape)", series=False)
+    _attach(mac, step, track)
+    holder = _strings(t, "holder", list(tracked.share_names), "what holds the kinetic energy: "
+                      "distributed components, then body coordinates (dimension scale)")
+    holder.make_scale("holder")
+    shares = _dataset(t, "energy_share", np.asarray(tracked.shares, dtype=float), "1",
+                      "share of each track's kinetic energy in each holder (sum 1)",
+                      series=False)
+    _attach(shares, ts, track, holder)
+
+
+def _write_crossings(g, crossings, tracked, band, excitations=()) -> None:
+    """``/frequency_map/crossings``: one row per :class:`sdsm.solve.resonance.Crossing`; the
+    attributes ``band`` (relative half-width), ``excitation_hz`` and ``excitation_source`` (every
+    excitation asked for, with or without crossings)."""
+    c = g.create_group("crossings", track_order=True)
+    c.attrs["band"] = float(band) if band is not None else 0.0
+    c.attrs["excitation_hz"] = np.array([float(f) for f, _ in excitations], dtype=float)
+    c.attrs["excitation_source"] = [str(src) for _, src in excitations]
+    c.attrs["description"] = ("every interval a tracked mode spends in an excitation band "
+                              "[f (1 - band), f (1 + band)] (sdsm.solve.resonance, Crossings)")
+    rows = _index_scale(c, "crossing", len(crossings), "crossing number (dimension scale)")
+    columns = (
+        ("excitation", "Hz", "excitation frequency f", lambda x: x.excitation),
+        ("band_low", "Hz", "lower edge of the band", lambda x: x.band[0]),
+        ("band_high", "Hz", "upper edge of the band", lambda x: x.band[1]),
+        ("track", "1", "track number (/frequency_map/tracks)", lambda x: x.track),
+        ("time", "s", "time the track's frequency equals f (kind crossing) or is closest to "
+         "it (kind band)", lambda x: x.time),
+        ("enter", "s", "time the track enters the band", lambda x: x.enter),
+        ("leave", "s", "time the track leaves the band", lambda x: x.leave),
+        ("position", "m", "position at the time (/frequency_map/position)",
+         lambda x: x.position),
+        ("frequency", "Hz", "the track's frequency at the time", lambda x: x.frequency))
+    for name, units, text, get in columns:
+        values = np.array([get(x) for x in crossings],
+                          dtype=np.int64 if name == "track" else float)
+        _attach(_dataset(c, name, values, units, text, series=False), rows)
+    for name, get, text in (("label", lambda x: x.label, "label of the track"),
+                            ("kind", lambda x: x.kind, "crossing (the frequency passes f) or "
+                             "band (it only enters the band)"),
+                            ("source", lambda x: x.source, "where f comes from: --excite or "
+                             "laws.<name>")):
+        _attach(_strings(c, name, [get(x) for x in crossings], text), rows)
+    n = len(tracked.length_names) if tracked is not None else 0
+    lengths = _dataset(c, "length", np.array([x.lengths for x in crossings],
+                                              dtype=float).reshape(len(crossings), n), "m",
+                       "length of every distributed component at the time", series=False)
+    _attach(lengths, rows, g["component"] if "component" in g else None)
 
 
 def _dataset(group, name: str, data: np.ndarray, units: str, description: str, *,

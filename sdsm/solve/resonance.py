@@ -47,11 +47,11 @@ Position and lengths
 Crossings
     For an excitation frequency ``f`` [Hz] and a relative half-width ``b`` of its band
     ``[f (1 - b), f (1 + b)]``, a track's frequency, linear between neighbouring times, is in
-    the band over intervals; each interval is one crossing row: the time the track's frequency
-    equals ``f`` in it (``kind='crossing'``, linear interpolation between the two neighbouring
-    times), or, if it stays on one side of ``f``, the time of the sample closest to ``f``
-    (``kind='band'``), with the times it enters and leaves the band, the position and the
-    lengths at that time (linear interpolation too).
+    the band over intervals. Each time in an interval where the track's frequency equals ``f``
+    is a crossing row (``kind='crossing'``, linear interpolation between the two neighbouring
+    times); an interval where it stays on one side of ``f`` is one row at the sample closest
+    to ``f`` (``kind='band'``). A row has the times the track enters and leaves the band and
+    the position and lengths at its time (linear interpolation too).
 """
 from __future__ import annotations
 
@@ -98,6 +98,9 @@ class ResonanceMap:
     """``(nt, n_components)`` length of every distributed component [m]."""
     length_names: tuple[str, ...]
     transport: str = "full"
+    ascending: np.ndarray | None = None
+    """``(nt, count)``: the lowest ``count`` circular frequencies of each time, ascending (the
+    sorted map, :func:`sdsm.solve.modal.frequency_map`) [rad/s]."""
 
     @property
     def frequency(self) -> np.ndarray:
@@ -135,6 +138,7 @@ class Crossing:
     track: int
     """Track index (0-based)."""
     label: str
+    """The track's label at the time nearest ``time`` of the map."""
     kind: str
     """``crossing`` (the frequency passes the excitation) or ``band`` (only enters the band)."""
     time: float
@@ -168,6 +172,7 @@ def resonance_map(model: Model, times, count: int | None = None, transport: str 
     holders = _holders(model)
     nt = times.size
     omega = np.zeros((nt, count))
+    ascending = np.zeros((nt, count))
     zeta = np.zeros((nt, count))
     mac = np.ones((max(nt - 1, 0), count))
     labels = np.empty((nt, count), dtype=object)
@@ -187,6 +192,7 @@ def resonance_map(model: Model, times, count: int | None = None, transport: str 
             pick = pick[np.argsort(rows)]
             mac[i - 1] = values[np.arange(count), pick]
         omega[i] = m.omega[pick]
+        ascending[i] = m.omega[:count]
         zeta[i] = m.damping_ratio[pick]
         for k, j in enumerate(pick):
             labels[i, k], shares[i, k] = holders.label(model, float(t), m.shapes[j], M)
@@ -198,7 +204,19 @@ def resonance_map(model: Model, times, count: int | None = None, transport: str 
     return ResonanceMap(times=times, omega=omega, damping_ratio=zeta, mac=mac,
                         labels=labels.astype(str), shares=shares, share_names=holders.names,
                         position=position, position_name=position_name, lengths=lengths,
-                        length_names=names, transport=transport)
+                        length_names=names, transport=transport, ascending=ascending)
+
+
+def lengths_change(model: Model, times) -> bool:
+    """Whether the length of some distributed component changes over ``times`` (by more than
+    1e-9 of the longest): what a resonance map needs."""
+    times = np.atleast_1d(np.asarray(times, dtype=float))
+    if not model.components:
+        return False
+    lengths = np.array([comp.length.evaluate(times)[0] * np.ones(times.shape)
+                        for comp, _ in model.components])
+    spread = lengths.max(axis=1) - lengths.min(axis=1)
+    return bool(np.any(spread > 1e-9 * max(np.abs(lengths).max(), 1e-300)))
 
 
 def _mac(a: np.ndarray, b: np.ndarray, M: np.ndarray) -> np.ndarray:
@@ -221,6 +239,7 @@ class _Holders:
 
     names: tuple[str, ...]
     body_rows: np.ndarray
+    body_pinv: np.ndarray
 
     def label(self, model: Model, t: float, shape: np.ndarray, M: np.ndarray):
         T = model.reduction.T
@@ -232,7 +251,7 @@ class _Holders:
             q = shape[sl]
             energy.append(float(np.real(q.conj() @ Mc @ q)))
         if self.body_rows.size:
-            P = np.linalg.pinv(T[self.body_rows])
+            P = self.body_pinv
             D = P.T @ rest @ P
             qb = shape[self.body_rows]
             energy.extend(np.real(qb.conj() * (D @ qb)).tolist())
@@ -253,7 +272,7 @@ def _holders(model: Model) -> _Holders:
     moved = T.max(axis=1) > 1e-12 * max(T.max(), 1e-300)
     rows = np.flatnonzero(~inside & moved)
     names = tuple(comp.id for comp, _ in model.components) + tuple(model.labels[r] for r in rows)
-    return _Holders(names, rows)
+    return _Holders(names, rows, np.linalg.pinv(model.reduction.T[rows]))
 
 
 def _component_mass(comp, t: float) -> np.ndarray:
@@ -328,24 +347,26 @@ def crossings(rmap: ResonanceMap, excite, band: float = DEFAULT_BAND) -> list[Cr
     by time; ``excite`` as :func:`excitations` returns it."""
     check_band(band)
     t, hz = rmap.times, rmap.frequency
-    names = rmap.track_labels
     out = []
     for f, source in excite:
         lo, hi = f * (1.0 - band), f * (1.0 + band)
         for k in range(hz.shape[1]):
             for enter, leave, i0, i1 in _intervals(t, hz[:, k], lo, hi):
-                when, kind = _crossing_in(t, hz[:, k], f, enter, leave)
-                if when is None:
-                    inside = [i for i in range(i0, i1 + 1)]
-                    j = min(inside, key=lambda i: abs(hz[i, k] - f)) if inside else \
+                found = [(when, "crossing") for when in _crossings_in(t, hz[:, k], f, enter,
+                                                                       leave)]
+                if not found:
+                    inside = range(i0, i1 + 1)
+                    j = min(inside, key=lambda i: abs(hz[i, k] - f)) if i1 >= i0 else \
                         int(np.argmin(np.abs(t - 0.5 * (enter + leave))))
-                    when, kind = float(t[j]), "band"
-                out.append(Crossing(
-                    excitation=f, source=source, band=(lo, hi), track=k, label=names[k],
-                    kind=kind, time=when, enter=enter, leave=leave,
-                    position=float(np.interp(when, t, rmap.position)),
-                    lengths=tuple(float(np.interp(when, t, col)) for col in rmap.lengths.T),
-                    frequency=float(np.interp(when, t, hz[:, k]))))
+                    found = [(float(t[j]), "band")]
+                for when, kind in found:
+                    out.append(Crossing(
+                        excitation=f, source=source, band=(lo, hi), track=k,
+                        label=str(rmap.labels[int(np.argmin(np.abs(t - when))), k]),
+                        kind=kind, time=when, enter=enter, leave=leave,
+                        position=float(np.interp(when, t, rmap.position)),
+                        lengths=tuple(float(np.interp(when, t, col)) for col in rmap.lengths.T),
+                        frequency=float(np.interp(when, t, hz[:, k]))))
     out.sort(key=lambda c: (c.time, c.excitation, c.track))
     return out
 
@@ -392,20 +413,26 @@ def _edge_back(t, y, i, lo, hi) -> float:
     return float(t[i] + (level - a) / (b - a) * (t[i + 1] - t[i]))
 
 
-def _crossing_in(t, y, f, enter, leave):
-    """The first time in ``[enter, leave]`` where the piecewise-linear ``y`` equals ``f``."""
+def _crossings_in(t, y, f, enter, leave) -> list[float]:
+    """Every time in ``[enter, leave]`` where the piecewise-linear ``y`` passes ``f`` (or
+    touches it at a sample)."""
+    out = []
     for i in range(t.size - 1):
         if t[i + 1] < enter or t[i] > leave:
             continue
         a, b = y[i] - f, y[i + 1] - f
         if a == 0.0:
-            return float(t[i]), "crossing"
-        if a * b < 0.0:
-            return float(t[i] + a / (a - b) * (t[i + 1] - t[i])), "crossing"
-    if y[-1] == f and t[-1] <= leave:
-        return float(t[-1]), "crossing"
-    return None, "band"
+            when = float(t[i])
+        elif a * b < 0.0:
+            when = float(t[i] + a / (a - b) * (t[i + 1] - t[i]))
+        else:
+            continue
+        if enter <= when <= leave and (not out or when > out[-1]):
+            out.append(when)
+    if y[-1] == f and enter <= t[-1] <= leave and (not out or t[-1] > out[-1]):
+        out.append(float(t[-1]))
+    return out
 
 
 __all__ = ["DEFAULT_BAND", "MAC_WARNING", "Crossing", "ResonanceMap", "check_band",
-           "crossings", "excitations", "mac_matrix", "resonance_map"]
+           "crossings", "excitations", "lengths_change", "mac_matrix", "resonance_map"]
