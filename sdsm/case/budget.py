@@ -175,7 +175,12 @@ def check_along(case: Case, n: int, count: int) -> None:
     """Refuse a frequency map of ``n`` times and ``count`` modes over :data:`MAX_ALONG` times or
     over ``output.max_bytes`` (``sdsm modes --along``)."""
     limit = case.output.max_bytes
-    size = float(n) * (count + 1) * _FLOAT * 2  # omega and the frequencies in Hz
+    # per time: omega and the frequencies in Hz, sorted and tracked, the tracks' damping ratios
+    # and MACs, their energy shares (at most three holders per component: a rigid body's
+    # lateral, axial and rotation), a label of about 32 bytes each, the position and lengths
+    parts = len(case.components)
+    size = float(n) * (_FLOAT * (2 * (count + 1) + count * (4 + 3 * parts) + 1 + parts)
+                       + 32 * count)
     if n > MAX_ALONG:
         raise CaseError(f"--along: {n} times, more than {MAX_ALONG} (one eigen-analysis each); "
                         "take fewer times")

@@ -32,10 +32,12 @@ Labels
     ``T_B^T D T_B = M - sum_c T_c^T M_c T_c`` (``D = pinv(T_B)^T (...) pinv(T_B)``: exact for
     bodies whose coordinates are independent, a minimum-norm split for rigidly joined ones). The
     shares are normalised to sum to 1. The largest share names the mode: a distributed
-    component as ``<id> n=<order>`` with the order the number of half-waves of the real part of
-    the displacement about the chord between its ends (a car at the end that moves against the
-    rope makes no extra node) on 201 points of ``xi`` (sign changes + 1, values below 1e-3 of
-    the largest ignored), a body coordinate as ``<body> <direction>`` (``car lateral``, ``car rotation``).
+    component as ``<id> n=<order>`` with the order the number of half-waves of the displacement
+    about the chord between its ends (a car at the end that moves against the rope makes no
+    extra node; a complex shape, a travelling wave, turned first to the phase of its largest
+    real part, its standing part) on 201 points of ``xi`` (sign changes + 1, values below 1e-3
+    of the largest ignored), a body coordinate as ``<body> <direction>`` (``car lateral``,
+    ``car rotation``).
 
 Position and lengths
     Next to each time the map gives the length ``l(t)`` [m] of every distributed component and a
@@ -286,7 +288,8 @@ def _half_waves(comp, q: np.ndarray) -> int:
     """Half-waves of the real part of the displacement (module: Labels)."""
     xi = np.linspace(0.0, 1.0, ORDER_POINTS)
     w = comp.basis.evaluate(xi) @ q
-    w = w.real if np.iscomplexobj(w) else w
+    if np.iscomplexobj(w):  # the phase with the largest real part: the mode's standing part
+        w = (w * np.exp(-0.5j * np.angle(np.sum(w * w)))).real
     w = w - (w[0] * (1.0 - xi) + w[-1] * xi)  # about the chord: ends that move do not count
     w = w[np.abs(w) > 1e-3 * max(np.abs(w).max(), 1e-300)]
     return int(np.count_nonzero(np.diff(np.sign(w)) != 0)) + 1
@@ -309,7 +312,8 @@ def excitations(case, given=()) -> list[tuple[float, str]]:
     """``(frequency [Hz], source)``: the values of ``given`` (``--excite``), where the word
     ``laws`` stands for every harmonic law of the case (``laws.<name>``). Raises
     :class:`InputError` naming ``--excite`` for a value that is not a positive frequency or
-    ``laws`` in a case without a harmonic law."""
+    ``laws`` in a case without a harmonic law. ``case``: a validated case or its document."""
+    case = getattr(case, "case", case)
     out = []
     for text in given:
         if str(text).strip() == "laws":
@@ -354,16 +358,18 @@ def crossings(rmap: ResonanceMap, excite, band: float = DEFAULT_BAND) -> list[Cr
             for enter, leave, i0, i1 in _intervals(t, hz[:, k], lo, hi):
                 found = [(when, "crossing") for when in _crossings_in(t, hz[:, k], f, enter,
                                                                        leave)]
-                if not found:
-                    inside = range(i0, i1 + 1)
-                    j = min(inside, key=lambda i: abs(hz[i, k] - f)) if i1 >= i0 else \
-                        int(np.argmin(np.abs(t - 0.5 * (enter + leave))))
+                if not found:  # the first sample closest to f (to round-off)
+                    if i1 >= i0:
+                        gap = np.abs(hz[i0:i1 + 1, k] - f)
+                        j = i0 + int(np.flatnonzero(gap <= gap.min() + 1e-12 * f)[0])
+                    else:
+                        j = int(np.argmin(np.abs(t - 0.5 * (enter + leave))))
                     found = [(float(t[j]), "band")]
                 for when, kind in found:
                     out.append(Crossing(
                         excitation=f, source=source, band=(lo, hi), track=k,
                         label=str(rmap.labels[int(np.argmin(np.abs(t - when))), k]),
-                        kind=kind, time=when, enter=enter, leave=leave,
+                        kind=kind, time=when, enter=float(enter), leave=float(leave),
                         position=float(np.interp(when, t, rmap.position)),
                         lengths=tuple(float(np.interp(when, t, col)) for col in rmap.lengths.T),
                         frequency=float(np.interp(when, t, hz[:, k]))))
