@@ -166,7 +166,7 @@ def _plot_frequency_map(plt, g, name, target: Path) -> Path:
     the excitation bands shaded, the crossings marked (the ascending frequencies when the file
     has no tracks)."""
     tracks = g.get("tracks")
-    if "position" in g:
+    if "position" in g and _text(g["position"].attrs.get("position_name")) != "none":
         x, xlabel = g["position"][:], f"{_text(g['position'].attrs.get('position_name'))} [m]"
     else:
         x, xlabel = g["time"][:], "t [s]"
@@ -186,7 +186,7 @@ def _plot_frequency_map(plt, g, name, target: Path) -> Path:
             ax.axhspan(f0 * (1.0 - band), f0 * (1.0 + band), color="tab:red", alpha=0.15)
             ax.axhline(f0, color="tab:red", lw=0.8, ls="--")
     if crossings is not None and crossings["excitation"].shape[0]:
-        ax.plot(crossings["position"][:] if "position" in g else crossings["time"][:],
+        ax.plot(crossings["position"][:] if xlabel != "t [s]" else crossings["time"][:],
                 crossings["frequency"][:], "o", color="tab:red", mfc="none", ms=8,
                 label="crossings")
     positive = freq[freq > 0.0]

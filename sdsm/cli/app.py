@@ -449,23 +449,28 @@ def _modes_along(doc, model, along, at, count, as_json, output, force=False,
                    f"({_TRANSPORT_NOTE[transport]})")
         typer.echo(f"tracked by shape (MAC between neighbouring times, lowest {low:.3g}); "
                    f"position: {rmap.position_name}")
-        heads = [f"{n + ' [m]':>12}" for n in rmap.length_names]
+        names = [n + " [m]" for n in rmap.length_names]
+        wide = [max(12, len(n)) for n in names]
+        heads = [f"{n:>{w}}" for n, w in zip(names, wide)]
+        tracks = [max(12, len(lab)) for lab in rmap.track_labels]
         typer.echo(f"{'t [s]':>10}  {'position [m]':>12}  " + "  ".join(
-            heads + [f"{lab:>12}" for lab in rmap.track_labels]))
+            heads + [f"{lab:>{w}}" for lab, w in zip(rmap.track_labels, tracks)]))
         for i, t in enumerate(times):
             typer.echo(f"{t:>10.4g}  {rmap.position[i]:>12.6g}  " + "  ".join(
-                [f"{v:>12.6g}" for v in rmap.lengths[i]]
-                + [f"{v:>12.6g}" for v in rmap.frequency[i]]))
+                [f"{v:>{w}.6g}" for v, w in zip(rmap.lengths[i], wide)]
+                + [f"{v:>{w}.6g}" for v, w in zip(rmap.frequency[i], tracks)]))
         if excitations:
             typer.echo(f"crossings of the excitation bands (+-{100 * band:g} %): "
                        f"{len(found)}")
             if found:
-                typer.echo(f"{'f [Hz]':>8}  {'mode':<14}  {'kind':<8}  {'t [s]':>9}  "
+                width = max([14] + [len(c.label) for c in found])
+                typer.echo(f"{'f [Hz]':>8}  {'mode':<{width}}  {'kind':<8}  {'t [s]':>9}  "
                            f"{'in band [s]':>17}  {'position [m]':>12}  " + "  ".join(heads))
             for c in found:
-                typer.echo(f"{c.excitation:>8.4g}  {c.label:<14}  {c.kind:<8}  {c.time:>9.4f}  "
+                typer.echo(f"{c.excitation:>8.4g}  {c.label:<{width}}  {c.kind:<8}  "
+                           f"{c.time:>9.4f}  "
                            f"{f'{c.enter:.2f}..{c.leave:.2f}':>17}  {c.position:>12.6g}  "
-                           + "  ".join(f"{v:>12.6g}" for v in c.lengths))
+                           + "  ".join(f"{v:>{w}.6g}" for v, w in zip(c.lengths, wide)))
     if low < resonance.MAC_WARNING:
         err(f"note: a track's shape changes by MAC {low:.3g} between neighbouring times (below "
             f"{resonance.MAC_WARNING:g}): the tracking is uncertain there; give more times")
