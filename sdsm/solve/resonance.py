@@ -6,9 +6,9 @@ Tracking by shape
     At every time of the map the modes come from :func:`sdsm.solve.modal.modes`, ascending in
     frequency. Sorting mixes two modes whose frequencies cross (a rope mode falling past the car
     on its guides as the rope pays out): the second frequency of one time is then not the same
-    mode as the second of the next. The tracks are the lowest ``count`` modes at the first time;
-    at each next time every track takes the mode whose shape is closest to the track's shape at
-    the time before, by the mass-weighted modal assurance criterion
+    mode as the second of the next. The tracks are the lowest ``count`` oscillating modes at
+    the first time; at each next time every track takes the mode whose shape is closest to the
+    track's shape at the time before, by the mass-weighted modal assurance criterion
 
         MAC(a, b) = |a^H M b|^2 / ((a^H M a) (b^H M b)),
 
@@ -16,8 +16,10 @@ Tracking by shape
     matrices at the two times (positive definite; the shapes of the sine bases are functions of
     ``xi = x / l``, so neighbouring times compare like with like). MAC is 1 for the same shape
     (any scale and phase: complex shapes of the transport terms too) and 0 for M-orthogonal
-    shapes. The candidates are the lowest ``count + extra`` modes of the next time (a mode
-    rising out of the lowest ``count`` is still found) and the tracks take distinct candidates
+    shapes. Overdamped modes (a real ``lambda``, ``omega = 0``: the transport terms or strong
+    damping can make some) do not oscillate, so no excitation frequency meets them: they are
+    left out of the tracks. The candidates are the lowest ``count + extra`` oscillating modes
+    of the next time (a mode rising out of the lowest ``count`` is still found) and the tracks take distinct candidates
     maximising the sum of their MACs: a linear assignment, solved by the Hungarian method of
     ``scipy.optimize.linear_sum_assignment``. The MAC of each track between neighbours is kept:
     a low one (below :data:`MAC_WARNING`) says the times are too far apart for the shapes to be
@@ -63,7 +65,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sdsm.assembly.model import Model
-from sdsm.errors import InputError
+from sdsm.errors import BuildError, InputError
 
 MAC_WARNING = 0.8
 """MAC between neighbouring times below which a track is uncertain (the times too sparse)."""
@@ -159,9 +161,11 @@ class Crossing:
 
 def resonance_map(model: Model, times, count: int | None = None, transport: str = "full",
                   extra: int | None = None) -> ResonanceMap:
-    """The modes of ``model`` at ``times`` tracked by shape and labelled (see the module);
-    ``extra`` candidate modes beyond ``count`` at each time (default ``count``, within the
-    model's size). Raises as :func:`sdsm.solve.modal.modes` does."""
+    """The lowest ``count`` oscillating modes of ``model`` at the first of ``times`` tracked by
+    shape through the others and labelled (see the module); ``extra`` candidate modes beyond
+    ``count`` at each time (default ``count``, within the model's size). Raises as
+    :func:`sdsm.solve.modal.modes` does, and :class:`BuildError` where fewer than ``count``
+    modes oscillate."""
     import scipy.optimize
 
     from sdsm.solve.modal import modes
@@ -181,10 +185,16 @@ def resonance_map(model: Model, times, count: int | None = None, transport: str 
     shares = np.zeros((nt, count, len(holders.names)))
     previous = M_previous = None
     for i, t in enumerate(times):
-        m = modes(model, at=float(t), count=pool, transport=transport)
+        m = modes(model, at=float(t), count=model.n, transport=transport)
+        ascending[i] = m.omega[:count]
+        swinging = np.flatnonzero(m.omega > 0.0)[:pool]  # no overdamped modes (module)
+        if swinging.size < count:
+            raise BuildError(f"resonance map at t = {float(t):g} s: {swinging.size} of the "
+                             f"modes oscillate (the others are overdamped), {count} asked "
+                             "for; ask fewer modes (--count)")
         M = model.matrices(float(t), frozen=True)[0]
         M = 0.5 * (M + M.T)
-        z = T.T @ m.shapes.T  # T is orthonormal: z = T^T Q
+        z = T.T @ m.shapes[swinging].T  # T is orthonormal: z = T^T Q
         if previous is None:
             pick = np.arange(count)
         else:
@@ -193,12 +203,12 @@ def resonance_map(model: Model, times, count: int | None = None, transport: str 
             rows, pick = scipy.optimize.linear_sum_assignment(values, maximize=True)
             pick = pick[np.argsort(rows)]
             mac[i - 1] = values[np.arange(count), pick]
+        pick = swinging[pick]
         omega[i] = m.omega[pick]
-        ascending[i] = m.omega[:count]
         zeta[i] = m.damping_ratio[pick]
         for k, j in enumerate(pick):
             labels[i, k], shares[i, k] = holders.label(model, float(t), m.shapes[j], M)
-        previous, M_previous = z[:, pick], M
+        previous, M_previous = T.T @ m.shapes[pick].T, M
     lengths = np.array([[comp.length.evaluate(float(t))[0] for comp, _ in model.components]
                         for t in times]).reshape(nt, len(model.components))
     names = tuple(comp.id for comp, _ in model.components)
