@@ -232,3 +232,24 @@ def test_a_resonance_map_needs_a_changing_length_and_along(tmp_path):
     assert res.exit_code == 2
     assert res.stderr == ("error: --excite laws: the case has no harmonic law (give the "
                           "frequency in Hz, e.g. --excite 0.12)\n")
+
+
+def test_travel_lateral_crossing_time_against_a_dense_recomputation():
+    """The second rope mode passes 0.8 Hz near 27.77 s: the map of the whole trip at 36 times
+    (1.5 s apart) finds it within 0.02 s (measured 0.011 s) of a map of 81 times over its band
+    interval +-1 s (0.05 s apart), which moves by less than 2e-3 s (measured 8.5e-4 s) from
+    one of 21 times there: converged."""
+    model = sdsm.build(sdsm.load_case(TRAVEL))
+
+    def crossing(times):
+        r = resonance_map(model, times, 4)
+        found = [c for c in crossings(r, [(0.8, "--excite")]) if c.label == "hoist n=2"]
+        assert len(found) == 1 and found[0].kind == "crossing"
+        return found[0]
+
+    coarse = crossing(np.linspace(4.5, 57.0, 36))
+    window = (coarse.enter - 1.0, coarse.leave + 1.0)
+    dense = crossing(np.linspace(*window, 81)).time
+    assert abs(coarse.time - dense) < 0.02
+    assert abs(crossing(np.linspace(*window, 21)).time - dense) < 2e-3
+    assert 27.7 < dense < 27.85
