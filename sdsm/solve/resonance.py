@@ -19,11 +19,12 @@ Tracking by shape
     shapes. Overdamped modes (a real ``lambda``, ``omega = 0``: the transport terms or strong
     damping can make some) do not oscillate, so no excitation frequency meets them: they are
     left out of the tracks. The candidates are the lowest ``count + extra`` oscillating modes
-    of the next time (a mode rising out of the lowest ``count`` is still found) and the tracks take distinct candidates
-    maximising the sum of their MACs: a linear assignment, solved by the Hungarian method of
-    ``scipy.optimize.linear_sum_assignment``. The MAC of each track between neighbours is kept:
-    a low one (below :data:`MAC_WARNING`) says the times are too far apart for the shapes to be
-    followed (refine ``N``).
+    of the next time (a mode rising out of the lowest ``count`` is still found) and the tracks
+    take distinct candidates maximising the sum of their MACs: a linear assignment, solved by
+    the Hungarian method of ``scipy.optimize.linear_sum_assignment``. The MAC of each track
+    between neighbours is kept: a low one (below :data:`MAC_WARNING`) says the times are too far
+    apart for the shapes to be followed (refine ``N``), or two close modes exchange their shapes
+    there (a veering).
 
 Labels
     A mode is named by where its kinetic energy lies. With the mode shape ``Q = T z`` in every
@@ -239,11 +240,6 @@ def _mac(a: np.ndarray, b: np.ndarray, M: np.ndarray) -> np.ndarray:
     return np.abs(cross) ** 2 / np.outer(na, nb)
 
 
-def mac_matrix(a, b, M) -> np.ndarray:
-    """The mass-weighted MAC (module) between the columns of ``a`` and of ``b``."""
-    return _mac(np.asarray(a), np.asarray(b), np.asarray(M))
-
-
 @dataclass(frozen=True)
 class _Holders:
     """Who holds a mode's kinetic energy: the distributed components, then the coordinates of
@@ -295,7 +291,7 @@ def _component_mass(comp, t: float) -> np.ndarray:
 
 
 def _half_waves(comp, q: np.ndarray) -> int:
-    """Half-waves of the real part of the displacement (module: Labels)."""
+    """Half-waves of the displacement of a distributed component's mode (module: Labels)."""
     xi = np.linspace(0.0, 1.0, ORDER_POINTS)
     w = comp.basis.evaluate(xi) @ q
     if np.iscomplexobj(w):  # the phase with the largest real part: the mode's standing part
@@ -451,4 +447,4 @@ def _crossings_in(t, y, f, enter, leave) -> list[float]:
 
 
 __all__ = ["DEFAULT_BAND", "MAC_WARNING", "Crossing", "ResonanceMap", "check_band",
-           "crossings", "excitations", "lengths_change", "mac_matrix", "resonance_map"]
+           "crossings", "excitations", "lengths_change", "resonance_map"]
