@@ -62,7 +62,7 @@ def test_non_uniform_grid_and_step_sizes(forced):
 
 def test_the_registry_rule_picks_the_variant_for_small_models(monkeypatch):
     """A case run with solver.method generalized_alpha goes through BatchedAlpha at 23
-    coordinates (the rule: n <= 24) and through the reference above; the result equals the
+    coordinates (the rule: n <= 34) and through the reference above; the result equals the
     reference implementation's."""
     from sdsm.solve import integrators
 

@@ -186,7 +186,7 @@ def test_high_mode_damping_is_controlled_by_rho_inf(rho_inf):
 @pytest.mark.parametrize("case, end, implementation", [
     ("travel_lateral", 8.0, "reference"), ("car_compensated_axial", 0.5, "reference"),
     ("mine_conveyance", 1.0, "reference"),
-    # the variant where the registry's rule takes it (n <= 24: 15 and 18 coordinates)
+    # the variant where the registry's rule takes it (n <= 34: 15 and 18 coordinates)
     ("travel_lateral", 8.0, "variant"), ("car_compensated_axial", 0.5, "variant")])
 def test_both_implementations_equal_the_textbook_scheme(case, end, implementation):
     """Both implementations of ``generalized_alpha`` (the step-by-step reference on the fused

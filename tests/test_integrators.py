@@ -24,7 +24,7 @@ def test_every_method_has_an_implementation():
     table = integrators.registry()
     assert set(table) == set(METHODS)
     entry = table["generalized_alpha"]
-    assert entry.variant is batched.BatchedAlpha and "n <= 24" in entry.rule_text
+    assert entry.variant is batched.BatchedAlpha and "n <= 34" in entry.rule_text
 
 
 @pytest.mark.parametrize("method", sorted(METHODS))
@@ -86,11 +86,11 @@ def test_contract_items(method):
 
 
 def test_the_batched_rule_is_the_stated_size():
-    """:data:`sdsm.solve.batched.RULE`: ``(1e5 * 3 / 22) ** (1/3)`` = 23.9, rounded: 24."""
-    assert batched.BATCHED_N == round((1e5 * 3 / 22) ** (1 / 3))
+    """:data:`sdsm.solve.batched.RULE`: ``(3e5 * 3 / 22) ** (1/3)`` = 34.4, so 34."""
+    assert batched.BATCHED_N == int((3e5 * 3 / 22) ** (1 / 3))
     small, large = _model(), sdsm.build(sdsm.load_case(CASES / "mine_conveyance.yaml",
                                                        overrides=["solver.end_time=0.1"]))
-    assert small.n <= 24 < large.n
+    assert small.n <= 34 < large.n
     assert integrators.select("generalized_alpha", small) is batched.BatchedAlpha
     assert integrators.select("generalized_alpha", large).__name__ == "FixedAlpha"
     assert integrators.select("generalized_alpha", small, implementation="reference") \

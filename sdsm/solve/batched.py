@@ -43,6 +43,7 @@ bits), elsewhere bitwise.
 """
 from __future__ import annotations
 
+import contextlib
 import math
 from typing import Callable
 
@@ -312,14 +313,36 @@ def steady_chunk_size(kernel) -> int:
     return int(max(1, min(MAX_STEADY_CHUNK, CHUNK_BYTES // per_step)))
 
 
-RULE = ("n <= 24 coordinates: a batched step costs about 8 n^3 flops in stacked LAPACK calls "
-        "and a step-by-step one 2/3 n^3 flops plus the interpreter's cost of its dozen calls "
-        "(about 1e5 flops of time at the few GFlop/s of one core), so the batched step is the "
-        "cheaper while 22/3 n^3 < 1e5")
+RULE = ("n <= 34 coordinates: a batched step costs about 8 n^3 flops in stacked LAPACK calls "
+        "(run with one BLAS thread) and a step-by-step one 2/3 n^3 flops plus the interpreter's "
+        "cost of its calls, about 60 us a step (3e5 flops at the 5 GFlop/s of one core), so "
+        "the batched step is the cheaper while 22/3 n^3 < 3e5")
 """The rule of the registry (:mod:`sdsm.solve.integrators`) that chooses :class:`BatchedAlpha`
-over the step-by-step :class:`~sdsm.solve.generalized_alpha.FixedAlpha`."""
-BATCHED_N = 24
-"""The size of :data:`RULE`: ``(1e5 * 3 / 22) ** (1 / 3)`` = 23.9, rounded."""
+over the step-by-step :class:`~sdsm.solve.generalized_alpha.FixedAlpha`
+(``tests/bench/alpha_variants.py`` prints both side by side by size)."""
+BATCHED_N = 34
+"""The size of :data:`RULE`: ``(3e5 * 3 / 22) ** (1 / 3)`` = 34.4."""
+
+
+def _one_blas_thread():
+    """A context in which BLAS runs one thread: the stacked products and inverses of a chunk
+    are many small matrices, where a second thread only contends for the core (on a busy
+    2-core machine it made a 23-coordinate chunk 7 times slower); nothing without
+    ``threadpoolctl``."""
+    global _CONTROLLER
+    if _CONTROLLER is None:
+        try:
+            from threadpoolctl import ThreadpoolController
+        except ImportError:  # pragma: no cover - threadpoolctl is a dependency
+            _CONTROLLER = False
+        else:
+            _CONTROLLER = ThreadpoolController()
+    if _CONTROLLER is False:
+        return contextlib.nullcontext()
+    return _CONTROLLER.limit(limits=1, user_api="blas")
+
+
+_CONTROLLER = None
 
 
 def preferred(model, load=None) -> bool:
@@ -383,6 +406,11 @@ class BatchedAlpha:
         """The next chunk of steps."""
         if self.failure is not None:
             raise self.failure
+        with _one_blas_thread():
+            self._chunk()
+
+    def _chunk(self) -> None:
+        """The body of :meth:`step`."""
         kernel, times, constants, n = self.kernel, self.times, self.constants, self.n
         m, ends, done, size = self.m, self.ends, self.done, self.size
         stop = min(self.total, done + self.span)
