@@ -100,6 +100,15 @@ class OutputError(SdsmError):
     exit_code = 4
 
 
+class EngineeringFailure(SdsmError):
+    """``sdsm run --strict``: the run completed and its result is written, but an engineering
+    check of the run summary failed (:mod:`sdsm.post.summary`: traction lost, a rope safety
+    factor below the required one, compression in a rope). Without ``--strict`` such a run
+    exits 0 and its summary line says ``FAIL``. Exit code 6."""
+
+    exit_code = 6
+
+
 class ChannelError(KeyError):
     """A named channel (of a result file or a running :class:`sdsm.Simulation`) that does not
     exist; the message lists the valid ones. A ``KeyError``: a lookup by name that failed."""

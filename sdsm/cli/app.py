@@ -8,7 +8,8 @@ after the command name) adds the traceback.
 
 Exit codes: 0 success, 1 other sdsm error (and files that fail ``sdsm check``), 2 invalid case
 or model (and command-line usage errors), 3 physics error during the run, 4 output not
-writable (or refused: a symlink, special file or file not ours at the path), 70 internal
+writable (or refused: a symlink, special file or file not ours at the path), 6 an
+engineering check of ``sdsm run --strict`` failed (the result is written), 70 internal
 error, 75 run stopped by SIGTERM with a checkpoint (continue with ``--resume``), 130
 interrupted (Ctrl-C), 141 stdout closed by its reader (``| head``), 143 terminated by SIGTERM
 outside an integration.
@@ -30,8 +31,8 @@ import typer  # noqa: E402
 from typer.core import TyperGroup  # noqa: E402
 
 from sdsm.cli.common import (  # noqa: E402
-    EXIT_INTERRUPTED, EXIT_TERMINATED, DebugOpt, ForceOpt, SetOpt, StrictOpt,
-    debug_flag, err, guard, one_line, relative,
+    EXIT_INTERRUPTED, EXIT_TERMINATED, DebugOpt, ForceOpt, RunStrictOpt, SetOpt, StrictOpt,
+    debug_flag, err, guard, one_line, relative, strict_failure, summary_text,
 )
 
 
@@ -60,7 +61,8 @@ app = typer.Typer(
     "discretization and substructure method, driven by YAML case files.",
     epilog="Exit codes: 0 ok; 1 other error or a file failing `sdsm check`; 2 invalid case; "
     "3 physics error (the result up to it is kept, complete = false); 4 output not writable or "
-    "refused; "
+    "refused; 6 `sdsm run --strict`: an engineering check failed (traction lost, safety factor "
+    "below the required one, compression; the result is written); "
     "70 internal error; 75 stopped by SIGTERM with a checkpoint (continue with `sdsm run "
     "--resume`); 130 Ctrl-C; 141 stdout closed (`| head`); 143 SIGTERM outside an integration.",
     add_completion=False,
@@ -117,7 +119,7 @@ def run(
         False, "--log-progress",
         help="Print a plain progress line on stderr every 10 % of the simulated time (for "
         "batch logs)."),
-    strict: bool = StrictOpt,
+    strict: bool = RunStrictOpt,
     force: bool = typer.Option(
         False, "--force",
         help="Replace an existing regular file at OUT.h5 (or OUT.h5.ckpt) that is not an sdsm "
@@ -127,8 +129,11 @@ def run(
     """Integrate a case and write the HDF5 result.
 
     Prints one summary line on stdout, then one line per engineering result that applies
-    (traction, rope tensions and safety, compression, ride quality); a progress bar on stderr
-    when it is a terminal.
+    (traction, rope tensions and safety, compression, ride quality), then the run summary
+    (sdsm.post.summary): peak rope sway relative to the building, peak car acceleration
+    (lateral, axial), minimum and maximum end tensions, minimum tension along each rope,
+    safety factors and traction margins, each with where and when, and `ok` or `FAIL` where
+    a limit exists; a progress bar on stderr when it is a terminal.
     SIGTERM (a scheduler's time limit or preemption) stops the integration between two steps,
     writes the checkpoint OUT.h5.ckpt and the partial result (complete = false) and exits 75;
     `--resume` continues; SIGTERM while the result is written saves the finished integration
@@ -136,8 +141,10 @@ def run(
     result up to that point (complete = false) and exits 3. An existing checkpoint is not
     replaced without --resume or --force; only sdsm results are replaced without --force.
     Plausibility warnings are printed on stderr (`warning: ...`) and recorded in the result;
-    `--strict` refuses the case instead (exit 2). An invalid case gets every error on stderr,
-    as `sdsm validate` prints them.
+    `--strict` refuses the case instead (exit 2). A failed engineering check (traction
+    lost, a safety factor below the required one, compression in a rope) prints `FAIL` on its
+    summary line and exits 0, with `--strict` 6 (the result is written either way). An
+    invalid case gets every error on stderr, as `sdsm validate` prints them.
     """
     with guard(debug_flag(ctx, debug), every=True):
         import sdsm.api as api
@@ -164,6 +171,13 @@ def run(
 
         for line in file_summary_lines(written):
             typer.echo(f"  {line}")
+        from sdsm.post.summary import run_summary
+
+        summary = run_summary(result, doc.case)
+        for line in summary.lines:
+            typer.echo(f"  {summary_text(line)}")
+        if strict and summary.failures:
+            raise strict_failure(summary)
 
 
 @contextlib.contextmanager

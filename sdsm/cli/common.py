@@ -33,6 +33,13 @@ StrictOpt = typer.Option(
     help="Treat plausibility warnings (values far outside typical elevator ranges, a stiff "
     "model under an explicit method) as errors: exit 2.",
 )
+RunStrictOpt = typer.Option(
+    False, "--strict",
+    help="Treat plausibility warnings (values far outside typical elevator ranges, a stiff "
+    "model under an explicit method) as errors: exit 2, nothing run. And exit 6 when an "
+    "engineering check of the summary fails (traction lost, a rope safety factor below the "
+    "required one, compression in a rope); the result is written all the same.",
+)
 ForceOpt = typer.Option(
     False, "--force",
     help="Replace an existing regular file at the output path that sdsm did not write (a "
@@ -91,6 +98,32 @@ def guard(debug: bool, every: bool = False):
         raise typer.Exit(EXIT_INTERNAL) from None
 
 
+def summary_text(line) -> str:
+    """A line of the run summary (:class:`sdsm.post.summary.SummaryLine`) as ``sdsm run``
+    prints it: ``<quantity>: <value> [<units>] at t = <time> s, <component>[ <where>]``, and
+    with a limit ``: >= <limit> ok`` or ``: >= <limit> FAIL`` (units ``1`` are not printed;
+    values to 6 significant digits)."""
+    units = "" if line.units == "1" else f" {line.units}"
+    where = f" {line.where}" if line.where else ""
+    text = (f"{line.quantity}: {line.value:.6g}{units} at t = {line.time:.6g} s, "
+            f"{line.component}{where}")
+    if line.limit is not None:
+        text += f": {line.bound} {line.limit:g} {'ok' if line.ok else 'FAIL'}"
+    return text
+
+
+def strict_failure(summary):
+    """The :class:`sdsm.errors.EngineeringFailure` of ``sdsm run --strict`` for the failed
+    checks of ``summary`` (:class:`sdsm.post.summary.RunSummary`), one clause each."""
+    from sdsm.errors import EngineeringFailure
+
+    failed = summary.failures
+    checks = "; ".join(f"{line.check}: {summary_text(line)}" for line in failed)
+    noun = "check" if len(failed) == 1 else "checks"
+    return EngineeringFailure(f"--strict: {len(failed)} engineering {noun} failed ({checks}); "
+                              "the result is written")
+
+
 def relative(path: Path) -> str:
     """``path`` relative to the working directory when it is below it."""
     try:
@@ -100,4 +133,5 @@ def relative(path: Path) -> str:
 
 
 __all__ = ["DebugOpt", "EXIT_INTERNAL", "EXIT_INTERRUPTED", "EXIT_TERMINATED", "ForceOpt",
-           "SetOpt", "StrictOpt", "debug_flag", "err", "guard", "one_line", "relative"]
+           "RunStrictOpt", "SetOpt", "StrictOpt", "debug_flag", "err", "guard", "one_line",
+           "relative", "strict_failure", "summary_text"]
