@@ -101,9 +101,15 @@ def test_run_prints_one_summary_line(tmp_path):
     res = invoke("run", case, "-o", out, *SHORT, "--quiet")
     assert res.exit_code == 0, res.output
     lines = res.stdout.splitlines()
-    # the run line, then one indented line per engineering result (here: the rope's tensions)
-    assert len(lines) == 2 and res.stderr == ""
+    # the run line, one indented line per engineering result (here: the rope's tensions),
+    # then the run summary (sdsm.post.summary; values in tests/test_run_summary.py)
+    assert res.stderr == ""
     assert lines[1].startswith("  rope rope: tension ")
+    assert [line.split(":")[0] for line in lines[2:]] == [
+        "  peak rope sway relative to the building", "  peak car acceleration, lateral",
+        "  min end tension", "  max end tension", "  min end tension", "  max end tension",
+        "  min tension along the rope"]
+    assert lines[-1].endswith(": >= 0 ok")
     assert lines[0].startswith(f"{out}: 11 coordinates, 0.2 s simulated in ")
     assert "function evaluations (DOP853)" in lines[0]
     assert_only(tmp_path, "case.yaml", "r.h5")
