@@ -19,6 +19,10 @@ evaluate
     The engineering results of a run (rope tensions, safety, fatigue, traction, ride),
     computed from its output arrays block by block and returned as a tree (:mod:`.tree`)
     that the output layer writes.
+summary
+    The run summary ``sdsm run`` prints (peak rope sway relative to the building, peak car
+    accelerations, end tensions, compression, safety factors, traction margins, with ok/FAIL
+    against their limits), computed from the Result in memory.
 channels
     Named channels (``car.acceleration.lateral``, ``hoist.tension@top``, ...) read from a
     result HDF5 file.

@@ -24,10 +24,11 @@ same output grids and through the same field and body recovery as the result fil
   ``results.ride.car`` when given, else the point mass or rigid body with id ``car``, else the
   first point mass or rigid body of ``components``.
 * per rope (string, rod, beam with a tension): ``min end tension`` and ``max end tension`` [N]
-  at its start (``xi = 0``) and end (``xi = 1``); ``min tension along the rope`` [N] over the grid, checked ``>= 0`` (compression: an axial
-  model carries it, a real rope goes slack); ``min safety factor`` [-] (minimum breaking load
-  over the largest tension along the rope, :func:`sdsm.post.safety.safety_factor`) with
-  ``results.safety``, checked against ``required_factor`` when the case gives one.
+  at its start (``xi = 0``) and end (``xi = 1``); ``min tension along the rope`` [N] over the
+  grid, checked ``>= 0`` (compression: an axial model carries it, a real rope goes slack);
+  ``min safety factor`` [-] (minimum breaking load over the largest tension along the rope,
+  :func:`sdsm.post.safety.safety_factor`) with ``results.safety``, checked against
+  ``required_factor`` when the case gives one.
 * per ``results.traction`` entry: ``min traction margin`` [-] ``1 - ratio / exp(f alpha)``
   (:func:`sdsm.post.traction_results.traction_group`), checked ``>= 0`` (below: traction lost).
 
@@ -36,7 +37,6 @@ file's ``safety_ok``, ``compression`` and ``holds`` attributes.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 
 import numpy as np
