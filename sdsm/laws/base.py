@@ -32,42 +32,57 @@ def as_times(t: float | np.ndarray) -> np.ndarray:
     return np.asarray(t, dtype=float)
 
 
-def stack_rows(rows: tuple, shape: tuple[int, ...]) -> np.ndarray:
-    """Stack four rows (arrays or scalars) into one ``(4,) + shape`` float array.
+def stack_rows(rows, shape: tuple[int, ...]) -> np.ndarray:
+    """Stack rows (arrays or scalars) into one ``(len(rows),) + shape`` float array.
 
     Parameters
     ----------
-    rows : tuple
-        Position, velocity, acceleration, jerk; each broadcastable to ``shape``.
+    rows : sequence
+        The rows, e.g. position, velocity, acceleration, jerk; each broadcastable to ``shape``.
     shape : tuple of int
-        Shape of the time argument.
+        Shape of the time argument (``()`` for one instant).
 
     Returns
     -------
     numpy.ndarray
-        New array of shape ``(4,) + shape``.
+        New array of shape ``(len(rows),) + shape``.
     """
-    out = np.empty((N_ROWS,) + tuple(shape), dtype=float)
+    if not shape:
+        return np.array(rows, dtype=float)
+    out = np.empty((len(rows),) + tuple(shape), dtype=float)
     for k, row in enumerate(rows):
         out[k] = row
     return out
 
 
-def _memo_scalar(evaluate):
-    """Remember the last scalar evaluation: in one right-hand-side call several components
-    ask the same law for the same instant. The cached rows are read-only."""
+def is_instant(t) -> bool:
+    """Whether ``t`` is one instant given as a Python (or NumPy) float: the laws and the
+    components then compute in plain floats, elsewhere elementwise on arrays. The two are the
+    same IEEE operations, so an instant's values equal the array's values at that time."""
+    return isinstance(t, float)
 
-    @functools.wraps(evaluate)
+
+def shape_of(t) -> tuple[int, ...]:
+    """``numpy.shape(t)``, without its conversion for one instant (``()``)."""
+    return () if isinstance(t, float) else np.shape(t)
+
+
+def _memo_instant(rows):
+    """Remember the rows of the last instant: in one right-hand-side evaluation several
+    components ask the same law for the same instant (tuples: nothing can change them)."""
+
+    @functools.wraps(rows)
     def wrapper(self, t):
-        if not isinstance(t, (float, int)):
-            return evaluate(self, t)
-        memo = self.__dict__.get("_memo")
-        if memo is not None and memo[0] == t:
-            return memo[1]
-        rows = evaluate(self, t)
-        rows.flags.writeable = False
-        object.__setattr__(self, "_memo", (t, rows))
-        return rows
+        if isinstance(t, float):
+            memo = self.__dict__.get("_memo")
+            if memo is not None and memo[0] == t:
+                return memo[1]
+            out = rows(self, t)
+            self.__dict__["_memo"] = (t, out)  # immutable law: only the memo changes
+            return out
+        if isinstance(t, int) and not isinstance(t, bool):
+            return wrapper(self, float(t))
+        return rows(self, as_times(t))
 
     return wrapper
 
@@ -75,16 +90,22 @@ def _memo_scalar(evaluate):
 class Law(abc.ABC):
     """A prescribed motion: position and its first three time derivatives.
 
-    Subclasses are immutable. :meth:`evaluate` is vectorised over ``t``; the last scalar
-    evaluation of every law is remembered (read-only rows).
+    Subclasses are immutable and define one function, :meth:`rows`: at one instant (a float:
+    plain-float arithmetic, the per-step path) or at an array of times (the same operations
+    elementwise, so each time's values equal the instant's). The last instant's rows are
+    remembered. :meth:`evaluate` stacks them into one array.
     """
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
-        if "evaluate" in cls.__dict__:
-            cls.evaluate = _memo_scalar(cls.__dict__["evaluate"])
+        if "rows" in cls.__dict__:
+            cls.rows = _memo_instant(cls.__dict__["rows"])
 
     @abc.abstractmethod
+    def rows(self, t: float | np.ndarray) -> tuple:
+        """Position [m], velocity [m/s], acceleration [m/s^2] and jerk [m/s^3] at ``t`` [s]:
+        four floats for one instant, four arrays of the shape of ``t`` otherwise."""
+
     def evaluate(self, t: float | np.ndarray) -> np.ndarray:
         """Position, velocity, acceleration and jerk at times ``t``.
 
@@ -97,24 +118,13 @@ class Law(abc.ABC):
         -------
         numpy.ndarray
             Shape ``(4,) + np.shape(t)``: rows position [m], velocity [m/s],
-            acceleration [m/s^2], jerk [m/s^3].
+            acceleration [m/s^2], jerk [m/s^3] (:meth:`rows` stacked).
         """
-
-    _rows_memo = (math.nan, None)  # (t, rows) of the last scalar evaluation; nan never matches
-
-    def rows(self, t: float) -> tuple[float, float, float, float]:
-        """:meth:`evaluate` at one instant as four plain floats (the per-step path of the
-        right-hand side, :mod:`sdsm.assembly.kernel`); the last instant is remembered."""
-        memo = self._rows_memo
-        if memo[0] == t:
-            return memo[1]
-        rows = self._scalar_rows(t)
-        self.__dict__["_rows_memo"] = (t, rows)  # immutable law: only the memo changes
-        return rows
-
-    def _scalar_rows(self, t: float) -> tuple[float, float, float, float]:
-        """Plain-float rows at one instant; laws with a cheaper scalar formula override it."""
-        return tuple(self.evaluate(float(t)).tolist())
+        if isinstance(t, int) and not isinstance(t, bool):
+            t = float(t)
+        elif not is_instant(t):
+            t = as_times(t)
+        return stack_rows(self.rows(t), shape_of(t))
 
     @property
     def domain(self) -> tuple[float, float]:
@@ -156,31 +166,13 @@ class Affine(Law):
                 raise TypeError(f"Affine term must be a Law, got {type(law).__name__}")
         object.__setattr__(self, "terms", terms)
 
-    def evaluate(self, t: float | np.ndarray) -> np.ndarray:
-        """Combined rows; see :meth:`Law.evaluate`."""
-        if isinstance(t, (float, int)):
-            return np.array(self._scalar_rows(float(t)))
-        times = as_times(t)
-        out = np.zeros((N_ROWS,) + times.shape, dtype=float)
-        for scale, law in self.terms:
-            out += scale * law.evaluate(t)
-        out[0] += self.offset
-        return out
-
-    def _scalar_rows(self, t: float) -> tuple[float, float, float, float]:
-        # the same additions in the same order as the array path (0 + s1 r1 + s2 r2 ...)
-        if len(self.terms) == 1:
-            scale, law = self.terms[0]
-            r0, r1, r2, r3 = law.rows(t)
-            return (0.0 + scale * r0 + self.offset, 0.0 + scale * r1, 0.0 + scale * r2,
-                    0.0 + scale * r3)
-        p = v = a = j = 0.0
+    def rows(self, t):
+        """Combined rows ``0 + s_1 r_1 + s_2 r_2 + ...``, the offset added to the position
+        last; see :meth:`Law.rows`."""
+        p = v = a = j = 0.0 if isinstance(t, float) else np.zeros(np.shape(t))
         for scale, law in self.terms:
             r0, r1, r2, r3 = law.rows(t)
-            p += scale * r0
-            v += scale * r1
-            a += scale * r2
-            j += scale * r3
+            p, v, a, j = p + scale * r0, v + scale * r1, a + scale * r2, j + scale * r3
         return (p + self.offset, v, a, j)
 
     @property

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.polynomial import polynomial as npoly
 
-from sdsm.laws.base import Law, as_times, stack_rows
+from sdsm.laws.base import Law
 
 _SMOOTHSTEP = np.array([0.0, 0.0, 0.0, 0.0, 35.0, -84.0, 70.0, -20.0])
 """Septic smoothstep ``35s^4 - 84s^5 + 70s^6 - 20s^7``: 0 -> 1 with three zero end derivatives."""
@@ -17,34 +17,41 @@ _SMOOTHSTEP_ROWS = (_SMOOTHSTEP, npoly.polyder(_SMOOTHSTEP), npoly.polyder(_SMOO
 _SMOOTHSTEP_FLOATS = tuple(tuple(c.tolist()) for c in _SMOOTHSTEP_ROWS)
 
 
-def smoothstep_rows(u: np.ndarray) -> tuple[np.ndarray, ...]:
+def _horner(coefficients, u):
+    """``sum_k c_k u^k`` by Horner's rule, ``u`` a float or an array (the operations of
+    ``numpy.polynomial.polynomial.polyval``, so both give the same bits)."""
+    value = 0.0
+    for c in reversed(coefficients):
+        value = value * u + c
+    return value
+
+
+def smoothstep_rows(u):
     """Septic smoothstep and its first three derivatives with respect to ``u``.
 
     Parameters
     ----------
-    u : numpy.ndarray
+    u : float or numpy.ndarray
         Normalised time; values outside ``[0, 1]`` are clipped, so the step is 0 before and 1
         after, with zero derivatives outside.
 
     Returns
     -------
-    tuple of numpy.ndarray
-        ``S(u), S'(u), S''(u), S'''(u)``.
+    tuple
+        ``S(u)`` and its first three derivatives (floats for a float ``u``).
     """
-    s = np.clip(u, 0.0, 1.0)
-    if s.size and (np.all(s == 1.0) or np.all(s == 0.0)):
+    if isinstance(u, float):
+        s = min(max(u, 0.0), 1.0)
+        ends = s == 1.0 or s == 0.0
+    else:
+        s = np.clip(u, 0.0, 1.0)
+        ends = s.size and (np.all(s == 1.0) or np.all(s == 0.0))
+    if ends:
         # what the polynomials give there, exactly (integer coefficients): (1, 0, 0, 0) after
         # the ramp, zeros before it
-        ends = np.zeros_like(s)
-        return (ends + s[(0,) * s.ndim], ends, ends, ends)
-    return tuple(npoly.polyval(s, c) for c in _SMOOTHSTEP_ROWS)
-
-
-def _horner(coefficients, u: float) -> float:
-    value = 0.0
-    for c in reversed(coefficients):
-        value = value * u + c
-    return float(value)
+        zero = 0.0 * s
+        return (zero + (s if isinstance(s, float) else s[(0,) * s.ndim]), zero, zero, zero)
+    return tuple(_horner(c, s) for c in _SMOOTHSTEP_FLOATS)
 
 
 @dataclass(frozen=True)
@@ -81,78 +88,30 @@ class Harmonic(Law):
             raise ValueError(f"Harmonic frequency must be > 0 Hz, got {self.frequency}")
         if not self.ramp_time >= 0.0:
             raise ValueError(f"Harmonic ramp_time must be >= 0 s, got {self.ramp_time}")
-        # the per-step constants of _scalar_rows (the same numbers it would compute each time)
         omega = 2.0 * math.pi * self.frequency
         rate = 1.0 / self.ramp_time if self.ramp_time != 0.0 else 0.0
         object.__setattr__(self, "_constants", (omega, omega**2, omega**3, rate, rate**2,
                                                 rate**3))
 
-    def _sine_rows(self, tau: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Unit-amplitude sine and its first three time derivatives at ``tau = t - t0``."""
-        omega = 2.0 * math.pi * self.frequency
-        theta = omega * tau + self.phase
-        if isinstance(theta, float):
-            sin, cos = math.sin(theta), math.cos(theta)
-        else:
-            sin, cos = np.sin(theta), np.cos(theta)
-        return (sin, omega * cos, -omega**2 * sin, -omega**3 * cos)
-
-    def _ramp_rows(self, tau: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Ramp ``r`` and its first three time derivatives at ``tau = t - t0``."""
-        if self.ramp_time == 0.0:
-            one = 1.0 if isinstance(tau, float) else np.ones_like(tau)
-            return (one, 0.0 * one, 0.0 * one, 0.0 * one)
-        if isinstance(tau, float):
-            u = min(max(tau / self.ramp_time, 0.0), 1.0)
-            if u == 1.0:  # what the polynomials give there, exactly (integer coefficients)
-                rows = (1.0, 0.0, 0.0, 0.0)
-            else:
-                rows = tuple(_horner(c, u) for c in _SMOOTHSTEP_FLOATS)
-        else:
-            rows = smoothstep_rows(tau / self.ramp_time)
-        rate = 1.0 / self.ramp_time  # (1/T)^k underflows to 0 where T^k would overflow
-        return (rows[0] * rate**0, rows[1] * rate, rows[2] * rate**2, rows[3] * rate**3)
-
-    def evaluate(self, t: float | np.ndarray) -> np.ndarray:
-        """Rows with the exact product-rule terms of the ramp; see :meth:`Law.evaluate`."""
-        if isinstance(t, (float, int)):
-            return np.array(self._scalar_rows(float(t)), dtype=float)
-        times = as_times(t)
-        return stack_rows(self._product_rows(times - self.start_time), times.shape)
-
-    def _scalar_rows(self, t: float) -> tuple[float, float, float, float]:
-        # _product_rows written out for one instant in plain floats (the per-step path): the
-        # same operations in the same order, without the tuple and array plumbing
+    def rows(self, t):
+        """Rows with the exact product-rule terms of the ramp; see :meth:`Law.rows`."""
         tau = t - self.start_time
         omega, omega2, omega3, rate, rate2, rate3 = self._constants
         theta = omega * tau + self.phase
-        sin, cos = math.sin(theta), math.cos(theta)
+        sin, cos = np.sin(theta), np.cos(theta)  # NumPy's at one instant too: the same bits
+        if isinstance(tau, float):
+            sin, cos = float(sin), float(cos)
         s1, s2, s3 = omega * cos, -omega2 * sin, -omega3 * cos
         a = self.amplitude
         if self.ramp_time == 0.0:
             r0, r1, r2, r3 = 1.0, 0.0, 0.0, 0.0
         else:
-            u = min(max(tau / self.ramp_time, 0.0), 1.0)
-            if u == 1.0:  # what the polynomials give there, exactly (integer coefficients)
-                h0, h1, h2, h3 = 1.0, 0.0, 0.0, 0.0
-            else:
-                h0, h1, h2, h3 = (_horner(c, u) for c in _SMOOTHSTEP_FLOATS)
+            h0, h1, h2, h3 = smoothstep_rows(tau / self.ramp_time)
+            # (1/T)^k underflows to 0 where T^k would overflow
             r0, r1, r2, r3 = h0 * 1.0, h1 * rate, h2 * rate2, h3 * rate3
         return (self.offset + a * r0 * sin, a * (r1 * sin + r0 * s1),
                 a * (r2 * sin + 2.0 * r1 * s1 + r0 * s2),
                 a * (r3 * sin + 3.0 * r2 * s1 + 3.0 * r1 * s2 + r0 * s3))
-
-    def _product_rows(self, tau):
-        s0, s1, s2, s3 = self._sine_rows(tau)
-        r0, r1, r2, r3 = self._ramp_rows(tau)
-        a = self.amplitude
-        rows = (
-            self.offset + a * r0 * s0,
-            a * (r1 * s0 + r0 * s1),
-            a * (r2 * s0 + 2.0 * r1 * s1 + r0 * s2),
-            a * (r3 * s0 + 3.0 * r2 * s1 + 3.0 * r1 * s2 + r0 * s3),
-        )
-        return rows
 
     @property
     def breakpoints(self) -> tuple[float, ...]:

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.polynomial import polynomial as npoly
 
-from sdsm.laws.base import N_ROWS, Law, as_times, stack_rows
+from sdsm.laws.base import N_ROWS, Law
 
 
 @dataclass(frozen=True)
@@ -33,29 +33,23 @@ class Polynomial(Law):
         object.__setattr__(self, "_rows", self._derivative_coefficients())
 
     def _derivative_coefficients(self) -> tuple[np.ndarray, ...]:
-        """Coefficient arrays of the position and its first three derivatives."""
+        """Coefficients (plain floats) of the position and its first three derivatives."""
         rows = [np.asarray(self.coefficients, dtype=float)]
         for _ in range(N_ROWS - 1):
             rows.append(npoly.polyder(rows[-1]) if rows[-1].size > 1 else np.zeros(1))
-        return tuple(rows)
+        return tuple(tuple(r.tolist()) for r in rows)
 
-    def evaluate(self, t: float | np.ndarray) -> np.ndarray:
-        """Rows of the polynomial and its derivatives; see :meth:`Law.evaluate`."""
-        if isinstance(t, (float, int)):
-            return np.array(self._scalar_rows(float(t)))
-        times = as_times(t)
-        tau = times - self.start_time
-        rows = tuple(npoly.polyval(tau, c) for c in self._rows)
-        return stack_rows(rows, times.shape)
-
-    def _scalar_rows(self, t: float) -> tuple[float, float, float, float]:
+    def rows(self, t):
+        """Rows of the polynomial and its derivatives; see :meth:`Law.rows`."""
         tau = t - self.start_time
         return tuple(_horner(c, tau) for c in self._rows)
 
 
-def _horner(coefficients: np.ndarray, x: float) -> float:
+def _horner(coefficients: tuple[float, ...], x):
+    """``sum_k c_k x^k`` by Horner's rule, ``x`` a float or an array (the operations of
+    ``numpy.polynomial.polynomial.polyval``)."""
     value = 0.0
-    for c in coefficients[::-1].tolist():
+    for c in reversed(coefficients):
         value = value * x + c
     return value
 

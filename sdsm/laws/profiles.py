@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sdsm.laws.base import Law, as_times, stack_rows
+from sdsm.laws.base import Law
 
 _JERK_SIGNS = (1.0, 0.0, -1.0, 0.0, -1.0, 0.0, 1.0)
 
@@ -126,25 +126,17 @@ class JerkLimitedProfile(Law):
         object.__setattr__(self, "phases", phases)
         object.__setattr__(self, "_starts", starts)
         object.__setattr__(self, "_states", _integrate_phases(phases, jerks) + (jerks,))
-
-    def _scalar_rows(self, t: float) -> tuple[float, float, float, float]:
-        """The same rows for one instant, in plain floats (the per-step path)."""
-        starts = self._starts
-        if t < starts[0]:
-            return (self.initial, 0.0, 0.0, 0.0)
-        if t >= starts[-1]:
-            return (self.initial + self.distance, 0.0, 0.0, 0.0)
-        k = min(bisect.bisect_right(starts, t) - 1, 6)
-        states = self._states
-        p0, v0, a0, jerk = states[0][k], states[1][k], states[2][k], states[3][k]
-        dt = t - starts[k]
-        sign = math.copysign(1.0, self.distance)
-        return (
-            self.initial + sign * (p0 + dt * (v0 + dt * (a0 / 2.0 + dt * jerk / 6.0))),
-            sign * (v0 + dt * (a0 + dt * jerk / 2.0)),
-            sign * (a0 + dt * jerk),
-            sign * jerk,
-        )
+        # the cubic of every stretch of time between two of the starts: at rest at 0 before
+        # the first, the seven phases, at rest at |distance| after the last; each is
+        # (start, p0, v0, a0, jerk, a0 / 2), as floats (one instant) and as the columns of one
+        # array (arrays of times)
+        p0, v0, a0, jerk = self._states
+        segments = ((starts[0], 0.0, 0.0, 0.0, 0.0, 0.0),)
+        segments += tuple(zip(starts, p0, v0, a0, jerk, [a / 2.0 for a in a0]))
+        segments += ((starts[-1], abs(self.distance), 0.0, 0.0, 0.0, 0.0),)
+        object.__setattr__(self, "_segments", segments)
+        object.__setattr__(self, "_segment_table", np.array(segments).T.copy())
+        object.__setattr__(self, "_sign", math.copysign(1.0, self.distance))
 
     @property
     def duration(self) -> float:
@@ -180,21 +172,16 @@ class JerkLimitedProfile(Law):
         pairs = zip(segments[:-1], segments[1:])
         return tuple(time for (_, before), (time, after) in pairs if after != before)
 
-    def evaluate(self, t: float | np.ndarray) -> np.ndarray:
-        """Profile rows (right-continuous jerk); see :meth:`Law.evaluate`."""
-        if isinstance(t, (float, int)):
-            return np.array(self._scalar_rows(float(t)))
-        times = as_times(t)
-        starts = np.asarray(self._starts)
-        idx = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, 6)
-        dt = times - starts[idx]
-        p0, v0, a0, jerk = (np.asarray(x)[idx] for x in self._states)
-        pos = p0 + dt * (v0 + dt * (a0 / 2.0 + dt * jerk / 6.0))
-        vel = v0 + dt * (a0 + dt * jerk / 2.0)
-        acc = a0 + dt * jerk
-        before, after = times < starts[0], times >= starts[-1]
-        moving = ~(before | after)
-        sign = math.copysign(1.0, self.distance)
-        pos = np.where(before, 0.0, np.where(after, self.distance, sign * pos))
-        rates = tuple(np.where(moving, sign * r, 0.0) for r in (vel, acc, jerk))
-        return stack_rows((self.initial + pos,) + rates, times.shape)
+    def rows(self, t):
+        """Profile rows (right-continuous jerk; at rest before and after); see
+        :meth:`Law.rows`. The stretch of ``t`` is found by bisection among the phase starts."""
+        if isinstance(t, float):
+            t0, p0, v0, a0, jerk, half_a0 = self._segments[bisect.bisect_right(self._starts, t)]
+        else:
+            k = np.searchsorted(self._starts, t, side="right")
+            t0, p0, v0, a0, jerk, half_a0 = self._segment_table[:, k]
+        dt = t - t0
+        sign = self._sign
+        pos = sign * (p0 + dt * (v0 + dt * (half_a0 + dt * jerk / 6.0)))
+        rates = (sign * (v0 + dt * (a0 + dt * jerk / 2.0)), sign * (a0 + dt * jerk), sign * jerk)
+        return (self.initial + pos,) + rates

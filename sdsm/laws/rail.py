@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sdsm.laws.base import Law, as_times, stack_rows
+from sdsm.laws.base import Law, as_times, is_instant, stack_rows
 
 
 @dataclass(frozen=True)
@@ -52,13 +52,16 @@ class RailLaw(Law):
     position: Law
     offset: float = 0.0
 
-    def evaluate(self, t):
-        p = self.position.evaluate(t)
+    def rows(self, t):
+        """``r(s(t))`` and its time derivatives by the chain rule; see :meth:`Law.rows`."""
+        p = self.position.rows(t)
         s, v, a, j = p[0] + self.offset, p[1], p[2], p[3]
         r = self.profile.evaluate(s)
         rows = (r[0], r[1] * v, r[2] * v * v + r[1] * a,
-                r[3] * v**3 + 3.0 * r[2] * v * a + r[1] * j)
-        return stack_rows(rows, np.shape(s))
+                r[3] * (v * v * v) + 3.0 * r[2] * v * a + r[1] * j)
+        if is_instant(t):
+            return tuple(float(x) for x in rows)
+        return rows
 
     @property
     def domain(self) -> tuple[float, float]:
@@ -70,4 +73,4 @@ class RailLaw(Law):
 
     def positions(self, times) -> np.ndarray:
         """The shoe's positions ``s`` [m] along the rail at ``times``."""
-        return self.position.evaluate(np.asarray(times, dtype=float))[0] + self.offset
+        return self.position.rows(np.asarray(times, dtype=float))[0] + self.offset

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from sdsm.errors import CaseError
-from sdsm.laws.base import N_ROWS, Law, as_times, stack_rows
+from sdsm.laws.base import N_ROWS, Law, as_times, is_instant
 from sdsm.laws.files import MAX_TABLE_BYTES, read_regular
 
 MAX_DEGREE = 5
@@ -182,8 +182,8 @@ class Tabulated(Law):
         """The domain ends [s] (the rates drop to zero outside); interior knots are not listed."""
         return self.domain
 
-    def evaluate(self, t: float | np.ndarray) -> np.ndarray:
-        """Spline rows, end values held outside the domain; see :meth:`Law.evaluate`."""
+    def rows(self, t):
+        """Spline rows, end values held outside the domain; see :meth:`Law.rows`."""
         times = as_times(t)
         lo, hi = self.domain
         clipped = np.clip(times, lo, hi)
@@ -192,7 +192,9 @@ class Tabulated(Law):
         for order in range(1, N_ROWS):
             rate = self._spline(clipped, nu=order) if order <= self.degree else 0.0
             rows.append(np.where(inside, rate, 0.0))
-        return stack_rows(tuple(rows), times.shape)
+        if is_instant(t):
+            return tuple(float(r) for r in rows)
+        return tuple(rows)
 
 
 def load_tabulated(
