@@ -118,7 +118,7 @@ def test_physical_slope_coordinates_give_the_same_moving_beam(monkeypatch):
                                atol=1e-12)
     original = beam_module.transform_coefficients
     monkeypatch.setattr(beam_module, "transform_coefficients",
-                        lambda c, l, dl, ddl: original(c, l, 0.0 * dl, 0.0 * ddl))
+                        lambda c, sizes, l, dl, ddl: original(c, sizes, l, 0.0 * dl, 0.0 * ddl))
     _, _, dropped = _moving_differences(ref, sdsm.build(pinned))
     assert dropped["car"] > 1e-5 and dropped["bending_moment"] > 1e-4
 

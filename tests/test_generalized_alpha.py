@@ -185,7 +185,7 @@ def test_high_mode_damping_is_controlled_by_rho_inf(rho_inf):
                                        ("mine_conveyance", 1.0)])
 def test_fused_model_path_equals_the_generic_integrator(case, end):
     """integrate_model (fused kernel, preassembled Newmark maps, dgesv) takes the same steps as
-    the generic integrate on Model.reference_matrices: the states agree to round-off relative
+    the generic integrate on Model.matrices: the states agree to round-off relative
     to their size (one-factor and general mass paths, prescribed motion, moving lengths).
     Velocities carry the round-off of the stiff high modes amplified by cond(M) ~ 1e9 in both
     paths, hence their looser bound (an algorithmic slip gives O(1) differences)."""
@@ -194,7 +194,7 @@ def test_fused_model_path_equals_the_generic_integrator(case, end):
 
 def assert_model_path_equals_generic(case: str, end: float) -> None:
     """integrate_model on the shipped ``case`` (to ``end``) against the generic integrate on
-    Model.reference_matrices, three steps an output: the same steps, states to round-off
+    Model.matrices, three steps an output: the same steps, states to round-off
     (displacements 1e-9, velocities 1e-7 of their scale); also used for the batched path."""
     from pathlib import Path
 
@@ -206,7 +206,7 @@ def assert_model_path_equals_generic(case: str, end: float) -> None:
     step = model.meta.solver.output_step
     times = output_times(model.t_span[0], end, step)
     z0, zd0 = initial_state(model)
-    ref = integrate(model.reference_matrices, times, z0, zd0, 0.8, step / 3)
+    ref = integrate(model.matrices, times, z0, zd0, 0.8, step / 3)
     got = integrate_model(model.kernel, times, z0, zd0, 0.8, step / 3)
     assert got[2]["steps"] == ref[2]["steps"] == 3 * (times.size - 1)
     scale = np.abs(ref[0]).max()

@@ -229,6 +229,7 @@ def _build(case, base_dir) -> Model:
     return Model(
         name=case.name, labels=dofs.labels, reduction=reduction, **stacks,
         coefficient_fns=tuple(p.coefficients for p in parts if p.coefficients is not None),
+        coefficient_sizes=tuple(p.sizes for p in parts if p.coefficients is not None),
         prescribed=prescribed, components=components, bodies=bodies, t_span=t_span,
         warnings=plausibility(case, distributed, t_span),
         meta=RunInfo(solver=case.solver, output=case.output, initial=case.initial,
@@ -236,9 +237,7 @@ def _build(case, base_dir) -> Model:
                      control=control(case, dofs, reduction.T),
                      pinned_beam_ends=pinned_beam_ends(case),
                      drives=drives(case, parts, reduction, prescribed_idx),
-                     torque_drives=torque_drives(case, signal, laws),
-                     scalar=tuple((p.scalar, (len(p.M), len(p.G), len(p.K), len(p.F)))
-                                  for p in parts if p.coefficients is not None)),
+                     torque_drives=torque_drives(case, signal, laws)),
     )
 
 

@@ -4,9 +4,10 @@ Every time-dependent part of the reduced system is a short linear combination of
 matrices (:class:`sdsm.assembly.model.Stack`) with scalar factors from the components. Per
 right-hand-side evaluation the :class:`Kernel`
 
-1. evaluates all scalar factors once, in plain floats (each contribution's ``scalar`` path,
-   :meth:`sdsm.components.distributed.Distributed.scalar_coefficients`; laws through
-   :meth:`sdsm.laws.base.Law.rows`), into one vector ``c = [1, c_1, ..., c_m]``;
+1. evaluates all scalar factors once into one vector ``c = [1, c_1, ..., c_m]``
+   (:meth:`Kernel.table`: each contribution's one coefficient function and each law's
+   ``evaluate`` at that instant, in plain floats; the same call on an array of times gives the
+   table of a chunk of steps, :func:`sdsm.solve.batched.coefficient_table`);
 2. forms the residual ``r = f - G z' - K z`` (couplings to the prescribed motions included) as
    one product ``r = H (c[ri] * e[ci])`` with a preassembled ``H = [-K_a | -G_a | -X R_a | F_a]``
    (side by side, zero blocks dropped) and the extended state ``e = [z, z', lam, lam', lam'', 1]``;
@@ -19,8 +20,10 @@ right-hand-side evaluation the :class:`Kernel`
      symmetric eigendecomposition);
    - otherwise: ``M = [1, c] @ [M_0; M_a]`` and one LAPACK ``dposv``.
 
-The sums are those of :meth:`sdsm.assembly.model.Model.matrices` in another order, so results
-agree to round-off (``tests/test_kernel.py``).
+The matrices themselves, ``M = [1, c] @ [M_0; M_a]`` and likewise ``G``, ``K`` and ``f``, are
+formed by :meth:`Kernel.combine` from a coefficient vector or a table of them (what
+:meth:`sdsm.assembly.model.Model.matrices` returns); the fused products above are the same sums
+restricted to what a step needs.
 """
 from __future__ import annotations
 
@@ -31,16 +34,6 @@ from scipy.linalg.lapack import dposv, dpotrf, dpotrs
 from sdsm.errors import PhysicsError
 
 
-def _sizes(model):
-    """``[(scalar fn or None, coefficient fn, (nM, nG, nK, nF))]`` per time-dependent part."""
-    given = model.meta.scalar
-    if given is not None and len(given) == len(model.coefficient_fns):
-        return [(s, fn, sizes) for (s, sizes), fn in zip(given, model.coefficient_fns)]
-    t0 = model.t_span[0]
-    return [(None, fn, tuple(int(np.size(c)) for c in fn(t0, True)))
-            for fn in model.coefficient_fns]
-
-
 class Kernel:
     """The fused per-step evaluation of ``model`` (see the module docstring)."""
 
@@ -48,16 +41,24 @@ class Kernel:
         n, nl = model.n, model.reduction.R.shape[1]
         self.n, self.nl = n, nl
         self.laws = tuple(model.prescribed)
-        parts = _sizes(model)
-        self.parts = tuple(parts)
-        self.size = sum(sum(sizes) for _, _, sizes in parts)
-        # position in c (after the leading 1) of the a-th coefficient of each kind
+        if len(model.coefficient_sizes) != len(model.coefficient_fns):
+            raise ValueError("Model.coefficient_sizes must give (nM, nG, nK, nF) for each of "
+                             "its coefficient_fns")
+        # (coefficient function, (nM, nG, nK, nF)) per time-dependent part
+        self.parts = tuple(zip(model.coefficient_fns, model.coefficient_sizes))
+        self.size = sum(sum(sizes) for _, sizes in self.parts)
+        # position in c (after the leading 1) of the a-th coefficient of each kind, and the
+        # slice of c each part fills
         pos = {k: [] for k in "MGKF"}
+        slots = []
         at = 1
-        for _, _, sizes in parts:
+        for fn, sizes in self.parts:
+            slots.append((fn, at, at + sum(sizes)))
             for kind, count in zip("MGKF", sizes):
                 pos[kind].extend(range(at, at + count))
                 at += count
+        self._slots = tuple((fn, lo, hi) for fn, lo, hi in slots if hi > lo)
+        self._fns = tuple(fn for fn, _, _ in self._slots)
         self.pos = {k: np.array([0] + v, dtype=np.intp) for k, v in pos.items()}
         # one buffer [e, c_1, ..., c_m]: the last entry of e (the 1) is also c[0], so one
         # assignment per step writes the prescribed rows and every factor
@@ -125,10 +126,9 @@ class Kernel:
         count = M.X.shape[0]
         if count == 0:
             factor, info = dpotrf(M.X0, lower=1)
-            if info != 0:
-                raise PhysicsError(f"mass matrix not positive definite at t = {t0:.6g} s "
-                                   f"(LAPACK dpotrf info {info})", time=t0)
-            self.mode, self.factor = "constant", factor
+            # a failed factor is reported by the first solve (the matrices stay available,
+            # e.g. to say along which coordinate M is not positive)
+            self.mode, self.factor, self._factor_info = "constant", factor, info
         elif count == 1:
             self.fill(t0)
             c_ref = float(self.c[self.pos["M"][1]])
@@ -143,35 +143,71 @@ class Kernel:
                 self.d, self.c_ref = d, c_ref
                 self.d_lo, self.d_hi = float(d.min()), float(d.max())
                 self.mode, self.iM = "pencil", int(self.pos["M"][1])
-                self._iv = 3 * self.nl + self.iM  # c[iM] in the list of _values
                 self.WTH = np.ascontiguousarray(self.WT @ self.H)
 
-    # ------------------------------------------------------------------ per step
-    def _values(self, t: float) -> list:
-        """``[lam, lam', lam'', 1, c_1, ..., c_m]`` at ``t`` in plain floats (the tail of the
-        buffer from ``e[3n]`` on; every factor first, then the prescribed motions)."""
-        values = []
+    # ------------------------------------------------------------------ coefficients
+    def table(self, t, frozen: bool = False):
+        """``(C, L)`` at ``t``: ``C = [1, c_1, ..., c_m]`` the coefficient vector, shape
+        ``(1 + size,)``, and ``L = [lam, lam', lam'']`` the prescribed rows, shape ``(3 nl,)``
+        (rates zero when ``frozen``); for a 1-d array of ``T`` times the table of them, shapes
+        ``(T, 1 + size)`` and ``(T, 3 nl)``. Each part's coefficient function and each law's
+        rows are called once, with the instant (plain floats: the per-step path, :meth:`fill`)
+        or with the array (elementwise: row ``k`` equals the vector at ``t[k]``)."""
+        if isinstance(t, float):
+            values = np.array(self._instant(t, frozen))
+            k = 3 * self.nl
+            return values[k:], values[:k]
+        t = np.asarray(t, dtype=float).reshape(-1)
+        C = np.empty((1 + self.size, t.size))
+        L = np.empty((3, self.nl, t.size))
+        C[0] = 1.0
         try:
-            for scalar, fn, _ in self.parts:
-                if scalar is not None:
-                    values += scalar(t)
-                else:
-                    values += np.concatenate(fn(t, False)).tolist()
+            for fn, lo, hi in self._slots:
+                C[lo:hi] = fn(t, frozen)
+            for j, law in enumerate(self.laws):
+                rows = law.rows(t)
+                L[0, j] = rows[0]
+                L[1, j] = 0.0 if frozen else rows[1]
+                L[2, j] = 0.0 if frozen else rows[2]
+        except ArithmeticError as exc:  # e.g. l**2 of an absurd length: a float overflow
+            raise PhysicsError.out_of_range(float(t[0]), exc) from None
+        return np.ascontiguousarray(C.T), np.ascontiguousarray(L.reshape(-1, t.size).T)
+
+    def _instant(self, t: float, frozen: bool) -> list:
+        """``[lam, lam', lam'', 1, c_1, ..., c_m]`` at the instant ``t`` in plain floats (the
+        tail of the step buffer from ``e[3n]`` on)."""
+        values = [1.0]
+        try:
+            for fn in self._fns:
+                values.extend(fn(t, frozen))
+            rows = [law.rows(t) for law in self.laws]
         except ArithmeticError as exc:  # e.g. l**2 of an absurd length: a float overflow
             raise PhysicsError.out_of_range(t, exc) from None
-        laws = self.laws
-        if not laws:
-            return [1.0] + values
-        if len(laws) == 1:
-            r0, r1, r2, _ = laws[0].rows(t)
-            return [r0, r1, r2, 1.0] + values
-        rows = [law.rows(t) for law in laws]
-        return [r[0] for r in rows] + [r[1] for r in rows] + [r[2] for r in rows] + [1.0] + values
+        if not rows:
+            return values
+        lam = [r[0] for r in rows]
+        if frozen:
+            return lam + [0.0] * (2 * len(rows)) + values
+        return lam + [r[1] for r in rows] + [r[2] for r in rows] + values
 
+    def combine(self, C: np.ndarray, L: np.ndarray):
+        """``(M, G, K, f)`` of the coefficient vectors ``C`` and prescribed rows ``L`` of
+        :meth:`table` (one instant, or leading axes of a table): ``X = C[pos_X] @ [X_0; X_a]``
+        for ``M``, ``G``, ``K``, and ``f = T^T F - MR lam'' - GR lam' - KR lam`` as the load and
+        coupling columns of the residual operator."""
+        shape, n = C.shape[:-1], self.n
+        M, G, K = ((C[..., self.pos[k]] @ self._flat[k]).reshape(shape + (n, n)) for k in "MGK")
+        e = np.zeros(shape + (self.e.size,))
+        e[..., 3 * n: 3 * n + L.shape[-1]] = L
+        e[..., -1] = 1.0
+        f = (C[..., self.rf] * e[..., self.cf]) @ self.Hf.T
+        return M, G, K, f
+
+    # ------------------------------------------------------------------ per step
     def fill(self, t: float) -> np.ndarray:
         """Evaluate every scalar factor at ``t`` into ``self.c`` (and the prescribed motions
-        into ``self.e``); returns ``self.c``."""
-        self._w[3 * self.n:] = self._values(t)
+        into ``self.e``): :meth:`table` into the step buffer; returns ``self.c``."""
+        self._w[3 * self.n:] = self._instant(float(t), False)
         return self.c
 
     def residual(self, t: float, y: np.ndarray) -> np.ndarray:
@@ -190,6 +226,7 @@ class Kernel:
             return self.W @ ((self.WT @ r) / (1.0 + delta * self.d))
         if self.mode == "constant":
             x, info = dpotrs(self.factor, r, lower=1)
+            info = info or self._factor_info
         else:
             M = (self.c[self.pos["M"]] @ self._flat["M"]).reshape(self.n, self.n)
             _, x, info = dposv(M, r)
@@ -220,7 +257,7 @@ class Kernel:
             return ((r @ self.W) / scale) @ self.WT
         if self.mode == "constant":
             x, info = dpotrs(self.factor, r.T, lower=1)
-            return x.T if info == 0 else None
+            return x.T if info == 0 and self._factor_info == 0 else None
         M = (C[:, self.pos["M"]] @ self._flat["M"]).reshape(-1, n, n)
         try:
             low = np.linalg.cholesky(M)
@@ -235,22 +272,18 @@ class Kernel:
         if self.mode != "pencil":
             self.fill(t)
             return np.concatenate((y[n:], self.solve(t, self.residual(t, y))))
-        values = self._values(t)
+        self.fill(t)
         w = self._w
-        w[3 * n:] = values
         w[: 2 * n] = y
-        delta = values[self._iv] - self.c_ref
+        delta = self.c[self.iM] - self.c_ref
         if 1.0 + delta * self.d_lo <= 0.0 or 1.0 + delta * self.d_hi <= 0.0:
             raise PhysicsError(f"mass matrix not positive definite at t = {t:.6g} s", time=t)
         q = self.WTH @ (w[self._wri] * w[self.ci])
         return np.concatenate((y[n:], self.W @ (q / (1.0 + delta * self.d))))
 
-    def matrices(self, t: float):
-        """``(M, G, K, f)`` at ``t`` (not frozen), as :meth:`Model.matrices`."""
-        c, n = self.fill(t), self.n
-        M, G, K = ((c[self.pos[k]] @ self._flat[k]).reshape(n, n) for k in "MGK")
-        f = self.Hf @ (c[self.rf] * self.e[self.cf])
-        return M, G, K, f
+    def matrices(self, t: float, frozen: bool = False):
+        """``(M, G, K, f)`` at ``t`` (:meth:`combine` of :meth:`table`)."""
+        return self.combine(*self.table(float(t), frozen))
 
     def structural(self, t: float, wm: float, wg: float, wk: float, state: np.ndarray):
         """``(A, r)`` of one implicit structural step at ``t``: ``A = wm M + wg G + wk K`` and

@@ -31,15 +31,6 @@ class Stack:
     XR0: np.ndarray
     XR: np.ndarray
 
-    def __post_init__(self):
-        object.__setattr__(self, "_flat", self.X.reshape(self.X.shape[0], self.X0.size))
-        object.__setattr__(self, "_flat_r", self.XR.reshape(self.XR.shape[0], self.XR0.size))
-
-    def combine(self, c: np.ndarray):
-        if c.size == 0:
-            return self.X0, self.XR0
-        return (self.X0 + (c @ self._flat).reshape(self.X0.shape),
-                self.XR0 + (c @ self._flat_r).reshape(self.XR0.shape))
 
 
 @dataclass(frozen=True)
@@ -67,9 +58,6 @@ class RunInfo:
     """The prescribed sheave rotations whose drive torque is reported."""
     torque_drives: tuple = ()
     """``(sheave, law)`` of the sheaves driven by a given torque."""
-    scalar: tuple | None = None
-    """Per time-dependent part, its scalar coefficient function and block sizes (the fused
-    kernel's plain-float path)."""
 
 
 @dataclass(frozen=True)
@@ -83,7 +71,9 @@ class Model:
     (:func:`sdsm.assembly.constraints.eliminate`), ``lam(t)`` the prescribed support motions and
     ``Q = R lam(t) + T z`` the map back to every component's generalized coordinates.
     Each matrix is a short linear combination of constant matrices (:class:`Stack`) whose
-    scalar coefficients come from the components at each time (``coefficient_fns``).
+    scalar coefficients come from the components at each time (``coefficient_fns``, each
+    returning its ``coefficient_sizes = (nM, nG, nK, nF)`` factors at one instant or on a table
+    of times); every matrix is formed by the fused :attr:`kernel` (:meth:`matrices`).
     """
 
     name: str
@@ -102,6 +92,9 @@ class Model:
     meta: RunInfo = field(default_factory=RunInfo)
     warnings: tuple = ()
     """The case's plausibility warnings (:class:`sdsm.case.plausibility.CaseWarning`)."""
+    coefficient_sizes: tuple = ()
+    """``(nM, nG, nK, nF)`` per entry of ``coefficient_fns``: how many factors of each kind it
+    returns."""
 
     @property
     def n(self) -> int:
@@ -109,21 +102,16 @@ class Model:
         return self.reduction.T.shape[1]
 
     def coefficients(self, t: float, frozen: bool = False):
-        try:
-            parts = [fn(t, frozen) for fn in self.coefficient_fns]
-        except ArithmeticError as exc:  # a float overflow of absurd input, as in the kernel
-            raise PhysicsError.out_of_range(t, exc) from None
-        return tuple(np.concatenate([p[k] for p in parts]) if parts else np.zeros(0)
-                     for k in range(4))
+        """``(cM, cG, cK, cF)``: the factors of each kind at ``t`` (the kernel's coefficient
+        vector, :meth:`sdsm.assembly.kernel.Kernel.table`, split by kind)."""
+        kernel = self.kernel
+        c, _ = kernel.table(float(t), frozen)
+        return tuple(c[kernel.pos[k][1:]] for k in "MGKF")
 
     def prescribed_motion(self, t: float, frozen: bool = False) -> np.ndarray:
         """``(3, n_lam)``: ``lam``, ``lam'``, ``lam''`` at ``t`` (rates zero when frozen)."""
-        if not self.prescribed:
-            return np.zeros((3, 0))
-        rows = np.array([law.evaluate(t)[:3] for law in self.prescribed]).T
-        if frozen:
-            rows[1:] = 0.0
-        return rows
+        _, lam = self.kernel.table(float(t), frozen)
+        return lam.reshape(3, -1)
 
     @property
     def kernel(self):
@@ -137,22 +125,10 @@ class Model:
         return kernel
 
     def matrices(self, t: float, frozen: bool = False):
-        """``(M, G, K, f)`` of the reduced system at ``t`` (not frozen: through the fused
-        :attr:`kernel`; frozen: the reference combination below, for modal analysis)."""
-        if not frozen:
-            return self.kernel.matrices(float(t))
-        return self.reference_matrices(t, frozen)
-
-    def reference_matrices(self, t: float, frozen: bool = False):
-        """``(M, G, K, f)`` at ``t`` combined term by term (the reference for the kernel)."""
-        cM, cG, cK, cF = self.coefficients(t, frozen)
-        lam = self.prescribed_motion(t, frozen)
-        M, MR = self.M.combine(cM)
-        G, GR = self.G.combine(cG)
-        K, KR = self.K.combine(cK)
-        f = self.F0 + (cF @ self.F if cF.size else 0.0)
-        f = f - MR @ lam[2] - GR @ lam[1] - KR @ lam[0]
-        return M, G, K, f
+        """``(M, G, K, f)`` of the reduced system at ``t`` (frozen: the configuration at ``t``
+        held still, for modal analysis), formed by the fused :attr:`kernel`
+        (:meth:`sdsm.assembly.kernel.Kernel.combine`)."""
+        return self.kernel.matrices(float(t), frozen)
 
     def energy(self, t: float, z: np.ndarray, zdot: np.ndarray) -> float:
         """``z'^T M z' / 2 + z^T K z / 2`` of the frozen system at ``t`` (for checks)."""

@@ -112,14 +112,12 @@ def nominal_inertia(case, sheave, dof: int, distributed: dict) -> Contribution |
     scale = -sheave.inertia * factor
 
     def coefficients(t, frozen=False):
-        value = 0.0 if frozen else scale * float(law.evaluate(t)[2])
-        return _E, _E, _E, np.array([value])
+        value = 0.0 if frozen else scale * law.rows(t)[2]
+        return [value]
 
     return Contribution(f"{sheave.id}.nominal_rotation", (dof,), F=(np.ones(1),),
                         coefficients=coefficients)
 
-
-_E = np.zeros(0)
 
 
 def _rows(parts, reduction, column):

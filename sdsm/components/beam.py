@@ -33,8 +33,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sdsm.components.distributed import Distributed, Kinematics
+from sdsm.components.distributed import Distributed
 from sdsm.components.physical_slope import scales, transform_blocks, transform_coefficients
+from sdsm.laws.base import shape_of, stack_rows
 
 
 @dataclass(frozen=True)
@@ -50,20 +51,19 @@ class Beam(Distributed):
     def direction(self) -> str:
         return "lateral"
 
-    def tension_coefficients(self, kin: Kinematics):
-        if self.tension is None:
-            return 0.0 * kin.l, 0.0 * kin.l
-        return self.tension.coefficients(self.linear_density, self.gx, kin)
-
-    def coefficients(self, t: float, frozen: bool = False):
-        cM, cG, cK, _ = super().coefficients(t, frozen)
-        kin = self.kinematics(t, frozen)
-        l = kin.l
-        cK = np.append(cK, self.bending_stiffness / l**3)
-        cF = np.array([self.lateral_load * l]) if self.lateral_load else np.zeros(0)
+    def coefficients(self, t, frozen: bool = False):
+        """The string's factors, ``EI / l^3`` after its stiffness ones and ``q l`` (when
+        loaded), in the order of :meth:`blocks` (floats or arrays, as
+        :meth:`Distributed.coefficients`; with physical slopes one ``(count,) + shape(t)``
+        array)."""
+        out, (l, dl, ddl, _, _) = self.factors(t, frozen)
+        out.append(self.bending_stiffness / (l * l * l))
+        if self.lateral_load:
+            out.append(self.lateral_load * l)
         if self.physical_slopes:
-            return transform_coefficients((cM, cG, cK, cF), l, kin.dl, kin.ddl)
-        return cM, cG, cK, cF
+            sizes = (1, 3, 8, len(out) - 12)
+            return transform_coefficients(stack_rows(out, shape_of(t)), sizes, l, dl, ddl)
+        return out
 
     def blocks(self):
         M, G, K, _ = super().blocks()

@@ -7,11 +7,13 @@ combinations of constant matrices:
     M(t) = sum_a cM_a(t) M_a,   G(t) = sum_a cG_a(t) G_a,
     K(t) = sum_a cK_a(t) K_a,   F(t) = sum_a cF_a(t) F_a.
 
-``coefficients(t, frozen)`` returns ``(cM, cG, cK, cF)``; ``frozen=True`` asks for the
-configuration at ``t`` held still (lengths fixed, no rates: what a modal analysis uses).
-``coefficients is None`` means every coefficient is 1 (springs, masses). ``scalar(t)``, when
-given, is the same (not frozen) as one flat list of plain floats ``cM + cG + cK + cF``: the
-cheaper per-step path of :mod:`sdsm.assembly.kernel` (it falls back to ``coefficients``).
+``coefficients(t, frozen)`` returns the factors ``cM + cG + cK + cF``, ``count`` values: floats
+at one instant ``t`` (plain-float arithmetic, the per-step path of :mod:`sdsm.assembly.kernel`),
+arrays of the shape of ``t`` for an array of times (a table: the same operations elementwise,
+so its rows equal the instants' values; a factor that does not change may stay a float, which
+broadcasts). ``frozen=True`` asks for the configuration at ``t`` held still (lengths fixed, no rates:
+what a modal analysis uses). ``coefficients is None`` means every coefficient is 1 (springs,
+masses).
 
 The builder collects contributions in component order; the assembly embeds, reduces (with the
 matching conditions eliminated) and stacks the matrices once.
@@ -23,7 +25,6 @@ from typing import Callable
 
 import numpy as np
 
-from sdsm.components.distributed import Distributed
 
 
 @dataclass(frozen=True)
@@ -34,8 +35,12 @@ class Contribution:
     G: tuple[np.ndarray, ...] = ()
     K: tuple[np.ndarray, ...] = ()
     F: tuple[np.ndarray, ...] = ()
-    coefficients: Callable[[float, bool], tuple] | None = None
-    scalar: Callable[[float], list] | None = None
+    coefficients: Callable[..., list] | None = None
+
+    @property
+    def sizes(self) -> tuple[int, int, int, int]:
+        """How many factors of each kind ``(nM, nG, nK, nF)`` :attr:`coefficients` returns."""
+        return len(self.M), len(self.G), len(self.K), len(self.F)
 
 
 def two_point(k: float, signs: tuple[float, ...]) -> np.ndarray:
@@ -74,14 +79,10 @@ def weight(name: str, dof: int, mass: float, gravity: float, nominal) -> Contrib
     measured downward from its nominal position: ``F = m (g - a_nominal(t))``."""
 
     def coefficients(t, frozen=False):
-        a = 0.0 if (frozen or nominal is None) else float(nominal.evaluate(t)[2])
-        return _E, _E, _E, np.array([mass * (gravity - a)])
+        a = 0.0 if (frozen or nominal is None) else nominal.rows(t)[2]
+        return [mass * (gravity - a)]
 
-    def scalar(t):
-        return [mass * (gravity - (0.0 if nominal is None else nominal.rows(t)[2]))]
-
-    return Contribution(name, (dof,), F=(np.ones(1),), coefficients=coefficients,
-                        scalar=scalar)
+    return Contribution(name, (dof,), F=(np.ones(1),), coefficients=coefficients)
 
 
 def spring(name: str, dofs: tuple[int, ...], stiffness: float, signs) -> Contribution:
@@ -120,13 +121,12 @@ def pendulum(name: str, dof: int, levers: tuple, ends: tuple) -> Contribution:
         total = 0.0
         for lever, end in zip(levers, ends):
             if callable(end):
-                total += lever * float(end(t, frozen))
+                total = total + lever * end(t, frozen)
                 continue
             comp, xi = end
-            kin = comp.kinematics(t, frozen)
-            p0, p1 = comp.tension_coefficients(kin)
-            total += lever * float(p0 + p1 * xi)
-        return _E, _E, np.array([total]), _E
+            p0, p1 = comp.tension_coefficients(comp.kinematics(t, frozen))
+            total = total + lever * (p0 + p1 * xi)
+        return [total]
 
     return Contribution(name, (dof,), K=(np.ones((1, 1)),), coefficients=coefficients)
 
@@ -136,7 +136,7 @@ def support_pull(mass: float, gravity: float, nominal):
     support of a body of mass ``m`` (for :func:`pendulum`)."""
 
     def pull(t, frozen=False):
-        a = 0.0 if (frozen or nominal is None) else float(nominal.evaluate(t)[2])
+        a = 0.0 if (frozen or nominal is None) else nominal.rows(t)[2]
         return mass * (gravity - a)
 
     return pull
@@ -146,23 +146,13 @@ def force(name: str, dof: int, signal) -> Contribution:
     """A prescribed force ``signal(t)`` [N] on one coordinate (zero when frozen)."""
 
     def coefficients(t, frozen=False):
-        value = 0.0 if frozen else float(signal.evaluate(t)[0])
-        return _E, _E, _E, np.array([value])
+        value = 0.0 if frozen else signal.rows(t)[0]
+        return [value]
 
-    def scalar(t):
-        return [signal.rows(t)[0]]
-
-    return Contribution(name, (dof,), F=(np.ones(1),), coefficients=coefficients,
-                        scalar=scalar)
+    return Contribution(name, (dof,), F=(np.ones(1),), coefficients=coefficients)
 
 
 def distributed(component, dofs: tuple[int, ...]) -> Contribution:
     """The string or rod blocks (see :mod:`sdsm.components.distributed`)."""
     M, G, K, F = component.blocks()
-    plain = all(getattr(type(component), name) is getattr(Distributed, name)
-                for name in ("coefficients", "tension_coefficients", "kinematics"))
-    return Contribution(component.id, dofs, M, G, K, F, coefficients=component.coefficients,
-                        scalar=component.scalar_coefficients if plain else None)
-
-
-_E = np.zeros(0)
+    return Contribution(component.id, dofs, M, G, K, F, coefficients=component.coefficients)

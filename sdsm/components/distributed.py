@@ -18,11 +18,13 @@ inertia of the rope's rigid motion). With ``w = sum_k N_k(xi) Q_k`` and Galerkin
 
 where ``I(p;a,b) = int xi^p N_i^(a) N_k^(b) dxi``, ``P = P0 + P1 xi`` and
 ``beta_t + beta beta_xi = c0 + c1 xi``. Each matrix below is one of those integrals; the scalar
-factors are the only thing computed per time step.
+factors are the only thing computed per time step (:meth:`Distributed.coefficients`, at one
+instant or on a table of times).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -35,9 +37,9 @@ G_TERMS = ((0, 0, 0), (0, 0, 1), (1, 0, 1))
 K_TERMS = ((0, 0, 1), (1, 0, 1), (0, 0, 2), (1, 0, 2), (2, 0, 2), (0, 1, 1), (1, 1, 1))
 
 
-@dataclass(frozen=True)
-class Kinematics:
-    """Length and material motion at one or many instants (arrays broadcast over time)."""
+class Kinematics(NamedTuple):
+    """Length and material motion at one instant (floats) or many (arrays broadcast over
+    time)."""
 
     l: np.ndarray
     dl: np.ndarray
@@ -54,8 +56,8 @@ class Kinematics:
     def beta_rate(self):
         """``beta_t + beta beta_xi = c0 + c1 xi``: returns ``(c0, c1)``."""
         l, dl = self.l, self.dl
-        c0 = self.dv / l - 2.0 * self.v * dl / l**2
-        c1 = -self.ddl / l + 2.0 * dl**2 / l**2
+        c0 = self.dv / l - 2.0 * self.v * dl / (l * l)
+        c1 = -self.ddl / l + 2.0 * (dl * dl) / (l * l)
         return c0, c1
 
 
@@ -71,13 +73,15 @@ class Tension:
     force: float
     mass: float = 0.0
 
-    def coefficients(self, rho: float, gx: float, kin: Kinematics):
+    def coefficients(self, rho: float, gx: float, l, dv):
+        """``(P0, P1)`` for the density ``rho``, gravity ``gx``, length ``l`` and material
+        acceleration ``dv`` (floats or arrays)."""
         if self.kind == "constant":
-            return self.force + 0.0 * kin.l, 0.0 * kin.l
-        load = rho * kin.l * (gx - kin.dv)
+            return self.force + 0.0 * l, 0.0 * l
+        load = rho * l * (gx - dv)
         if self.kind == "end":
-            return (self.mass * (gx - kin.dv) + self.force) + load, -load
-        return self.force + 0.0 * kin.l, -load
+            return (self.mass * (gx - dv) + self.force) + load, -load
+        return self.force + 0.0 * l, -load
 
 
 @dataclass(frozen=True)
@@ -106,23 +110,32 @@ class Distributed:
         return "lateral" if self.kind == "string" else "axial"
 
     # ------------------------------------------------------------------ time functions
-    def kinematics(self, t, frozen: bool = False) -> Kinematics:
-        lrow = self.length.evaluate(t)
-        zero = 0.0 * lrow[0]
+    def motion(self, t, frozen: bool = False) -> tuple:
+        """``(l, l', l'', v, v')`` at one instant (floats) or at an array of times (arrays);
+        held still when ``frozen`` (rates zero)."""
+        lrow = self.length.rows(t)
         if frozen:
-            return Kinematics(lrow[0], zero, zero, zero, zero)
+            zero = 0.0 * lrow[0]
+            return lrow[0], zero, zero, zero, zero
         if self.material is None:
-            v, dv = lrow[1], lrow[2]
-        else:
-            mrow = self.material.evaluate(t)
-            v, dv = mrow[1], mrow[2]
-        return Kinematics(lrow[0], lrow[1], lrow[2], v, dv)
+            return lrow[0], lrow[1], lrow[2], lrow[1], lrow[2]
+        mrow = self.material.rows(t)
+        return lrow[0], lrow[1], lrow[2], mrow[1], mrow[2]
+
+    def kinematics(self, t, frozen: bool = False) -> Kinematics:
+        return Kinematics(*self.motion(t, frozen))
 
     def tension_coefficients(self, kin: Kinematics):
-        """``(P0, P1)`` with ``P = P0 + P1 xi``: the string tension, or ``(EA, 0)`` for a rod."""
+        """``(P0, P1)`` with ``P = P0 + P1 xi``: the string tension, or ``(EA, 0)`` for a rod
+        (zero for a beam without tension model)."""
+        return self._pull(kin.l, kin.dv)
+
+    def _pull(self, l, dv):
         if self.kind == "rod":
-            return self.axial_stiffness + 0.0 * kin.l, 0.0 * kin.l
-        return self.tension.coefficients(self.linear_density, self.gx, kin)
+            return self.axial_stiffness + 0.0 * l, 0.0 * l
+        if self.tension is None:
+            return 0.0 * l, 0.0 * l
+        return self.tension.coefficients(self.linear_density, self.gx, l, dv)
 
     def check(self, t, kin: Kinematics, p0, p1) -> None:
         """Raise :class:`PhysicsError` where the length is not positive or a string is slack
@@ -147,54 +160,36 @@ class Distributed:
                 f"component {self.id}: tension falls to {value:.6g} N at {where} at t = {ti:.6g} s: "
                 "the rope goes slack and the string model is invalid", time=ti, component=self.id)
 
-    def coefficients(self, t: float, frozen: bool = False):
-        """Scalar factors of the blocks of :meth:`blocks` at time ``t``: ``(cM, cG, cK, cF)``."""
-        kin = self.kinematics(t, frozen)
-        p0, p1 = self.tension_coefficients(kin)
-        self.check(t, kin, p0, p1)
-        rho, c, l = self.linear_density, self.damping, kin.l
-        b0, b1 = kin.beta
-        c0, c1 = kin.beta_rate
-        rl = rho * l
-        cM = np.array([rl])
-        cG = np.array([c * l, 2.0 * rl * b0, 2.0 * rl * b1])
-        cK = np.array([rl * c0 + c * l * b0, rl * c1 + c * l * b1,
-                       rl * b0**2, 2.0 * rl * b0 * b1, rl * b1**2, p0 / l, p1 / l])
-        cF = np.array([rl * (self.gx - kin.dv)]) if self.kind == "rod" else np.zeros(0)
-        return cM, cG, cK, cF
-
-    def scalar_coefficients(self, t: float) -> list:
-        """:meth:`coefficients` at one instant (not frozen) as one flat list of plain floats
-        ``cM + cG + cK + cF``, with the same checks and the same arithmetic: the per-step path
-        of :mod:`sdsm.assembly.kernel`."""
-        l, dl, ddl, _ = self.length.rows(t)
-        if self.material is None:
-            v, dv = dl, ddl
-        else:
-            _, v, dv, _ = self.material.rows(t)
-        rho, c, gx = self.linear_density, self.damping, self.gx
-        if self.kind == "rod":
-            p0, p1 = self.axial_stiffness, 0.0
-        elif self.tension.kind == "constant":
-            p0, p1 = self.tension.force, 0.0
-        else:
-            load = rho * l * (gx - dv)
-            p1 = -load
-            p0 = ((self.tension.mass * (gx - dv) + self.tension.force) + load
-                  if self.tension.kind == "end" else self.tension.force)
-        if l <= 0.0 or (self.kind == "string" and min(p0, p0 + p1) <= 0.0):
-            self.check(t, Kinematics(l, dl, ddl, v, dv), p0, p1)
+    def factors(self, t, frozen: bool = False) -> tuple[list, tuple]:
+        """The factors of the string or rod blocks at ``t`` (one instant or an array of times),
+        in the order of :meth:`blocks` (``cM + cG + cK + cF``, see the module docstring), after
+        :meth:`check`; and the :meth:`motion` they come from."""
+        motion = self.motion(t, frozen)
+        l, dl, ddl, v, dv = motion
+        p0, p1 = self._pull(l, dv)
+        taut = (l > 0.0) & ((p0 > 0.0) & (p0 + p1 > 0.0) if self.kind == "string" else True)
+        if not (taut is True or np.all(taut)):
+            self.check(t, Kinematics(*motion), p0, p1)
+        # squares as products: x * x is the same IEEE operation for a float and an array
+        # (a float's x**2 is the C library's pow, an array's is x * x)
+        rho, c, l2 = self.linear_density, self.damping, l * l
         b0, b1 = v / l, -dl / l
-        l2 = l**2
         c0 = dv / l - 2.0 * v * dl / l2
-        c1 = -ddl / l + 2.0 * dl**2 / l2
+        c1 = -ddl / l + 2.0 * (dl * dl) / l2
         rl, cl = rho * l, c * l
         g0 = 2.0 * rl * b0
         out = [rl, cl, g0, 2.0 * rl * b1, rl * c0 + cl * b0, rl * c1 + cl * b1,
-               rl * b0**2, g0 * b1, rl * b1**2, p0 / l, p1 / l]
+               rl * (b0 * b0), g0 * b1, rl * (b1 * b1), p0 / l, p1 / l]
         if self.kind == "rod":
-            out.append(rl * (gx - dv))
-        return out
+            out.append(rl * (self.gx - dv))
+        return out, motion
+
+    def coefficients(self, t, frozen: bool = False) -> list:
+        """The factors of the blocks at ``t`` (:meth:`factors`): a list of floats at one
+        instant (plain-float arithmetic, the per-step path), of arrays of the shape of ``t``
+        for an array of times (the same operations elementwise, so each time's values equal
+        the instant's); ``numpy.asarray`` of it is the ``(count,) + shape(t)`` array."""
+        return self.factors(t, frozen)[0]
 
     def blocks(self):
         """Constant dimensionless matrices, in the order of :meth:`coefficients`."""

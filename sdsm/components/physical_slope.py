@@ -65,19 +65,20 @@ def transform_blocks(blocks, size: int, physical: tuple[int, ...]):
             tuple(v * f for v in F for f in (er, ep)))
 
 
-def transform_coefficients(coefficients, l, dl, ddl):
-    """Scalar factors of :func:`transform_blocks` from the beam's ``(cM, cG, cK, cF)`` and
-    ``l``, ``l'``, ``l''`` at one time."""
-    cM, cG, cK, cF = (np.asarray(c, dtype=float) for c in coefficients)
+def transform_coefficients(c: np.ndarray, sizes: tuple[int, int, int, int], l, dl, ddl):
+    """Factors of :func:`transform_blocks` from the beam's factors ``c`` (``cM + cG + cK + cF``
+    of ``sizes``, shape ``(count,) + shape(t)``) and ``l``, ``l'``, ``l''`` at the same times;
+    one array in the same layout."""
+    cM, cG, cK, cF = np.split(c, np.cumsum(sizes)[:-1])
 
-    def tri(c):
-        return np.stack([c, c * l, c * l * l], axis=-1).ravel()
+    def tri(x):
+        return np.stack([x, x * l, x * l * l], axis=1).reshape((-1,) + x.shape[1:])
 
-    def pair(c):
-        return np.stack([c, c * l], axis=-1).ravel()
+    def pair(x):
+        return np.stack([x, x * l], axis=1).reshape((-1,) + x.shape[1:])
 
-    return (tri(cM), np.concatenate([tri(cG), pair(2.0 * dl * cM)]),
-            np.concatenate([tri(cK), pair(ddl * cM), pair(dl * cG)]), pair(cF))
+    return np.concatenate([tri(cM), tri(cG), pair(2.0 * dl * cM), tri(cK), pair(ddl * cM),
+                           pair(dl * cG), pair(cF)])
 
 
 def scales(size: int, physical: tuple[int, ...], l, dl):

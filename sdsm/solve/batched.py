@@ -6,9 +6,9 @@ only through scalar factors of constant matrices (:class:`sdsm.assembly.kernel.K
 chunk of steps (bounded in memory, :data:`CHUNK_BYTES`):
 
 1. all scalar factors at all intermediate times ``t*_k`` are evaluated vectorized
-   (:func:`coefficient_table`: a component's ``coefficients(times)`` and a law's
-   ``evaluate(times)`` where they accept arrays, checked against their scalar path; otherwise one
-   scalar evaluation per step), for a block of at least :data:`TABLE_STEPS` steps at once (the
+   (:func:`coefficient_table`: each component's coefficient function and each law's
+   ``evaluate`` called once on the array of times, the functions a step calls at one instant),
+   for a block of at least :data:`TABLE_STEPS` steps at once (the
    vectorized evaluation costs mostly per call; every row depends on its own step only, so a
    chunk's slice of the block is its own table);
 2. ``M_k, G_k, K_k`` of the whole chunk come from one product of the coefficient table with the
@@ -49,7 +49,7 @@ from typing import Callable
 
 import numpy as np
 
-from sdsm.errors import PhysicsError, SdsmError
+from sdsm.errors import PhysicsError
 from sdsm.solve import lti
 
 CHUNK_BYTES = 32 * 2**20
@@ -71,80 +71,12 @@ TABLE_STEPS = 2048
 per call; the chunks take their rows from the block, the same values as their own table)."""
 
 
-def _vector_rows(fn, ts, count):
-    """``fn(ts) -> (count, T)`` rows, or None when ``fn`` does not give that shape for arrays."""
-    try:
-        out = np.asarray(fn(ts), dtype=float)
-    except SdsmError:
-        raise
-    except (TypeError, ValueError, IndexError):
-        return None
-    if out.shape != (count, ts.size):
-        return None
-    return out
-
-
-def _agrees(rows, ts, scalar):
-    """The vectorized rows match the scalar path at the first and last times."""
-    for j in (0, ts.size - 1):
-        ref = np.asarray(scalar(float(ts[j])), dtype=float)
-        if ref.shape != rows[:, j].shape or not np.allclose(rows[:, j], ref, rtol=1e-12,
-                                                            atol=1e-300):
-            return False
-    return True
-
-
-def _part_rows(scalar, fn, sizes, ts, memo, key):
-    """Rows ``(sum(sizes), T)`` of one time-dependent part at the times ``ts``; ``memo[key]``
-    remembers whether its array path matched its scalar path on the first chunk."""
-    count = sum(sizes)
-    one = ((lambda t: scalar(t)) if scalar is not None
-           else (lambda t: np.concatenate(fn(t, False))))
-    if ts.size > 1 and count:
-        def vector(times):
-            parts = fn(times, False)
-            return np.concatenate([np.zeros((0, times.size)) if np.size(p) == 0
-                                   else np.asarray(p, dtype=float) for p in parts])
-        if memo.get(key, True):
-            rows = _vector_rows(vector, ts, count)
-            if key not in memo:
-                memo[key] = rows is not None and _agrees(rows, ts, one)
-            if memo[key]:
-                return rows
-    return np.array([one(float(t)) for t in ts], dtype=float).reshape(ts.size, count).T
-
-
-def _law_rows(law, ts, memo, key):
-    """Position, velocity and acceleration rows ``(3, T)`` of a law at the times ``ts``."""
-    if ts.size > 1 and memo.get(key, True):
-        rows = _vector_rows(lambda times: law.evaluate(times), ts, 4)
-        if key not in memo:
-            memo[key] = rows is not None and _agrees(rows, ts, law.rows)
-        if memo[key]:
-            return rows[:3]
-    return np.array([law.rows(float(t))[:3] for t in ts], dtype=float).T
-
-
 def coefficient_table(kernel, ts: np.ndarray):
     """``(C, L)``: ``C[k]`` is :meth:`Kernel.fill`'s coefficient vector at ``ts[k]``, shape
     ``(T, 1 + size)``; ``L[k]`` the prescribed rows ``[lam, lam', lam'']``, shape
-    ``(T, 3 nl)`` (the ``e[3n:3n+3nl]`` of the kernel)."""
-    ts = np.asarray(ts, dtype=float)
-    memo = kernel.__dict__.setdefault("_vector_paths", {})
-    C = np.empty((ts.size, 1 + kernel.size))
-    C[:, 0] = 1.0
-    at = 1
-    for index, (scalar, fn, sizes) in enumerate(kernel.parts):
-        count = sum(sizes)
-        if count:
-            C[:, at: at + count] = _part_rows(scalar, fn, sizes, ts, memo, ("part", index)).T
-        at += count
-    nl = kernel.nl
-    L = np.zeros((ts.size, 3 * nl))
-    for j, law in enumerate(kernel.laws):
-        rows = _law_rows(law, ts, memo, ("law", j))
-        L[:, j], L[:, nl + j], L[:, 2 * nl + j] = rows
-    return C, L
+    ``(T, 3 nl)`` (the ``e[3n:3n+3nl]`` of the kernel): :meth:`Kernel.table` on the array of
+    times (each coefficient function and law called once, on all of them)."""
+    return kernel.table(np.asarray(ts, dtype=float).reshape(-1))
 
 
 def _buffer(work, name, shape):

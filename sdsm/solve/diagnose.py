@@ -111,7 +111,7 @@ def largest(model, times, history) -> tuple[str, str | None]:
 
 def indefinite_mass(model, t: float) -> tuple[str, str | None]:
     """The coordinate the mass matrix at ``t`` is not positive along ('' when it is)."""
-    M = model.reference_matrices(t)[0]
+    M = model.matrices(t)[0]
     w, V = np.linalg.eigh(0.5 * (M + M.T))
     if w.size == 0 or w[0] > 1e-14 * max(abs(w[-1]), 1e-300):
         return "", None

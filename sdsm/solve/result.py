@@ -56,9 +56,9 @@ class Result:
         actuator inputs applied from each time on: the right limit).
 
         All times at once (:meth:`sdsm.assembly.kernel.Kernel.accelerations` on the table of
-        coefficient vectors, :func:`sdsm.solve.batched.coefficient_table`, which checks its
-        array paths against the scalar ones): the per-time kernel's sums row by row, so the
-        values agree with it to round-off."""
+        coefficient vectors, :func:`sdsm.solve.batched.coefficient_table`, the per-step
+        coefficient functions called on the array of times): the per-time kernel's sums row by
+        row, so the values agree with it to round-off."""
         from sdsm.solve.batched import coefficient_table
 
         kernel = self.model.kernel

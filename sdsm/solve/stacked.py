@@ -63,7 +63,7 @@ def signature(model, settings, times: np.ndarray) -> Signature:
     """The :class:`Signature` of ``model`` integrated with ``settings`` on the output
     ``times``."""
     kernel = model.kernel
-    sizes = tuple(tuple(int(s) for s in sizes) for _, _, sizes in kernel.parts)
+    sizes = tuple(tuple(int(s) for s in sizes) for _, sizes in kernel.parts)
     layout = (kernel.size, sizes, tuple(kernel.ria.tolist()), tuple(kernel.cia.tolist()),
               tuple(tuple(kernel.pos[k].tolist()) for k in "MGKF"), len(kernel.laws))
     times = np.asarray(times, dtype=float)

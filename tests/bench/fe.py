@@ -120,11 +120,9 @@ class FEComponent:
 
     def matrices(self, t: float, frozen: bool = False):
         """Banded ``(M, G, K)`` (``(3, n)`` each) and the load ``f`` at ``t``."""
-        if frozen:
-            cM, cG, cK, cF = self.comp.coefficients(t, frozen)
-        else:  # the plain-float per-step path sdsm's kernel uses, for a like-for-like cost
-            c = np.array(self.comp.scalar_coefficients(float(t)))
-            cM, cG, cK, cF = c[:1], c[1:4], c[4:11], c[11:]
+        # the plain-float per-step path sdsm's kernel uses, for a like-for-like cost
+        c = np.array(self.comp.coefficients(float(t), frozen))
+        cM, cG, cK, cF = c[:1], c[1:4], c[4:11], c[11:]
         M = np.tensordot(cM, self.Mb, 1)
         G = np.tensordot(cG, self.Gb, 1)
         K = np.tensordot(cK, self.Kb, 1)
