@@ -402,8 +402,9 @@ def test_spec_frozen_defaults_and_schema():
     Harmonic(0.1, 0.2),
     Polynomial((1.0, 2.0, 3.0, 4.0), 0.5),
 ])
-def test_scalar_fast_path_equals_vectorised_evaluation(law):
-    """Per-step evaluations take a plain-float path; it must give the same rows."""
+def test_instant_evaluation_equals_vectorised_evaluation(law):
+    """A law's one function at one instant computes in plain floats (the per-step path); it
+    must give the array's rows exactly."""
     times = np.linspace(-2.0, 70.0, 1001)
     scalar = np.array([law.evaluate(float(t)) for t in times]).T
     assert np.array_equal(scalar, law.evaluate(times))

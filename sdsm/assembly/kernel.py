@@ -6,7 +6,7 @@ right-hand-side evaluation the :class:`Kernel`
 
 1. evaluates all scalar factors once into one vector ``c = [1, c_1, ..., c_m]``
    (:meth:`Kernel.table`: each contribution's one coefficient function and each law's
-   ``evaluate`` at that instant, in plain floats; the same call on an array of times gives the
+   ``rows`` at that instant, in plain floats; the same call on an array of times gives the
    table of a chunk of steps, :func:`sdsm.solve.batched.coefficient_table`);
 2. forms the residual ``r = f - G z' - K z`` (couplings to the prescribed motions included) as
    one product ``r = H (c[ri] * e[ci])`` with a preassembled ``H = [-K_a | -G_a | -X R_a | F_a]``

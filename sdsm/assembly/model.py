@@ -110,8 +110,12 @@ class Model:
 
     def prescribed_motion(self, t: float, frozen: bool = False) -> np.ndarray:
         """``(3, n_lam)``: ``lam``, ``lam'``, ``lam''`` at ``t`` (rates zero when frozen)."""
-        _, lam = self.kernel.table(float(t), frozen)
-        return lam.reshape(3, -1)
+        if not self.prescribed:
+            return np.zeros((3, 0))
+        rows = np.array([law.rows(float(t))[:3] for law in self.prescribed]).T
+        if frozen:
+            rows[1:] = 0.0
+        return rows
 
     @property
     def kernel(self):
