@@ -192,16 +192,22 @@ class Kernel:
 
     def combine(self, C: np.ndarray, L: np.ndarray):
         """``(M, G, K, f)`` of the coefficient vectors ``C`` and prescribed rows ``L`` of
-        :meth:`table` (one instant, or leading axes of a table): ``X = C[pos_X] @ [X_0; X_a]``
-        for ``M``, ``G``, ``K``, and ``f = T^T F - MR lam'' - GR lam' - KR lam`` as the load and
-        coupling columns of the residual operator."""
+        :meth:`table` (one instant, or leading axes of a table): :meth:`stacks` and
+        :meth:`loads`."""
+        return (*self.stacks(C), self.loads(C, L))
+
+    def stacks(self, C: np.ndarray):
+        """``(M, G, K)``: ``X = C[pos_X] @ [X_0; X_a]`` for each (leading axes of ``C`` kept)."""
         shape, n = C.shape[:-1], self.n
-        M, G, K = ((C[..., self.pos[k]] @ self._flat[k]).reshape(shape + (n, n)) for k in "MGK")
-        e = np.zeros(shape + (self.e.size,))
-        e[..., 3 * n: 3 * n + L.shape[-1]] = L
+        return tuple((C[..., self.pos[k]] @ self._flat[k]).reshape(shape + (n, n)) for k in "MGK")
+
+    def loads(self, C: np.ndarray, L: np.ndarray) -> np.ndarray:
+        """``f = T^T F - MR lam'' - GR lam' - KR lam``: the load and coupling columns of the
+        residual operator at ``C``, ``L``."""
+        e = np.zeros(C.shape[:-1] + (self.e.size,))
+        e[..., 3 * self.n: 3 * self.n + L.shape[-1]] = L
         e[..., -1] = 1.0
-        f = (C[..., self.rf] * e[..., self.cf]) @ self.Hf.T
-        return M, G, K, f
+        return (C[..., self.rf] * e[..., self.cf]) @ self.Hf.T
 
     # ------------------------------------------------------------------ per step
     def fill(self, t: float) -> np.ndarray:

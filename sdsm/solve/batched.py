@@ -118,25 +118,18 @@ def _maps_of(kernel, C, L, ts, hs, constants, steady, work=None, load=None):
     ``steady`` (the matrices and the step are those of the first step throughout)
     ``(T0, (W, g))`` with the load terms ``B[k] = W g[k]`` in factors (``W``: ``3n x n``,
     ``g``: the residual's load columns, ``(k, n)``)."""
-    n, nk = kernel.n, ts.size
-    # the residual's prescribed-motion and load columns: g = f - (couplings to lam)
-    e = np.zeros((nk, kernel.e.size))
-    e[:, 3 * n: 3 * n + L.shape[1]] = L
-    e[:, -1] = 1.0
-    rest = kernel.cia >= 3 * n
+    n = kernel.n
+    # the residual's prescribed-motion and load columns g = f (Kernel.loads) at every step
+    g = kernel.loads(C, L)
+    if load is not None:
+        g += load
     if steady:
         # time-invariant matrices over the chunk (e.g. a constant length): one step map
         # s_{k+1} = T0 s_k + W g_k, only the load term changes
-        g = e[:, kernel.cia[rest]] @ (C[0, kernel.ria[rest]] * kernel.Ha[:, rest]).T
-        if load is not None:
-            g += load
-        M, G, K = ((C[:1, kernel.pos[k]] @ kernel._flat[k]).reshape(1, n, n) for k in "MGK")
+        M, G, K = kernel.stacks(C[:1])
         ext = _maps(M, G, K, np.eye(n)[None], hs[:1], constants, n, ts, work)[0]
         return ext[:, : 3 * n], (ext[:, 3 * n:], g)
-    g = (C[:, kernel.ria[rest]] * e[:, kernel.cia[rest]]) @ kernel.Ha[:, rest].T
-    if load is not None:
-        g += load
-    M, G, K = ((C[:, kernel.pos[k]] @ kernel._flat[k]).reshape(nk, n, n) for k in "MGK")
+    M, G, K = kernel.stacks(C)
     return _varying_maps(M, G, K, g, hs, constants, n, ts, work), None
 
 
