@@ -323,7 +323,13 @@ def modes(
     overrides: Optional[List[str]] = SetOpt,
     output: Optional[Path] = typer.Option(
         None, "-o", "--output", metavar="OUT.h5",
-        help="Also write an HDF5 file with the root attributes and /modes (or /frequency_map)."),
+        help="Also write an HDF5 file with the root attributes and /modes (or /frequency_map): "
+        "the frequencies, the shapes in the generalized coordinates and in physical ones "
+        "(displacement against x [m] along every rope and beam, every body's motion)."),
+    points: Optional[int] = typer.Option(
+        None, "--points", metavar="N", min=2, max=10001,
+        help="With -o: grid points along each rope and beam for the physical mode shapes "
+        "(default: output.grid / output.grid_points of the case)."),
     force: bool = ForceOpt,
     debug: bool = DebugOpt,
 ) -> None:
@@ -337,6 +343,10 @@ def modes(
 
         if transport not in TRANSPORT:
             raise CaseError(f"--transport {transport}: expected {' or '.join(TRANSPORT)}")
+        if points is not None and (along is not None or output is None):
+            raise CaseError("--points: the grid of the mode shapes written by -o OUT.h5 at one "
+                            "instant (not with --along)" if along is not None else
+                            "--points: the grid of the mode shapes written by -o OUT.h5; give -o")
         if along is None and (excite or band is not None):
             raise CaseError(f"{'--excite' if excite else '--band'}: a resonance map needs "
                             "--along T0:T1:N (the times of the trip)")
@@ -381,7 +391,11 @@ def modes(
                     zip(result.frequency, result.omega, result.damping_ratio), start=1):
                 typer.echo(f"{k:>4}  {fr:>16.8g}  {om:>16.8g}  {zeta:>14.6g}")
         if target is not None:
-            write_modes(result, doc, target, force=force)
+            from sdsm.post.mode_shapes import mode_shapes
+
+            with located(doc):
+                shapes = mode_shapes(model, result, points)
+            write_modes(result, doc, target, force=force, mode_shapes=shapes)
             err(f"wrote {output}")
 
 

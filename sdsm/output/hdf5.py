@@ -176,7 +176,7 @@ def resolve_output(doc, path: str | os.PathLike | None = None, *, force: bool = 
 
 # --------------------------------------------------------------------------- writing
 def write_result(result, doc, path: str | os.PathLike | None = None, *, modes=None,
-                 extra_attrs=None, force: bool = False) -> Path:
+                 extra_attrs=None, force: bool = False, mode_shapes=None) -> Path:
     """Write ``result`` (a :class:`~sdsm.solve.result.Result`) of the case ``doc`` to HDF5.
 
     Parameters
@@ -191,6 +191,9 @@ def write_result(result, doc, path: str | os.PathLike | None = None, *, modes=No
         exist).
     modes : Modes, optional
         Also write ``/modes``.
+    mode_shapes : ModeShapes, optional
+        With ``modes``: also its physical shapes (:func:`sdsm.post.mode_shapes.mode_shapes`)
+        in ``/modes`` (see :func:`write_modes`).
     extra_attrs : mapping, optional
         Additional root attributes (name -> str, number, bool; other values as JSON), written
         after the standard ones (which they may not replace) and before ``complete``; parameter
@@ -211,16 +214,19 @@ def write_result(result, doc, path: str | os.PathLike | None = None, *, modes=No
         path); nothing is left behind.
     """
     return _write_file(doc, path, result=result, modes=modes, extra_attrs=extra_attrs,
-                       force=force)
+                       force=force, mode_shapes=mode_shapes)
 
 
 def write_modes(modes, doc, path: str | os.PathLike | None = None, *,
-                force: bool = False) -> Path:
-    """Write a file with the root attributes and only ``/modes`` (what ``sdsm modes -o`` does).
+                force: bool = False, mode_shapes=None) -> Path:
+    """Write a file with the root attributes and only ``/modes`` (what ``sdsm modes -o`` does),
+    with ``mode_shapes`` (:class:`sdsm.post.mode_shapes.ModeShapes` of ``modes``) also the
+    physical shapes: ``/modes/fields``, ``/modes/bodies`` and ``/modes/energy_share``.
 
     ``status`` is 0 and ``message`` is ``modes only``; there are no ``solver_*`` attributes.
     """
-    return _write_file(doc, path, result=None, modes=modes, force=force)
+    return _write_file(doc, path, result=None, modes=modes, force=force,
+                       mode_shapes=mode_shapes)
 
 
 def write_frequency_map(times, omega, doc, path: str | os.PathLike | None = None, *,
@@ -240,7 +246,7 @@ def write_frequency_map(times, omega, doc, path: str | os.PathLike | None = None
 
 
 def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=None,
-                force=False) -> Path:
+                force=False, mode_shapes=None) -> Path:
     target = resolve_output(doc, path, force=force)
     shown = os.fspath(path) if path is not None else os.fspath(target_path(doc)[0])
     try:
@@ -259,7 +265,7 @@ def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=Non
                                                   doc.case.output.store != COORDINATES))
                 _poll(f)
             if modes is not None:
-                _write_modes_group(f, modes)
+                _write_modes_group(f, modes, mode_shapes)
             if frequency_map is not None:
                 _write_frequency_map_group(f, *frequency_map)
             _add_dimension_scales(f)
@@ -539,7 +545,7 @@ def _component_info(name: str) -> tuple[str, str]:
                                            "sdsm.output.hdf5)"))
 
 
-def _write_modes_group(f, modes) -> None:
+def _write_modes_group(f, modes, physical=None) -> None:
     g = f.create_group("modes", track_order=True)
     g.attrs["time"] = float(modes.time)
     g.attrs["count"] = int(np.size(modes.omega))
@@ -567,6 +573,68 @@ def _write_modes_group(f, modes) -> None:
         ds.attrs["labels"] = list(modes.labels)
         if getattr(modes, "units", ()):
             _set_coordinate_units(ds, modes.units)
+    if physical is not None:
+        _write_mode_fields(g, physical)
+
+
+def _write_mode_fields(g, physical) -> None:
+    """The physical mode shapes (:class:`sdsm.post.mode_shapes.ModeShapes`) below ``/modes``:
+    ``fields/<component>/`` (``xi``, ``x``, ``displacement`` and its imaginary part over
+    ``(mode, xi)``), ``bodies/<body>/<direction>`` (and ``<direction>_imaginary``) over
+    ``mode``, and the kinetic-energy shares ``energy_share`` over ``(mode, holder)`` with each
+    mode's ``label``. Sealed with the rest of the file (:func:`sdsm.digest.seal`)."""
+    count = physical.count
+    mode = g.get("mode")
+    if mode is None:  # the scale sdsm.output.netcdf gives the mode axis of /modes
+        mode = _dataset(g, "mode", np.arange(1, count + 1), "1",
+                        "mode number, from 1 in ascending frequency (dimension scale)",
+                        series=False)
+        mode.make_scale("mode")
+    fields = g.create_group("fields", track_order=True)
+    fields.attrs["description"] = ("mode shapes along every distributed component: the "
+                                   "displacement against x = xi l(t) [m] at the time of the "
+                                   "modes, the scale that of shapes")
+    for shape in physical.components:
+        c = fields.create_group(shape.id, track_order=True)
+        c.attrs.update(type=shape.kind, direction=shape.direction, length=float(shape.length))
+        xi = _dataset(c, "xi", np.asarray(shape.xi, dtype=float), "1",
+                      "dimensionless grid xi = x / l(t), 0 at the start (space-fixed end), 1 at "
+                      "the end (dimension scale)", series=False)
+        xi.make_scale("xi")
+        _attach(_dataset(c, "x", np.asarray(shape.x, dtype=float), "m",
+                         "positions of the grid points x = xi l(t) at the time of the modes, "
+                         "from the start", series=False), xi)
+        w = np.asarray(shape.displacement)
+        what = "lateral" if shape.direction == "lateral" else "axial"
+        for name, values, text in (
+                ("displacement", w.real, f"{what} displacement of each mode on the grid (the "
+                 "real part; scale that of shapes, arbitrary)"),
+                ("displacement_imaginary", w.imag, "imaginary part of the displacement (zero "
+                 "unless the mode is a travelling wave)")):
+            _attach(_dataset(c, name, np.ascontiguousarray(values, dtype=float), "m", text,
+                             series=False), mode, xi)
+    bodies = g.create_group("bodies", track_order=True)
+    for body in physical.bodies:
+        b = bodies.create_group(body.name, track_order=True)
+        for direction, values in body.values.items():
+            units = body.units[direction]
+            values = np.asarray(values)
+            for name, part, text in (
+                    (direction, values.real, f"{body.name} {direction} of each mode (the real "
+                     "part; scale that of shapes)"),
+                    (f"{direction}_imaginary", values.imag, f"imaginary part of the "
+                     f"{body.name} {direction} of each mode")):
+                _attach(_dataset(b, name, np.ascontiguousarray(part, dtype=float), units, text,
+                                 series=False), mode)
+    holder = _strings(g, "holder", list(physical.holders), "what holds the kinetic energy: "
+                      "distributed components, then body coordinates (dimension scale)")
+    holder.make_scale("holder")
+    _attach(_dataset(g, "energy_share", np.asarray(physical.energy_share, dtype=float), "1",
+                     "share of each mode's kinetic energy in each holder (sum 1 over holders): "
+                     "the participation of the ropes, beams and bodies", series=False),
+            mode, holder)
+    _attach(_strings(g, "label", list(physical.labels), "label of each mode: where its kinetic "
+                     "energy lies (<component> n=<half-waves> or <body> <direction>)"), mode)
 
 
 def _set_coordinate_units(ds, units) -> None:

@@ -220,6 +220,21 @@ def resonance_map(model: Model, times, count: int | None = None, transport: str 
                         length_names=names, transport=transport, ascending=ascending)
 
 
+def energy_shares(model: Model, t: float, shapes) -> tuple[tuple[str, ...], np.ndarray,
+                                                              tuple[str, ...]]:
+    """Where the kinetic energy of each mode shape lies at ``t`` (module: Labels): the holder
+    names (distributed component ids, then ``<body>.<direction>``), the shares ``(count,
+    holders)`` [-] (each row sums to 1) and each mode's label (``hoist n=2``, ``car lateral``).
+    ``shapes`` ``(count, n_Q)`` in every component's coordinates, as ``Modes.shapes``."""
+    holders = _holders(model)
+    M = model.matrices(float(t), frozen=True)[0]
+    M = 0.5 * (M + M.T)
+    rows = [holders.label(model, float(t), shape, M) for shape in np.atleast_2d(shapes)]
+    shares = np.array([share for _, share in rows], dtype=float).reshape(
+        len(rows), len(holders.names))
+    return holders.names, shares, tuple(label for label, _ in rows)
+
+
 def lengths_change(model: Model, times) -> bool:
     """Whether the length of some distributed component changes over ``times`` (by more than
     1e-9 of the longest): what a resonance map needs."""
