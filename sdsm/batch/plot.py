@@ -76,6 +76,8 @@ def plot_file(source: str | os.PathLike, *, x: Optional[str] = None, y: Optional
     if not source.is_file():
         raise PlotError(f"{source}: no such file")
     out = Path(directory) if directory is not None else source.parent
+    if directory is not None:
+        _make_directory(out)
     if not out.is_dir():
         raise PlotError(f"{out}: no such directory")
     if source.suffix.lower() == ".csv":
@@ -153,6 +155,9 @@ def plot_result(path: Path, *, directory: Path) -> list[Path]:
             ax.set_ylabel("frequency [Hz]")
             ax.set_title(f"{name}: natural frequencies at t = {f['modes'].attrs['time']:g} s")
             written.append(_save(fig, directory / f"{stem}_modes.png"))
+            if "fields" in f["modes"] or "bodies" in f["modes"]:
+                written.append(_plot_mode_shapes(plt, f["modes"], name,
+                                                 directory / f"{stem}_mode_shapes.png"))
         if "frequency_map" in f:
             written.append(_plot_frequency_map(plt, f["frequency_map"], name,
                                                directory / f"{stem}_frequency_map.png"))
@@ -197,6 +202,88 @@ def _plot_frequency_map(plt, g, name, target: Path) -> Path:
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     ax.set_title(f"{name}: resonance map ({_text(g.attrs.get('transport'))} transport)")
+    return _save(fig, target)
+
+
+def _make_directory(out: Path) -> None:
+    """Create the output directory ``out`` (and its parents) when it does not exist."""
+    if out.exists():
+        return
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise PlotError(f"{out}: cannot create directory ({exc.strerror or exc})") from None
+
+
+def _mode_scale(g) -> np.ndarray:
+    """Per mode the largest displacement [m] over every rope, beam and body translation: what
+    :func:`_plot_mode_shapes` divides by, so the shapes of one mode keep their relative sizes."""
+    count = g["frequency"].shape[0]
+    largest = np.zeros(count)
+    for c in (g["fields"].values() if "fields" in g else ()):
+        w = c["displacement"][()] + 1j * c["displacement_imaginary"][()]
+        largest = np.maximum(largest, np.abs(w).max(axis=1, initial=0.0))
+    for b in (g["bodies"].values() if "bodies" in g else ()):
+        for key in b:
+            if key.endswith("_imaginary") or _text(b[key].attrs.get("units")) != "m":
+                continue
+            largest = np.maximum(largest, np.abs(b[key][()] + 1j * b[f"{key}_imaginary"][()]))
+    return np.where(largest > 0.0, largest, 1.0)
+
+
+def _plot_mode_shapes(plt, g, name, target: Path) -> Path:
+    """The physical mode shapes of ``/modes``: one panel per rope and beam with each mode's
+    displacement against ``x`` [m], divided by the mode's largest displacement over all
+    components and body translations (:func:`_mode_scale`), labelled with its frequency
+    (a travelling wave: the real part solid, the imaginary part dashed), and a bar chart of
+    each mode's kinetic-energy share in every body coordinate."""
+    freq = g["frequency"][:]
+    count = freq.size
+    scale = _mode_scale(g)
+    comps = list(g["fields"].items()) if "fields" in g else []
+    holders = [_text(v) for v in g["holder"][:]] if "holder" in g else []
+    body_cols = [k for k, h in enumerate(holders) if h not in dict(comps)]
+    panels = len(comps) + (1 if body_cols else 0)
+    if panels == 0:
+        raise PlotError(f"{name}: /modes has no rope, beam or body shapes to plot")
+    fig, axes = plt.subplots(panels, 1, figsize=(9, 3.2 * panels), squeeze=False,
+                             constrained_layout=True)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for ax, (comp, c) in zip(axes[:, 0], comps):
+        x = c["x"][:]
+        real, imag = c["displacement"][()], c["displacement_imaginary"][()]
+        for k in range(count):
+            colour = colours[k % len(colours)]
+            ax.plot(x, real[k] / scale[k], color=colour, lw=1.5,
+                    label=f"mode {k + 1}: {freq[k]:.4g} Hz")
+            if np.abs(imag[k]).max(initial=0.0) > 1e-9 * scale[k]:
+                ax.plot(x, imag[k] / scale[k], color=colour, lw=1.0, ls="--")
+        ax.axhline(0.0, color="0.5", lw=0.6)
+        ax.set_xlim(x[0], x[-1])
+        ax.set_xlabel(f"x along {comp} [m] (0: start, {float(c.attrs.get('length', x[-1])):g} "
+                      "m: end)")
+        ax.set_ylabel(f"{_text(c.attrs.get('direction', ''))} displacement / max [-]")
+        ax.set_title(f"{comp} ({_text(c.attrs.get('type', ''))}); dashed: imaginary part "
+                     "(travelling wave)" if np.abs(imag).max(initial=0.0) > 0.0 else
+                     f"{comp} ({_text(c.attrs.get('type', ''))})", fontsize=10)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    if body_cols:
+        ax = axes[-1, 0]
+        share = g["energy_share"][()]
+        width = 0.8 / len(body_cols)
+        k = np.arange(1, count + 1)
+        for j, col in enumerate(body_cols):
+            ax.bar(k - 0.4 + width * (j + 0.5), share[:, col], width, label=holders[col])
+        ax.set_xticks(k, [f"{kk}\n{fr:.3g} Hz" for kk, fr in zip(k, freq)])
+        ax.set_ylim(0.0, 1.0)
+        ax.set_xlabel("mode (frequency [Hz])")
+        ax.set_ylabel("kinetic energy share [-]")
+        ax.set_title("body participation: share of each mode's kinetic energy", fontsize=10)
+        ax.grid(True, axis="y", alpha=0.3)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    fig.suptitle(f"{name}: mode shapes at t = {float(g.attrs['time']):g} s "
+                 f"({_text(g.attrs.get('transport', ''))} transport)")
     return _save(fig, target)
 
 
