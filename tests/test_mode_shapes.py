@@ -102,8 +102,8 @@ def test_moving_string_shapes_are_travelling_waves():
 
 def test_car_moves_with_the_rope_end():
     """The car's lateral displacement in every mode equals the rope's at x = l (the join) to
-    1e-10 of the mode's largest displacement (measured 1e-16 to 6e-16), and the car holds a share of the kinetic
-    energy: most of it in its own mode on the guide spring."""
+    1e-10 of the mode's largest displacement (measured 1e-16 to 6e-16), and the car holds a
+    share of the kinetic energy: most of it in its own mode on the guide spring."""
     model = sdsm.build(hanging_rope(16))
     shapes = mode_shapes(model, sdsm.modes(model))
     (rope,) = shapes.components
