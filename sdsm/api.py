@@ -8,6 +8,7 @@ Example (from a notebook)::
     result = sdsm.run(model)
     path = sdsm.write(result, doc)            # -> outputs/<name>.h5 (or output.path)
     frequencies = sdsm.modes(model, at=10.0).frequency
+    shapes = sdsm.mode_shapes(model, sdsm.modes(model, at=10.0))  # displacement against x [m]
 
     # what `sdsm run` does: SIGTERM-safe, checkpoint on interruption, partial result on failure
     path, result = sdsm.run_case(doc)              # ... resume=True continues a checkpoint
@@ -30,6 +31,7 @@ result file records them (root attribute ``warnings``).
 from sdsm.assembly.build import build
 from sdsm.case import CaseDocument, case_from_text, load_case
 from sdsm.runner import run_case
+from sdsm.post.mode_shapes import ModeShapes, mode_shapes
 from sdsm.solve.modal import Modes, modes
 from sdsm.solve.timeline import check_configuration, output_times
 from sdsm.validation import validate
@@ -82,5 +84,5 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'sdsm.api' has no attribute {name!r}")
 
 
-__all__ = ["CaseDocument", "Modes", "Simulation", "build", "case_from_text", "check", "load_case",
-           "modes", "run", "run_case", "validate", "write"]
+__all__ = ["CaseDocument", "ModeShapes", "Modes", "Simulation", "build", "case_from_text", "check",
+           "load_case", "mode_shapes", "modes", "run", "run_case", "validate", "write"]

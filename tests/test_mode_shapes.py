@@ -64,8 +64,8 @@ def invoke(*args):
 
 
 def test_fixed_fixed_string_shapes_are_the_sines():
-    """At rest the shapes are ``sin(n pi x / l)`` to 1e-8 (measured 1e-14 to 4e-14) after the sign and
-    scale are taken out, on x from 0 to l = 10 m (to 1e-12) on 101 points, and real."""
+    """At rest the shapes are ``sin(n pi x / l)`` to 1e-8 (measured 1e-14 to 4e-14) after the
+    sign and scale are taken out, on x from 0 to l = 10 m (to 1e-12) on 101 points, and real."""
     model = belt(0.0, 16)
     shapes = mode_shapes(model, sdsm.modes(model, count=4), points=101)
     (s,) = shapes.components
@@ -190,6 +190,6 @@ def test_plot_draws_the_shapes_into_a_new_directory(written, tmp_path):
     assert image[..., :3].std() > 0.05                           # not blank
 
 
-def test_points_needs_output(tmp_path):
+def test_points_needs_output():
     res = invoke("modes", ROOT / "cases" / "hanging_rope_lateral.yaml", "--points", 11)
     assert res.exit_code != 0 and "--points" in res.output
