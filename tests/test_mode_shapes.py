@@ -28,7 +28,7 @@ from sdsm.output.integrity import check_file
 from sdsm.post.mode_shapes import mode_shapes
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from helpers import hanging_rope  # noqa: E402
+from helpers import L as BEAM_LENGTH, beam, hanging_rope  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 L, RHO, P = 10.0, 2.0, 2.0e4
@@ -76,6 +76,17 @@ def test_fixed_fixed_string_shapes_are_the_sines():
         assert shape_error(s.displacement[n - 1], np.sin(n * np.pi * s.x / L)) < 1e-8
     assert shapes.holders == ("s",) and np.allclose(shapes.energy_share, 1.0, atol=1e-12)
     assert shapes.labels == ("s n=1", "s n=2", "s n=3", "s n=4")
+
+
+def test_pinned_beam_shapes_are_the_sines():
+    """The tensioned beam pinned at both ends has the modes ``sin(n pi x / l)``, which lie in
+    its Hermite span: the first 6 to 1e-10 (measured 4e-13 to 1.2e-12) after sign and scale."""
+    model = sdsm.build(beam(10, ends="pinned"))
+    (b,) = mode_shapes(model, sdsm.modes(model), points=101).components
+    assert b.kind == "beam" and b.direction == "lateral"
+    assert abs(b.x[-1] - BEAM_LENGTH) <= 1e-12 * BEAM_LENGTH
+    for n in range(1, 7):
+        assert shape_error(b.displacement[n - 1], np.sin(n * np.pi * b.x / BEAM_LENGTH)) < 1e-10
 
 
 def test_moving_string_shapes_are_travelling_waves():
