@@ -2,7 +2,9 @@
 
 ``plot_result``: per distributed component the envelope (min and max over time) of the
 displacement and of the tension along xi, one figure of every body's responses over time, the
-natural frequencies when ``/modes`` is present, and the resonance map of a ``/frequency_map``
+natural frequencies when ``/modes`` is present (and the mode shapes along each rope and beam
+against ``x`` [m] with the bodies' participation, when ``/modes`` has them: ``sdsm modes -o``),
+and the resonance map of a ``/frequency_map``
 (each tracked mode's frequency against the position, the excitation bands shaded, the crossings
 marked). ``plot_summary``: a metric against one
 parameter (a line per value of nothing else) or against two (a colour map on the grid of the

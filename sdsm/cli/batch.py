@@ -323,11 +323,12 @@ def plot_command(
     metric: Optional[str] = typer.Option(None, "--metric", "-m", help="Summary: the metric."),
     output: Optional[Path] = typer.Option(
         None, "-o", "--output", metavar="DIR",
-        help="Directory of the PNG files (default: beside the input)."),
+        help="Directory of the PNG files, created when missing (default: beside the input)."),
     debug: bool = DebugOpt,
 ) -> None:
     """Plot a result (displacement envelope and tension along each rope, body responses, the
-    natural frequencies) or a summary (a metric against one or two parameters) as PNG files."""
+    natural frequencies and, of a `sdsm modes -o` file, the mode shapes against x [m]) or a
+    summary (a metric against one or two parameters) as PNG files (-o DIR is created)."""
     with _guard(ctx, debug):
         from sdsm.batch.plot import plot_file
 
