@@ -89,8 +89,7 @@ def _string():
 
 
 def test_coefficients_of_a_string_are_evaluated_in_one_call(monkeypatch):
-    """One call over the 401 times and the two one-time calls it is checked against, instead
-    of 401 one-time calls."""
+    """One call over the 401 times instead of 401 one-time calls."""
     comp, where, times = _string()
     calls = []
     original = Distributed.coefficients
@@ -101,32 +100,31 @@ def test_coefficients_of_a_string_are_evaluated_in_one_call(monkeypatch):
 
     monkeypatch.setattr(Distributed, "coefficients", counted)
     check_configuration(SimpleNamespace(components=((comp, where),)), times)
-    assert calls == [1, 0, 0]
+    assert calls == [1]
 
 
 @dataclasses.dataclass(frozen=True)
-class _Reordered(Distributed):
-    """A string whose coefficients over many times come time by time (as a beam with physical
-    slopes gives them), all floats, while the one-time calls overflow after ``bad_after``."""
+class _Overflowing(Distributed):
+    """A string whose coefficients overflow after ``bad_after``."""
 
     bad_after: float = 0.0
 
     def coefficients(self, t, frozen=False):
-        out = Distributed.coefficients(self, t, frozen)
-        if np.ndim(t):
-            return tuple(np.asarray(c).T.ravel() for c in out)
-        return out if t <= self.bad_after else (out[0] * np.inf,) + out[1:]
+        out = list(Distributed.coefficients(self, t, frozen))
+        bad = np.asarray(t) > self.bad_after
+        out[0] = np.where(bad, np.inf, out[0]) if np.ndim(t) else (
+            np.inf if bad else out[0])
+        return out
 
 
-def test_other_layouts_fall_back_to_one_call_per_time():
-    """Values that the array call shows as floats but are not the one-time values (another
-    layout) are checked one time at a time, which finds the overflow and says where: at the
+def test_a_non_float_falls_back_to_one_call_per_time():
+    """A coefficient that overflows over the array is located by the one-time calls: at the
     first of the 401 checked times after ``bad_after`` (spacing ``(t1 - t0) / 400``)."""
     comp, where, times = _string()
     t0, t1 = times[0], times[-1]
     bad_after = 0.5 * (t0 + t1)
-    stub = _Reordered(**{f.name: getattr(comp, f.name) for f in dataclasses.fields(comp)},
-                      bad_after=bad_after)
+    stub = _Overflowing(**{f.name: getattr(comp, f.name) for f in dataclasses.fields(comp)},
+                        bad_after=bad_after)
     with pytest.raises(BuildError) as info:
         check_configuration(SimpleNamespace(components=((stub, where),)), times)
     assert info.value.key == ("components", "hoist")

@@ -301,8 +301,9 @@ def _holders(model: Model) -> _Holders:
 def _component_mass(comp, t: float) -> np.ndarray:
     """The mass matrix of one distributed component at ``t``: its mass coefficients times its
     dimensionless mass blocks (:meth:`sdsm.components.distributed.Distributed.blocks`)."""
-    cM = comp.coefficients(t, frozen=True)[0]
-    return sum(c * B for c, B in zip(cM, comp.blocks()[0]))
+    blocks = comp.blocks()[0]
+    cM = comp.coefficients(float(t), frozen=True)[: len(blocks)]  # cM + cG + cK + cF
+    return sum(c * B for c, B in zip(cM, blocks))
 
 
 def _half_waves(comp, q: np.ndarray) -> int:

@@ -77,16 +77,10 @@ def _check_finite(comp, grid, kin) -> None:
 
 
 def _check_coefficients(comp, grid, kin) -> None:
-    """The coefficients of ``comp``'s equations are floats at 401 of the times, each as an
-    integrator step evaluates it (at one time: not every component's coefficients take an
-    array of times).
-
-    A component whose coefficients do take the array of those times (strings, rods, beams
-    without physical slopes) gives them all in one call: accepted when every value is a float
-    and the columns at the first and last of the times are exactly the values of the
-    one-time calls there (so the call evaluated each time on its own, row by row). Anything
-    else (a non-float, another layout, an error) falls back to the one-time calls, which say
-    where it fails."""
+    """The coefficients of ``comp``'s equations are floats at 401 of the times: one call of its
+    coefficient function with the array of those times (each component kind has one, whose
+    values at an array equal its values at each time, ``tests/test_kernel.py``); a non-float
+    or an error there falls back to the one-time calls, which say where it fails."""
     picks = np.linspace(0, grid.size - 1, min(grid.size, COEFFICIENT_SAMPLES)).astype(int)
     picks = picks[np.concatenate(([True], picks[1:] != picks[:-1]))]  # distinct, increasing
     if _all_finite_at_once(comp, grid[picks]):
@@ -97,21 +91,13 @@ def _check_coefficients(comp, grid, kin) -> None:
 
 
 def _all_finite_at_once(comp, times) -> bool:
-    """Whether ``comp.coefficients(times)`` (the array) shows every coefficient a float at
-    ``times``, checked against the one-time calls at the first and last time."""
+    """Whether ``comp.coefficients(times)`` (one call with the array: the component's one
+    coefficient function, elementwise the same as its one-time calls) shows every coefficient
+    a float at ``times``; an error falls back to the one-time calls, which say where."""
     try:
-        stacked = [np.asarray(a, dtype=float) for a in comp.coefficients(times)]
-        for j in (0, times.size - 1):
-            one = [np.asarray(a, dtype=float).ravel()
-                   for a in comp.coefficients(float(times[j]))]
-            if len(one) != len(stacked) or any(
-                    s.size != o.size * times.size
-                    or not np.array_equal(s.reshape(-1, times.size)[:, j], o)
-                    for s, o in zip(stacked, one)):
-                return False
+        return _all_finite(comp.coefficients(times))
     except Exception:  # noqa: BLE001 - the one-time calls repeat it and report it
         return False
-    return _all_finite(stacked)
 
 
 def _all_finite(arrays) -> bool:
