@@ -24,7 +24,8 @@ DRIVEN = TRACTION_REST.replace(
 
 
 def accelerating(end_time=2.0):
-    """The car side pays out with s(t) = a t^2 / 2 from rest (car down, counterweight up)."""
+    """The car side pays out with s(t) = a t^2 / 2 from rest (car down, counterweight up),
+    starting quasi-statically (the tensions of the acceleration at t = 0)."""
     text = DRIVEN.replace("name: traction_rest", "name: traction_acc\nlaws:\n  s: {type: "
                           f"polynomial, coefficients: [0.0, 0.0, {A / 2}]}}")
     text = text.replace(f"length: {L1},", f"length: {{offset: {L1}, terms: [{{law: s}}]}},")
@@ -32,6 +33,8 @@ def accelerating(end_time=2.0):
                         "-1.0}]},")
     text = text.replace("end_time: 1.0, output_step: 0.01",
                         f"end_time: {end_time}, output_step: 0.05")
+    # it accelerates from t = 0: the quasi-static start carries the inertial loads then
+    text = text.replace("initial: {type: static}", "initial: {type: quasi_static}")
     # the rods' own axial modes make Radau crawl (issue 2 note); the structural integrator
     # with a fixed 2 ms step damps them and keeps the low modes second-order accurate
     return text.replace("method: Radau, rtol: 1.0e-6, atol: 1.0e-7",

@@ -143,10 +143,12 @@ def support_pull(mass: float, gravity: float, nominal):
 
 
 def force(name: str, dof: int, signal) -> Contribution:
-    """A prescribed force ``signal(t)`` [N] on one coordinate (zero when frozen)."""
+    """A prescribed force ``signal(t)`` [N] on one coordinate: a load, not a rate, so the frozen
+    configuration keeps it (the static equilibrium of ``initial: static`` is under the loads
+    at ``t``; modal analysis never reads ``f``)."""
 
     def coefficients(t, frozen=False):
-        value = 0.0 if frozen else signal.rows(t)[0]
+        value = signal.rows(t)[0]
         return [value]
 
     return Contribution(name, (dof,), F=(np.ones(1),), coefficients=coefficients)
