@@ -42,7 +42,8 @@ def test_plot_result(swept):
     res = invoke("plot", swept / "cases" / "0.h5")
     assert res.exit_code == 0, res.output
     written = [Path(line) for line in res.stdout.splitlines()]
-    assert [p.name for p in written] == ["0_hoist.png", "0_bodies.png", "0_modes.png"]
+    assert [p.name for p in written] == ["0_hoist.png", "0_hoist_end_tensions.png",
+                                         "0_bodies.png", "0_modes.png"]
     for path in written:
         assert_png(path)
 
@@ -86,5 +87,4 @@ def test_summary_h5_axes_carry_units(swept, tmp_path, monkeypatch):
     res = invoke("plot", swept / "summary.h5", "--x", "components.car.mass", "--y",
                  "components.hoist.linear_density", "--metric", "car_max", "-o", tmp_path)
     assert res.exit_code == 0, res.output
-    assert labels[:2] == ["components.car.mass [kg]", "components.hoist.linear_density [kg/m]"]
-    assert "car_max [m]" in labels                              # the colour bar
+    assert labels[:2] == ["components.car.mass [kg]", "car_max [m]"]

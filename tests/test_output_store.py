@@ -135,7 +135,9 @@ def test_coordinates_file_plots(files, tmp_path):
     res = CliRunner().invoke(app, ["plot", str(files["coordinates"]), "-o", str(tmp_path)])
     assert res.exit_code == 0, res.output
     pngs = sorted(p.name for p in tmp_path.glob("*.png"))
-    assert pngs == ["coordinates_bodies.png", "coordinates_rod.png", "coordinates_rope.png"]
+    assert pngs == ["coordinates_bodies.png", "coordinates_rod.png",
+                    "coordinates_rod_end_tensions.png", "coordinates_rope.png",
+                    "coordinates_rope_end_tensions.png"]
 
 
 def test_coordinates_file_opens_in_xarray(files):

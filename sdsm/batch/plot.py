@@ -1,12 +1,15 @@
 """PNG plots of a result file and of a study summary (matplotlib, Agg backend).
 
-``plot_result``: per distributed component the envelope (min and max over time) of the
-displacement and of the tension along xi, one figure of every body's responses over time, the
-natural frequencies when ``/modes`` is present, and the resonance map of a ``/frequency_map``
-(each tracked mode's frequency against the position, the excitation bands shaded, the crossings
-marked). ``plot_summary``: a metric against one
-parameter (a line per value of nothing else) or against two (a colour map on the grid of the
-two, or a scatter when the values do not form a grid).
+``plot_result``: per distributed component the envelope (min and max over the run) of the
+displacement and of the tension against the physical position x [m] (on a fixed x grid over
+[0, max l(t)]: :func:`envelope_along_x`) and the tension at both rope ends against time and
+against the car position; per car the acceleration along the travel with the ISO 18738-1
+measures of :mod:`sdsm.post.ride` marked (:func:`plot_engineering`); one figure of every
+body's responses over time, the natural frequencies when ``/modes`` is present, and the
+resonance map of a ``/frequency_map`` (each tracked mode's frequency against the position,
+the excitation bands shaded, the crossings marked). ``plot_summary``: a metric against one
+parameter, or against two: one line per value of the second when the values form a grid (a
+scatter coloured by the metric when they do not). Every axis names its quantity and unit.
 """
 from __future__ import annotations
 
@@ -76,8 +79,7 @@ def plot_file(source: str | os.PathLike, *, x: Optional[str] = None, y: Optional
     if not source.is_file():
         raise PlotError(f"{source}: no such file")
     out = Path(directory) if directory is not None else source.parent
-    if not out.is_dir():
-        raise PlotError(f"{out}: no such directory")
+    _make_directory(out)
     if source.suffix.lower() == ".csv":
         return [plot_summary(source, x=x, y=y, metric=metric, directory=out)]
     import h5py
@@ -99,8 +101,6 @@ def plot_file(source: str | os.PathLike, *, x: Optional[str] = None, y: Optional
 def plot_result(path: Path, *, directory: Path) -> list[Path]:
     import h5py
 
-    from sdsm.output.fields import field_envelope, has_field
-
     plt = _pyplot()
     written = []
     stem = path.stem
@@ -108,24 +108,7 @@ def plot_result(path: Path, *, directory: Path) -> list[Path]:
         if "time" not in f and "modes" not in f and "frequency_map" not in f:
             raise PlotError(f"{path}: not an sdsm result (no /time, /modes or /frequency_map)")
         name = f.attrs.get("case_name", stem)
-        for comp, g in (f["components"].items() if "components" in f else []):
-            xi = g["xi"][:]
-            fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
-            for ax, key, label in ((axes[0], "displacement", "displacement [m]"),
-                                   (axes[1], "tension", "tension [N]")):
-                if not has_field(g, key):
-                    ax.set_visible(False)
-                    continue
-                lo, hi = field_envelope(path, comp, key)  # stored or reconstructed
-                ax.fill_between(xi, lo, hi, alpha=0.35, label="envelope (min..max over time)")
-                ax.plot(xi, lo, lw=1)
-                ax.plot(xi, hi, lw=1)
-                ax.set_xlabel("xi = x / l(t) [-]")
-                ax.set_ylabel(label)
-                ax.grid(True, alpha=0.3)
-                ax.legend(loc="best", fontsize=8)
-            fig.suptitle(f"{name}: {comp} ({g.attrs.get('direction', '')})")
-            written.append(_save(fig, directory / f"{stem}_{_safe(comp)}.png"))
+        written += plot_engineering(path, f, directory=directory)
         if "bodies" in f and len(f["bodies"]):
             series = [(f"{b}.{d}", f["bodies"][b][d]) for b in f["bodies"]
                       for d in f["bodies"][b]]
@@ -133,12 +116,11 @@ def plot_result(path: Path, *, directory: Path) -> list[Path]:
             fig, axes = plt.subplots(len(series), 3, figsize=(12, 2.8 * len(series)),
                                      squeeze=False, constrained_layout=True)
             for row, (label, g) in zip(axes, series):
-                for ax, key, unit in zip(row, ("displacement", "velocity", "acceleration"),
-                                         ("m", "m/s", "m/s^2")):
+                for ax, key in zip(row, ("displacement", "velocity", "acceleration")):
                     ax.plot(t, g[key][:], lw=1)
                     ax.set_title(f"{label} {key}", fontsize=9)
                     ax.set_xlabel("t [s]")
-                    ax.set_ylabel(f"[{unit}]")
+                    ax.set_ylabel(f"{key} [{_text(g[key].attrs.get('units', ''))}]")
                     ax.grid(True, alpha=0.3)
             fig.suptitle(f"{name}: bodies")
             written.append(_save(fig, directory / f"{stem}_bodies.png"))
@@ -226,7 +208,7 @@ def _summary_columns(path: Path) -> tuple[dict[str, np.ndarray], list[str], dict
                 return math.nan
 
         cols = {c: np.array([number(r[c]) for r in rows]) for c in inner}
-        return cols, inner, {}
+        return cols, inner, _sibling_units(path)
     import h5py
 
     with h5py.File(path, "r") as f:
@@ -279,14 +261,333 @@ def plot_summary(path: Path, *, x: Optional[str], y: Optional[str], metric: Opti
         ys = cols[y]
         ux, uy = np.unique(xs), np.unique(ys)
         if ux.size * uy.size == xs.size and ux.size > 1 and uy.size > 1:
-            grid = np.full((uy.size, ux.size), np.nan)
-            grid[np.searchsorted(uy, ys), np.searchsorted(ux, xs)] = values
-            mesh = ax.pcolormesh(ux, uy, grid, shading="nearest")
+            _grid_lines(ax, xs, ys, values, uy, label(y))
+            ax.set_xlabel(label(x))
+            ax.set_ylabel(label(metric))
         else:
             mesh = ax.scatter(xs, ys, c=values, s=40)
-        fig.colorbar(mesh, ax=ax, label=label(metric))
-        ax.set_xlabel(label(x))
-        ax.set_ylabel(label(y))
+            fig.colorbar(mesh, ax=ax, label=label(metric))
+            ax.set_xlabel(label(x))
+            ax.set_ylabel(label(y))
         target = directory / f"{path.stem}_{_safe(metric)}_vs_{_safe(x)}_{_safe(y)}.png"
     ax.set_title(f"{metric} ({path.name})")
     return _save(fig, target)
+
+
+# --------------------------------------------------------------------------- engineers' plots
+ENVELOPE_POINTS = 4001
+"""Most points of the fixed x grid of :func:`envelope_along_x`."""
+_ROW_VALUES = 2_000_000  # interpolated values held at once by envelope_along_x
+
+
+def envelope_along_x(f, component: str, name: str, *, points: Optional[int] = None
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(x, lo, hi)``: the min and max over the run of the grid field ``name`` of
+    ``component`` at each fixed physical position ``x`` [m] from the space-fixed end.
+
+    The stored grid moves with the length: its points are at ``x = xi l(t)``. So the envelope
+    is taken on a fixed grid ``x_k = k L / (n - 1)``, ``L = max_t l(t)``: at each output time
+    the field is interpolated linearly in ``xi`` (as the channels ``<rope>.<field>@<xi>`` read
+    it) at ``xi = x_k / l(t)`` for every ``x_k <= l(t)``, and each ``x_k`` keeps the min and
+    max over the times at which the rope reaches it (a point beyond ``l(t)`` has no value at
+    ``t``; every ``x_k`` has one at the time of ``L``). ``n`` (``points``) defaults to the
+    grid's spacing at the shortest length, ``min_t l(t) / (ng - 1)``, over ``[0, L]``, at
+    least ``ng`` and at most :data:`ENVELOPE_POINTS`, so the shortest rope's profile is
+    resolved. The field is read or reconstructed in blocks of output times
+    (:func:`sdsm.output.fields.field_blocks`).
+
+    Parameters
+    ----------
+    f : h5py.File
+        An open result file.
+    component, name : str
+        The distributed component and its grid field (``displacement``, ``tension``, ...).
+    points : int, optional
+        Points of the fixed x grid.
+    """
+    from sdsm.output.fields import field_blocks
+
+    g = f[f"components/{component}"]
+    xi = g["xi"][:]
+    length = g["length"][:]
+    top = float(length.max())
+    if points is None:
+        spacing = float(length.min()) / max(xi.size - 1, 1)
+        points = int(np.clip(math.ceil(top / spacing) + 1 if spacing > 0 else xi.size,
+                             xi.size, ENVELOPE_POINTS))
+    x = np.linspace(0.0, top, points)
+    lo, hi = np.full(points, np.inf), np.full(points, -np.inf)
+    step = max(1, _ROW_VALUES // points)
+    for start, stop, values in field_blocks(f, component, name):
+        for a in range(0, stop - start, step):
+            v = np.asarray(values[a:a + step], dtype=float)
+            s = x[None, :] / length[start + a:start + a + v.shape[0], None]
+            inside = s <= 1.0 + 1e-12
+            s = np.minimum(s, 1.0)
+            j = np.clip(np.searchsorted(xi, s, side="right") - 1, 0, xi.size - 2)
+            w = (s - xi[j]) / (xi[j + 1] - xi[j])
+            rows = np.arange(v.shape[0])[:, None]
+            at = (1.0 - w) * v[rows, j] + w * v[rows, j + 1]
+            lo = np.minimum(lo, np.where(inside, at, np.inf).min(axis=0))
+            hi = np.maximum(hi, np.where(inside, at, -np.inf).max(axis=0))
+    return x, lo, hi
+
+
+def _plot_rope_along_x(plt, f, comp: str, name: str, target: Path) -> Path:
+    """Envelopes (min..max over the run) of the displacement and of the tension of one rope
+    against the physical position x [m] (:func:`envelope_along_x`)."""
+    from sdsm.output.fields import has_field
+
+    g = f[f"components/{comp}"]
+    length = g["length"][:]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
+    for ax, key, label in ((axes[0], "displacement", f"{g.attrs.get('direction', '')} "
+                            "displacement w [m]"), (axes[1], "tension", "tension [N]")):
+        if not has_field(g, key):
+            ax.set_visible(False)
+            continue
+        x, lo, hi = envelope_along_x(f, comp, key)
+        ax.fill_between(x, lo, hi, alpha=0.35, label="envelope (min..max over the run)")
+        ax.plot(x, lo, lw=1, gid=f"{key}_min")
+        ax.plot(x, hi, lw=1, gid=f"{key}_max")
+        ax.set_xlim(0.0, float(x[-1]))
+        ax.set_xlabel("position x from the space-fixed end [m]")
+        ax.set_ylabel(label.strip())
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+    fig.suptitle(f"{name}: {comp} ({_text(g.attrs.get('direction', ''))}), length l(t) "
+                 f"{length.min():.4g} m to {length.max():.4g} m over the run")
+    return _save(fig, target)
+
+
+def _ride_spec(f):
+    """The ``results.ride`` of the case stored in the file, ``(spec or None, note)``; None
+    when the case has none or its text cannot be read back."""
+    from sdsm.case import case_from_text
+    from sdsm.errors import SdsmError
+
+    text = f.attrs.get("case_text")
+    if text is None:
+        return None, "no case text in the file"
+    path = _text(f.attrs.get("case_path", ""))
+    try:
+        doc = case_from_text(_text(text), base_dir=Path(path).parent if path else Path.cwd())
+    except (SdsmError, OSError) as exc:
+        return None, f"case text not readable ({exc})"
+    return doc.case.results.ride, ""
+
+
+def _car_position(f, spec) -> tuple[Optional[np.ndarray], str]:
+    """The nominal axial position of the ride car (``results.ride.car``) and its axis label,
+    ``(None, "")`` when the case names no car with an axial coordinate."""
+    if spec is None:
+        return None, ""
+    key = f"bodies/{spec.car}/axial/nominal_position"
+    if key not in f:
+        return None, ""
+    return f[key][:], f"car position ({spec.car}, nominal, positive down) [m]"
+
+
+def _plot_end_tensions(plt, path: Path, f, comp: str, name: str, spec, target: Path) -> Path:
+    """The tension at both ends of one rope (``<rope>.tension@top`` at x = 0 and
+    ``@end`` at x = l(t)) against the time and against the car position (the nominal
+    position of ``results.ride.car``, else the rope's length l(t))."""
+    from sdsm.output.fields import read_channels
+
+    ends = read_channels(path, [f"{comp}.tension@top", f"{comp}.tension@end"])
+    t = f["time"][:]
+    position, xlabel = _car_position(f, spec)
+    if position is None:
+        position, xlabel = f[f"components/{comp}/length"][:], f"rope length l(t) of {comp} [m]"
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
+    for ax, along, label in ((axes[0], t, "time t [s]"), (axes[1], position, xlabel)):
+        for (channel, values), text in zip(ends.items(), ("x = 0 (space-fixed end)",
+                                                          "x = l(t) (far end)")):
+            ax.plot(along, values, lw=1.2, label=text, gid=channel)
+        ax.set_xlabel(label)
+        ax.set_ylabel("tension [N]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+    fig.suptitle(f"{name}: {comp}, tension at both ends")
+    return _save(fig, target)
+
+
+def _ride_cars(f, spec):
+    """The ride specs to draw: the case's ``results.ride``, else one with the default
+    parameters per body that moves along the travel (a nominal axial velocity that is not
+    zero, or a lateral-only body when exactly one rope changes length: its length rate is
+    the speed)."""
+    from sdsm.case.results import RideSpec
+
+    if spec is not None:
+        return [spec]
+    out = []
+    moving = [c for c, g in f.get("components", {}).items()
+              if "length_rate" in g and np.any(g["length_rate"][:] != 0.0)]
+    for body, g in f.get("bodies", {}).items():
+        if "axial" in g and "nominal_velocity" in g["axial"]:
+            if np.any(g["axial/nominal_velocity"][:] != 0.0):
+                out.append(RideSpec(car=body))
+        elif "lateral" in g and len(moving) == 1:
+            out.append(RideSpec(car=body, speed_from=moving[0]))
+    return out
+
+
+def ride_of_file(f, spec):
+    """:func:`sdsm.post.evaluate.ride_signals` of the car of ``spec`` from the open result
+    file ``f``: the signals and ISO 18738-1 measures ``/ride/<car>`` holds, with the same
+    code."""
+    from sdsm.post.evaluate import ride_signals
+
+    series = {}
+    for direction, g in f[f"bodies/{spec.car}"].items():
+        for key, ds in g.items():
+            if ds.ndim == 1 and not ds.is_scale:
+                series[f"bodies/{spec.car}/{direction}/{key}"] = ds[:]
+    if spec.speed_from is not None:
+        key = f"components/{spec.speed_from}/length_rate"
+        series[key] = f[key][:]
+    return ride_signals(series, spec, f["time"][:])
+
+
+def _plot_ride(plt, f, spec, name: str, note: str, target: Path) -> Path:
+    """The car acceleration with the ISO 18738-1 measures marked (:func:`ride_of_file`).
+
+    Top: the low-passed vertical acceleration along the travel (``d a``, ``d`` the sign of
+    the speed at its peak, so the acceleration phase is positive and the deceleration phase
+    negative), with horizontal lines at ``max_acceleration``, ``a95_acceleration``,
+    ``-max_deceleration`` and ``-a95_deceleration`` (each line's ``gid`` is the measure) and
+    the constant-speed region shaded. Below, per direction of the car: the weighted
+    vibration against time, and its peak-to-peak values in the constant-speed region with
+    lines at ``max_peak_to_peak`` and ``a95_peak_to_peak`` (gids
+    ``<measure>_<direction>``)."""
+    from sdsm.post.ride import peak_to_peak
+
+    rs = ride_of_file(f, spec)
+    t, base = rs.time, rs.base
+    peak = int(np.argmax(np.abs(rs.speed)))
+    d = math.copysign(1.0, rs.speed[peak]) if rs.speed[peak] != 0.0 else 1.0
+    rows = 1 + len(rs.vibration)
+    fig, axes = plt.subplots(rows, 2, figsize=(12, 3.6 * rows), squeeze=False,
+                             constrained_layout=True,
+                             gridspec_kw={"width_ratios": (2.2, 1.0)})
+    ax = axes[0, 0]
+    lowpass = "" if spec.lowpass is None else f", low-passed at {spec.lowpass:g} Hz"
+    ax.plot(t, d * rs.motion, lw=1, color="tab:blue", label=f"vertical acceleration{lowpass}")
+    for key, sign, style in (("max_acceleration", 1.0, "-"), ("a95_acceleration", 1.0, "--"),
+                             ("max_deceleration", -1.0, "-"), ("a95_deceleration", -1.0, "--")):
+        value = getattr(base, key)
+        ax.axhline(sign * value, color="tab:red" if key.startswith("max") else "tab:orange",
+                   ls=style, lw=1, gid=key, label=f"{key} {value:.3g} m/s^2")
+    if base.constant_speed is not None:
+        for a in axes[:, 0]:
+            a.axvspan(*base.constant_speed, color="tab:green", alpha=0.1)
+        ax.plot([], [], color="tab:green", alpha=0.3, lw=6, label="constant-speed region")
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("acceleration along the travel [m/s^2]")
+    ax.set_title(f"max jerk {base.max_jerk:.3g} m/s^3", fontsize=9)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=7)
+    ax = axes[0, 1]
+    ax.plot(t, np.abs(rs.speed), lw=1.2, color="tab:gray")
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("car speed |v| [m/s]")
+    ax.grid(True, alpha=0.3)
+    for row, (direction, vib) in enumerate(rs.vibration.items(), start=1):
+        rq = rs.measures[direction]
+        weighting = "Wk" if direction == "axial" else "Wd"
+        ax = axes[row, 0]
+        ax.plot(t, vib, lw=0.8, color="tab:purple")
+        ax.set_xlabel("time t [s]")
+        ax.set_ylabel(f"{weighting}-weighted {direction} acceleration [m/s^2]")
+        ax.grid(True, alpha=0.3)
+        ax = axes[row, 1]
+        region = (t >= rq.constant_speed[0]) & (t <= rq.constant_speed[1])
+        pp = peak_to_peak(vib[region])
+        ax.plot(np.arange(1, pp.size + 1), pp, ".", color="tab:purple", ms=3,
+                label="peak-to-peak values")
+        for key, style in (("max_peak_to_peak", "-"), ("a95_peak_to_peak", "--")):
+            value = getattr(rq, key)
+            ax.axhline(value, color="tab:red", ls=style, lw=1, gid=f"{key}_{direction}",
+                       label=f"{key} {value:.3g} m/s^2")
+        ax.set_xlabel("half-cycle pair in the constant-speed region [-]")
+        ax.set_ylabel(f"{direction} peak-to-peak [m/s^2]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize=7)
+    fig.suptitle(f"{name}: ride quality of {spec.car} (ISO 18738-1{note})")
+    return _save(fig, target)
+
+
+def plot_engineering(path: Path, f, *, directory: Path) -> list[Path]:
+    """The engineers' plots of a run result (open file ``f``): per rope the envelopes of the
+    displacement and the tension against the position x [m] (``<stem>_<rope>.png``) and the
+    tension at both ends against time and car position (``<stem>_<rope>_end_tensions.png``);
+    per car the acceleration with the ISO 18738-1 measures (``<stem>_<car>_ride.png``: the
+    case's ``results.ride``, else every moving body with the default parameters)."""
+    from sdsm.errors import CaseError
+    from sdsm.output.fields import has_field
+
+    plt = _pyplot()
+    name = _text(f.attrs.get("case_name", path.stem))
+    stem = path.stem
+    written = []
+    if "time" not in f or f["time"].shape[0] < 2:
+        return written
+    spec, why = _ride_spec(f)
+    for comp, g in f.get("components", {}).items():
+        if "length" not in g or not (has_field(g, "displacement") or has_field(g, "tension")):
+            continue
+        written.append(_plot_rope_along_x(plt, f, comp, name,
+                                          directory / f"{stem}_{_safe(comp)}.png"))
+        if has_field(g, "tension"):
+            written.append(_plot_end_tensions(
+                plt, path, f, comp, name, spec,
+                directory / f"{stem}_{_safe(comp)}_end_tensions.png"))
+    note = "" if spec is not None else ", default results.ride parameters" + (
+        f": {why}" if why else "")
+    for car in _ride_cars(f, spec):
+        try:
+            written.append(_plot_ride(plt, f, car, name, note,
+                                      directory / f"{stem}_{_safe(car.car)}_ride.png"))
+        except CaseError:
+            continue  # fewer than 3 uniform output times, or a car nothing attaches to
+    return written
+
+
+def _make_directory(out: Path) -> None:
+    """Create the output directory ``out`` and its missing parents."""
+    if out.exists() and not out.is_dir():
+        raise PlotError(f"{out}: not a directory")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise PlotError(f"{out}: cannot create the directory: {exc.strerror or exc}") from None
+
+
+def _sibling_units(path: Path) -> dict[str, str]:
+    """Units of the columns of a summary CSV from the ``summary.h5`` written beside it by the
+    same gather (a CSV carries none); empty when there is none."""
+    import h5py
+
+    sibling = path.with_suffix(".h5")
+    if not sibling.is_file():
+        return {}
+    try:
+        with h5py.File(sibling, "r") as f:
+            if "parameters" not in f or "metrics" not in f:
+                return {}
+            return {name: _text(group[name].attrs.get("units", ""))
+                    for group in (f["parameters"], f["metrics"]) for name in group}
+    except OSError:
+        return {}
+
+
+def _grid_lines(ax, xs, ys, values, levels, ylabel: str) -> None:
+    """A metric on a two-parameter grid: one line against the first parameter per value of
+    the second (``levels``), labelled with it (the legend title is ``ylabel``)."""
+    for level in levels:
+        pick = ys == level
+        order = np.argsort(xs[pick], kind="stable")
+        ax.plot(xs[pick][order], values[pick][order], "o-", ms=4, label=f"{level:.6g}")
+    ax.grid(True, alpha=0.3)
+    ax.legend(title=ylabel, loc="best", fontsize=8, title_fontsize=8)

@@ -125,6 +125,29 @@ def field_envelope(path, component: str, name: str) -> tuple[np.ndarray, np.ndar
         return lo, hi
 
 
+def field_blocks(f, component: str, name: str):
+    """The grid field ``name`` of ``component`` of the open result file ``f`` in blocks of
+    output times: yields ``(start, stop, values)`` with ``values`` the rows ``start:stop``,
+    ``(stop - start, ng)``, read or reconstructed (module docstring), so a reader of the
+    whole history holds one block at a time.
+
+    Raises
+    ------
+    KeyError
+        No such component or field in the file.
+    """
+    g = f[f"components/{component}"]
+    nt, ng = f["time"].shape[0], g["xi"].shape[0]
+    stored = name in g
+    if not stored and name not in reconstructed(g):
+        raise KeyError(f"no field {name!r} of component {component!r} in {f.filename}")
+    model = None if stored else _Rebuilt(f)
+    xi = g["xi"][:]
+    for start, stop in _blocks(nt, ng if stored else max(ng, g["q"].shape[1])):
+        yield start, stop, (g[name][start:stop] if stored
+                            else _rows(f, component, name, start, stop, xi, model))
+
+
 def has_field(group, name: str) -> bool:
     """Whether the component ``group`` has the grid field ``name``, stored or reconstructed."""
     return name in group or name in reconstructed(group)
@@ -224,5 +247,5 @@ def channel_units(path, names) -> dict[str, str]:
     return out
 
 
-__all__ = ["channel_units", "field_envelope", "has_field", "list_channels", "read_channel",
-           "read_channels", "read_field", "reconstructed"]
+__all__ = ["channel_units", "field_blocks", "field_envelope", "has_field", "list_channels",
+           "read_channel", "read_channels", "read_field", "reconstructed"]

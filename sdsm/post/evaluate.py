@@ -156,9 +156,38 @@ def lowpass(time, signal, cutoff):
     return scipy.signal.sosfilt(sos, signal)
 
 
-def _ride(series: Mapping[str, np.ndarray], spec, time) -> Group:
-    """``ride/<car>`` from the car's ``(nt,)`` series (``bodies/<car>/<direction>/<key>``) and
-    the length rate of ``spec.speed_from``."""
+@dataclass(frozen=True)
+class RideSignals:
+    """The signals the ISO 18738-1 measures of ``results.ride`` are taken from, and the
+    measures (:func:`ride_signals`; what ``/ride/<car>`` stores and ``sdsm plot`` draws).
+
+    ``time`` is the uniformly spaced leading part of the output times [s]; ``speed`` the car
+    speed [m/s] defining the trip phases; ``motion`` the low-passed vertical acceleration
+    [m/s^2] of the acceleration, deceleration and jerk measures; ``vibration`` the weighted
+    acceleration [m/s^2] per direction (Wk axial, Wd lateral) of the peak-to-peak measures;
+    ``base`` the measures of ``motion`` alone and ``measures`` those with each direction's
+    vibration (both without a constant-speed phase: ``vibration`` and ``measures`` empty)."""
+
+    time: np.ndarray
+    speed: np.ndarray
+    motion: np.ndarray
+    vibration: dict
+    base: object
+    measures: dict
+    options: dict
+
+
+def ride_signals(series: Mapping[str, np.ndarray], spec, time) -> RideSignals:
+    """The ride signals and measures of the car ``spec.car`` (a :class:`RideSpec`) from its
+    ``(nt,)`` series ``{"bodies/<car>/<direction>/<key>": values}`` and the length rate
+    ``components/<spec.speed_from>/length_rate`` when the spec names one.
+
+    The speed is the car's nominal axial velocity, else the length rate of
+    ``spec.speed_from``; the vertical acceleration is the nominal plus the vibration axial
+    acceleration, else (no axial coordinate) the derivative of the speed. The vertical one is
+    low-passed (:func:`lowpass`, ``spec.lowpass``) for the motion measures; the vibration
+    measures take each direction's acceleration (axial: the vertical one, unfiltered)
+    frequency-weighted (:func:`sdsm.post.ride.weighted_vibration`)."""
     from sdsm.post.ride import ride_quality, weighted_vibration
 
     prefix = f"bodies/{spec.car}/"
@@ -195,6 +224,22 @@ def _ride(series: Mapping[str, np.ndarray], spec, time) -> Group:
                    min_duration=spec.min_duration, a95_fraction=spec.a95_fraction,
                    require_constant_speed=False)
     base = ride_quality(t, motion, speed, **options)
+    vibration, measures = {}, {}
+    for direction in ("axial", "lateral"):
+        if direction not in directions or base.constant_speed is None:
+            continue
+        acc = vertical if direction == "axial" else body("lateral/acceleration")
+        vibration[direction] = weighted_vibration(t, acc, direction)
+        measures[direction] = ride_quality(t, motion, speed, vibration=vibration[direction],
+                                           **options)
+    return RideSignals(t, speed, motion, vibration, base, measures, options)
+
+
+def _ride(series: Mapping[str, np.ndarray], spec, time) -> Group:
+    """``ride/<car>`` from the car's ``(nt,)`` series (``bodies/<car>/<direction>/<key>``) and
+    the length rate of ``spec.speed_from`` (:func:`ride_signals`)."""
+    signals = ride_signals(series, spec, time)
+    base = signals.base
     arrays = []
     for key, units, text in (("max_acceleration", "m/s^2", "largest acceleration along the "
                               "travel before the constant-speed phase"),
@@ -209,12 +254,7 @@ def _ride(series: Mapping[str, np.ndarray], spec, time) -> Group:
     if base.constant_speed is not None:
         attrs += [("constant_speed_start", base.constant_speed[0]),
                   ("constant_speed_end", base.constant_speed[1])]
-    for direction in ("axial", "lateral"):
-        if direction not in directions or base.constant_speed is None:
-            continue
-        acc = vertical if direction == "axial" else body("lateral/acceleration")
-        vib = weighted_vibration(t, acc, direction)
-        rq = ride_quality(t, motion, speed, vibration=vib, **options)
+    for direction, rq in signals.measures.items():
         label = "Wk-weighted vertical" if direction == "axial" else "Wd-weighted lateral"
         arrays.append(Array(f"max_peak_to_peak_{direction}", np.asarray(rq.max_peak_to_peak),
                             "m/s^2", f"largest peak-to-peak {label} vibration in the "
