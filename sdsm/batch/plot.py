@@ -341,7 +341,7 @@ def _plot_rope_along_x(plt, f, comp: str, name: str, target: Path) -> Path:
     g = f[f"components/{comp}"]
     length = g["length"][:]
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
-    for ax, key, label in ((axes[0], "displacement", f"{g.attrs.get('direction', '')} "
+    for ax, key, label in ((axes[0], "displacement", f"{_text(g.attrs.get('direction', ''))} "
                             "displacement w [m]"), (axes[1], "tension", "tension [N]")):
         if not has_field(g, key):
             ax.set_visible(False)
@@ -373,7 +373,7 @@ def _ride_spec(f):
     try:
         doc = case_from_text(_text(text), base_dir=Path(path).parent if path else Path.cwd())
     except (SdsmError, OSError) as exc:
-        return None, f"case text not readable ({exc})"
+        return None, f"case text not readable: {str(exc).splitlines()[0] if str(exc) else exc!r}"
     return doc.case.results.ride, ""
 
 

@@ -319,15 +319,22 @@ def plot_command(
     source: Path = typer.Argument(..., help="A result (.h5) or a summary (.csv or summary.h5).",
                                   show_default=False),
     x: Optional[str] = typer.Option(None, "--x", help="Summary: parameter on the x axis."),
-    y: Optional[str] = typer.Option(None, "--y", help="Summary: second parameter (a map)."),
+    y: Optional[str] = typer.Option(None, "--y",
+                                    help="Summary: second parameter (a line per value)."),
     metric: Optional[str] = typer.Option(None, "--metric", "-m", help="Summary: the metric."),
     output: Optional[Path] = typer.Option(
         None, "-o", "--output", metavar="DIR",
-        help="Directory of the PNG files (default: beside the input)."),
+        help="Directory of the PNG files, created when missing (default: beside the input)."),
     debug: bool = DebugOpt,
 ) -> None:
-    """Plot a result (displacement envelope and tension along each rope, body responses, the
-    natural frequencies) or a summary (a metric against one or two parameters) as PNG files."""
+    """Plot a result or a summary as PNG files (README "Engineering results of a run").
+
+    A result: per rope the displacement and tension envelopes against x [m] and the tension
+    at both ends against time and car position; the car acceleration with the ISO 18738-1
+    measures; body responses; natural frequencies; the resonance map. A summary: a metric
+    against one parameter, or one line per value of --y against --x. -o DIR is created when
+    missing.
+    """
     with _guard(ctx, debug):
         from sdsm.batch.plot import plot_file
 
