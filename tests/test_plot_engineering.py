@@ -276,3 +276,32 @@ def test_output_directory_is_created_with_its_parents(runs, tmp_path):
     assert res.exit_code == 2 and res.stderr.startswith("error: ") and "sub" in res.stderr
     res = invoke("plot", runs["lateral"], "-o", blocker)
     assert res.exit_code == 2 and res.stderr == f"error: {blocker}: not a directory\n"
+
+
+def test_ride_of_a_lateral_car_without_results_ride(runs, figures, tmp_path):
+    """travel_lateral has no results.ride: the car (lateral only) is drawn with the default
+    parameters, its speed the length rate of the one rope that changes length; the markers
+    are sdsm.post.ride's measures of d/dt of that speed low-passed at 10 Hz and of the
+    Wd-weighted lateral acceleration (to 1e-12)."""
+    from sdsm.post.evaluate import lowpass
+    from sdsm.post.ride import ride_quality, weighted_vibration
+
+    plot_to(runs["lateral"], tmp_path)
+    with h5py.File(runs["lateral"], "r") as f:
+        t = f["time"][:]
+        speed = f["components/hoist/length_rate"][:]
+        lateral = f["bodies/car/lateral/acceleration"][:]
+    motion = lowpass(t, np.gradient(speed, t), 10.0)
+    vib = weighted_vibration(t, lateral, "lateral")
+    rq = ride_quality(t, motion, speed, vibration=vib, require_constant_speed=False)
+    assert rq.constant_speed is not None and rq.max_acceleration > 0.9   # 1 m/s^2 profile
+    fig = figures["lateral_car_ride.png"]
+    top, _, vib_ax, pp_ax = fig.axes[:4]
+    assert "default results.ride parameters" in fig.get_suptitle()
+    assert top.get_lines()[0].get_label() == "d/dt of hoist.length_rate, low-passed at 10 Hz"
+    for key in ("max_acceleration", "a95_acceleration"):
+        assert by_gid(top, key).get_ydata()[0] == pytest.approx(getattr(rq, key), rel=RTOL)
+    for key in ("max_peak_to_peak", "a95_peak_to_peak"):
+        assert by_gid(pp_ax, f"{key}_lateral").get_ydata()[0] == pytest.approx(
+            getattr(rq, key), rel=RTOL)
+    assert vib_ax.get_ylabel() == "Wd-weighted lateral acceleration [m/s^2]"

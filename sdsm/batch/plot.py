@@ -473,7 +473,9 @@ def _plot_ride(plt, f, spec, name: str, note: str, target: Path) -> Path:
                              gridspec_kw={"width_ratios": (2.2, 1.0)})
     ax = axes[0, 0]
     lowpass = "" if spec.lowpass is None else f", low-passed at {spec.lowpass:g} Hz"
-    ax.plot(t, d * rs.motion, lw=1, color="tab:blue", label=f"vertical acceleration{lowpass}")
+    source = ("vertical acceleration" if f"bodies/{spec.car}/axial" in f
+              else f"d/dt of {spec.speed_from}.length_rate")
+    ax.plot(t, d * rs.motion, lw=1, color="tab:blue", label=f"{source}{lowpass}")
     for key, sign, style in (("max_acceleration", 1.0, "-"), ("a95_acceleration", 1.0, "--"),
                              ("max_deceleration", -1.0, "-"), ("a95_deceleration", -1.0, "--")):
         value = getattr(base, key)
