@@ -275,7 +275,7 @@ def test_output_directory_is_created_with_its_parents(runs, tmp_path):
     res = invoke("plot", runs["lateral"], "-o", blocker / "sub")
     assert res.exit_code == 2 and res.stderr.startswith("error: ") and "sub" in res.stderr
     res = invoke("plot", runs["lateral"], "-o", blocker)
-    assert res.exit_code == 2 and res.stderr == f"error: {blocker}: not a directory\n"
+    assert res.exit_code == 2 and res.stderr == f"error: {blocker}: no such directory\n"
 
 
 def test_ride_of_a_lateral_car_without_results_ride(runs, figures, tmp_path):

@@ -331,9 +331,9 @@ def plot_command(
 
     A result: per rope the displacement and tension envelopes against x [m] and the tension
     at both ends against time and car position; the car acceleration with the ISO 18738-1
-    measures; body responses; natural frequencies; the resonance map. A summary: a metric
-    against one parameter, or one line per value of --y against --x. -o DIR is created when
-    missing.
+    measures; body responses; natural frequencies and, of a `sdsm modes -o` file, the mode
+    shapes against x [m]; the resonance map. A summary: a metric against one parameter, or
+    one line per value of --y against --x. -o DIR is created when missing.
     """
     with _guard(ctx, debug):
         from sdsm.batch.plot import plot_file

@@ -6,9 +6,9 @@ only through scalar factors of constant matrices (:class:`sdsm.assembly.kernel.K
 chunk of steps (bounded in memory, :data:`CHUNK_BYTES`):
 
 1. all scalar factors at all intermediate times ``t*_k`` are evaluated vectorized
-   (:func:`coefficient_table`: a component's ``coefficients(times)`` and a law's
-   ``evaluate(times)`` where they accept arrays, checked against their scalar path; otherwise one
-   scalar evaluation per step), for a block of at least :data:`TABLE_STEPS` steps at once (the
+   (:func:`coefficient_table`: each component's coefficient function and each law's
+   ``evaluate`` called once on the array of times, the functions a step calls at one instant),
+   for a block of at least :data:`TABLE_STEPS` steps at once (the
    vectorized evaluation costs mostly per call; every row depends on its own step only, so a
    chunk's slice of the block is its own table);
 2. ``M_k, G_k, K_k`` of the whole chunk come from one product of the coefficient table with the
@@ -43,12 +43,13 @@ bits), elsewhere bitwise.
 """
 from __future__ import annotations
 
+import contextlib
 import math
 from typing import Callable
 
 import numpy as np
 
-from sdsm.errors import PhysicsError, SdsmError
+from sdsm.errors import PhysicsError
 from sdsm.solve import lti
 
 CHUNK_BYTES = 32 * 2**20
@@ -68,80 +69,12 @@ TABLE_STEPS = 2048
 per call; the chunks take their rows from the block, the same values as their own table)."""
 
 
-def _vector_rows(fn, ts, count):
-    """``fn(ts) -> (count, T)`` rows, or None when ``fn`` does not give that shape for arrays."""
-    try:
-        out = np.asarray(fn(ts), dtype=float)
-    except SdsmError:
-        raise
-    except (TypeError, ValueError, IndexError):
-        return None
-    if out.shape != (count, ts.size):
-        return None
-    return out
-
-
-def _agrees(rows, ts, scalar):
-    """The vectorized rows match the scalar path at the first and last times."""
-    for j in (0, ts.size - 1):
-        ref = np.asarray(scalar(float(ts[j])), dtype=float)
-        if ref.shape != rows[:, j].shape or not np.allclose(rows[:, j], ref, rtol=1e-12,
-                                                            atol=1e-300):
-            return False
-    return True
-
-
-def _part_rows(scalar, fn, sizes, ts, memo, key):
-    """Rows ``(sum(sizes), T)`` of one time-dependent part at the times ``ts``; ``memo[key]``
-    remembers whether its array path matched its scalar path on the first chunk."""
-    count = sum(sizes)
-    one = ((lambda t: scalar(t)) if scalar is not None
-           else (lambda t: np.concatenate(fn(t, False))))
-    if ts.size > 1 and count:
-        def vector(times):
-            parts = fn(times, False)
-            return np.concatenate([np.zeros((0, times.size)) if np.size(p) == 0
-                                   else np.asarray(p, dtype=float) for p in parts])
-        if memo.get(key, True):
-            rows = _vector_rows(vector, ts, count)
-            if key not in memo:
-                memo[key] = rows is not None and _agrees(rows, ts, one)
-            if memo[key]:
-                return rows
-    return np.array([one(float(t)) for t in ts], dtype=float).reshape(ts.size, count).T
-
-
-def _law_rows(law, ts, memo, key):
-    """Position, velocity and acceleration rows ``(3, T)`` of a law at the times ``ts``."""
-    if ts.size > 1 and memo.get(key, True):
-        rows = _vector_rows(lambda times: law.evaluate(times), ts, 4)
-        if key not in memo:
-            memo[key] = rows is not None and _agrees(rows, ts, law.rows)
-        if memo[key]:
-            return rows[:3]
-    return np.array([law.rows(float(t))[:3] for t in ts], dtype=float).T
-
-
 def coefficient_table(kernel, ts: np.ndarray):
     """``(C, L)``: ``C[k]`` is :meth:`Kernel.fill`'s coefficient vector at ``ts[k]``, shape
     ``(T, 1 + size)``; ``L[k]`` the prescribed rows ``[lam, lam', lam'']``, shape
-    ``(T, 3 nl)`` (the ``e[3n:3n+3nl]`` of the kernel)."""
-    ts = np.asarray(ts, dtype=float)
-    memo = kernel.__dict__.setdefault("_vector_paths", {})
-    C = np.empty((ts.size, 1 + kernel.size))
-    C[:, 0] = 1.0
-    at = 1
-    for index, (scalar, fn, sizes) in enumerate(kernel.parts):
-        count = sum(sizes)
-        if count:
-            C[:, at: at + count] = _part_rows(scalar, fn, sizes, ts, memo, ("part", index)).T
-        at += count
-    nl = kernel.nl
-    L = np.zeros((ts.size, 3 * nl))
-    for j, law in enumerate(kernel.laws):
-        rows = _law_rows(law, ts, memo, ("law", j))
-        L[:, j], L[:, nl + j], L[:, 2 * nl + j] = rows
-    return C, L
+    ``(T, 3 nl)`` (the ``e[3n:3n+3nl]`` of the kernel): :meth:`Kernel.table` on the array of
+    times (each coefficient function and law called once, on all of them)."""
+    return kernel.table(np.asarray(ts, dtype=float).reshape(-1))
 
 
 def _buffer(work, name, shape):
@@ -185,25 +118,18 @@ def _maps_of(kernel, C, L, ts, hs, constants, steady, work=None, load=None):
     ``steady`` (the matrices and the step are those of the first step throughout)
     ``(T0, (W, g))`` with the load terms ``B[k] = W g[k]`` in factors (``W``: ``3n x n``,
     ``g``: the residual's load columns, ``(k, n)``)."""
-    n, nk = kernel.n, ts.size
-    # the residual's prescribed-motion and load columns: g = f - (couplings to lam)
-    e = np.zeros((nk, kernel.e.size))
-    e[:, 3 * n: 3 * n + L.shape[1]] = L
-    e[:, -1] = 1.0
-    rest = kernel.cia >= 3 * n
+    n = kernel.n
+    # the residual's prescribed-motion and load columns g = f (Kernel.loads) at every step
+    g = kernel.loads(C, L)
+    if load is not None:
+        g += load
     if steady:
         # time-invariant matrices over the chunk (e.g. a constant length): one step map
         # s_{k+1} = T0 s_k + W g_k, only the load term changes
-        g = e[:, kernel.cia[rest]] @ (C[0, kernel.ria[rest]] * kernel.Ha[:, rest]).T
-        if load is not None:
-            g += load
-        M, G, K = ((C[:1, kernel.pos[k]] @ kernel._flat[k]).reshape(1, n, n) for k in "MGK")
+        M, G, K = kernel.stacks(C[:1])
         ext = _maps(M, G, K, np.eye(n)[None], hs[:1], constants, n, ts, work)[0]
         return ext[:, : 3 * n], (ext[:, 3 * n:], g)
-    g = (C[:, kernel.ria[rest]] * e[:, kernel.cia[rest]]) @ kernel.Ha[:, rest].T
-    if load is not None:
-        g += load
-    M, G, K = ((C[:, kernel.pos[k]] @ kernel._flat[k]).reshape(nk, n, n) for k in "MGK")
+    M, G, K = kernel.stacks(C)
     return _varying_maps(M, G, K, g, hs, constants, n, ts, work), None
 
 
@@ -312,14 +238,36 @@ def steady_chunk_size(kernel) -> int:
     return int(max(1, min(MAX_STEADY_CHUNK, CHUNK_BYTES // per_step)))
 
 
-RULE = ("n <= 24 coordinates: a batched step costs about 8 n^3 flops in stacked LAPACK calls "
-        "and a step-by-step one 2/3 n^3 flops plus the interpreter's cost of its dozen calls "
-        "(about 1e5 flops of time at the few GFlop/s of one core), so the batched step is the "
-        "cheaper while 22/3 n^3 < 1e5")
+RULE = ("n <= 34 coordinates: a batched step costs about 8 n^3 flops in stacked LAPACK calls "
+        "(run with one BLAS thread) and a step-by-step one 2/3 n^3 flops plus the interpreter's "
+        "cost of its calls, about 60 us a step (3e5 flops at the 5 GFlop/s of one core), so "
+        "the batched step is the cheaper while 22/3 n^3 < 3e5")
 """The rule of the registry (:mod:`sdsm.solve.integrators`) that chooses :class:`BatchedAlpha`
-over the step-by-step :class:`~sdsm.solve.generalized_alpha.FixedAlpha`."""
-BATCHED_N = 24
-"""The size of :data:`RULE`: ``(1e5 * 3 / 22) ** (1 / 3)`` = 23.9, rounded."""
+over the step-by-step :class:`~sdsm.solve.generalized_alpha.FixedAlpha`
+(``tests/bench/alpha_variants.py`` prints both side by side by size)."""
+BATCHED_N = 34
+"""The size of :data:`RULE`: ``(3e5 * 3 / 22) ** (1 / 3)`` = 34.4."""
+
+
+def _one_blas_thread():
+    """A context in which BLAS runs one thread: the stacked products and inverses of a chunk
+    are many small matrices, where a second thread only contends for the core (on a busy
+    2-core machine it made a 23-coordinate chunk 7 times slower); nothing without
+    ``threadpoolctl``."""
+    global _CONTROLLER
+    if _CONTROLLER is None:
+        try:
+            from threadpoolctl import ThreadpoolController
+        except ImportError:  # pragma: no cover - threadpoolctl is a dependency
+            _CONTROLLER = False
+        else:
+            _CONTROLLER = ThreadpoolController()
+    if _CONTROLLER is False:
+        return contextlib.nullcontext()
+    return _CONTROLLER.limit(limits=1, user_api="blas")
+
+
+_CONTROLLER = None
 
 
 def preferred(model, load=None) -> bool:
@@ -383,6 +331,11 @@ class BatchedAlpha:
         """The next chunk of steps."""
         if self.failure is not None:
             raise self.failure
+        with _one_blas_thread():
+            self._chunk()
+
+    def _chunk(self) -> None:
+        """The body of :meth:`step`."""
         kernel, times, constants, n = self.kernel, self.times, self.constants, self.n
         m, ends, done, size = self.m, self.ends, self.done, self.size
         stop = min(self.total, done + self.span)

@@ -220,6 +220,21 @@ def resonance_map(model: Model, times, count: int | None = None, transport: str 
                         length_names=names, transport=transport, ascending=ascending)
 
 
+def energy_shares(model: Model, t: float, shapes) -> tuple[tuple[str, ...], np.ndarray,
+                                                              tuple[str, ...]]:
+    """Where the kinetic energy of each mode shape lies at ``t`` (module: Labels): the holder
+    names (distributed component ids, then ``<body>.<direction>``), the shares ``(count,
+    holders)`` [-] (each row sums to 1) and each mode's label (``hoist n=2``, ``car lateral``).
+    ``shapes`` ``(count, n_Q)`` in every component's coordinates, as ``Modes.shapes``."""
+    holders = _holders(model)
+    M = model.matrices(float(t), frozen=True)[0]
+    M = 0.5 * (M + M.T)
+    rows = [holders.label(model, float(t), shape, M) for shape in np.atleast_2d(shapes)]
+    shares = np.array([share for _, share in rows], dtype=float).reshape(
+        len(rows), len(holders.names))
+    return holders.names, shares, tuple(label for label, _ in rows)
+
+
 def lengths_change(model: Model, times) -> bool:
     """Whether the length of some distributed component changes over ``times`` (by more than
     1e-9 of the longest): what a resonance map needs."""
@@ -286,8 +301,9 @@ def _holders(model: Model) -> _Holders:
 def _component_mass(comp, t: float) -> np.ndarray:
     """The mass matrix of one distributed component at ``t``: its mass coefficients times its
     dimensionless mass blocks (:meth:`sdsm.components.distributed.Distributed.blocks`)."""
-    cM = comp.coefficients(t, frozen=True)[0]
-    return sum(c * B for c, B in zip(cM, comp.blocks()[0]))
+    blocks = comp.blocks()[0]
+    cM = comp.coefficients(float(t), frozen=True)[: len(blocks)]  # cM + cG + cK + cF
+    return sum(c * B for c, B in zip(cM, blocks))
 
 
 def _half_waves(comp, q: np.ndarray) -> int:
