@@ -5,6 +5,7 @@ and `-o` creating a missing directory. Figures are inspected through the figures
 sdsm.batch.plot saves (their artists' data), values compared to 1e-12 relative unless said."""
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import h5py
@@ -214,11 +215,16 @@ def test_ride_markers_are_the_iso_18738_measures_of_the_drawn_signal(runs, figur
 
 def test_every_axis_of_a_result_plot_has_a_unit(runs, figures, tmp_path):
     plot_to(runs["axial"], tmp_path)
+    res = invoke("modes", ROOT / "cases" / "traction_elevator_axial.yaml", "-o",
+                 tmp_path / "m.h5")
+    assert res.exit_code == 0, res.output
+    plot_to(tmp_path / "m.h5", tmp_path)
+    assert {"axial_bodies.png", "m_modes.png", "m_mode_shapes.png"} <= set(figures)
     for name, fig in figures.items():
         for ax in fig.axes:
-            if ax.get_visible() and name != "axial_modes.png":
+            if ax.get_visible():
                 for label in (ax.get_xlabel(), ax.get_ylabel()):
-                    assert label.endswith("]") and " [" in label, (name, label)
+                    assert re.search(r" \[[^\]]+\]", label), (name, label)
 
 
 GRID_STUDY = """\

@@ -136,7 +136,7 @@ def plot_result(path: Path, *, directory: Path) -> list[Path]:
             ax.bar(k, freq)
             for kk, fr in zip(k, freq):
                 ax.annotate(f"{fr:.3g}", (kk, fr), ha="center", va="bottom", fontsize=8)
-            ax.set_xlabel("mode")
+            ax.set_xlabel("mode number [-]")
             ax.set_ylabel("frequency [Hz]")
             ax.set_title(f"{name}: natural frequencies at t = {f['modes'].attrs['time']:g} s")
             written.append(_save(fig, directory / f"{stem}_modes.png"))
