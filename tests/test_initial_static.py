@@ -17,7 +17,7 @@ def _case(initial: str, trials: int = 24):
     return sdsm.case_from_text(f"""
 name: sway_start
 laws:
-  sway: {{type: harmonic, amplitude: {A}, offset: {A}, frequency: {F}, phase: {-math.pi / 2}}}
+  sway: {{type: raised_cosine, amplitude: {A}, frequency: {F}}}
 components:
   - {{id: top, type: support}}
   - {{id: rope, type: string, length: {L}, linear_density: {RHO}, tension: {{type: constant, value: {T}}}, trials: {trials}}}
@@ -68,3 +68,34 @@ def test_initial_types_are_named_in_the_error():
                        r"'quasistatic' \(expected one of: static, quasi_static, rest, "
                        r"coordinates\)$"):
         _case("quasistatic")
+
+
+def test_raised_cosine_law_values_rates_and_acceleration():
+    """A (1 - cos w (t - t0)) + offset: value, rate, acceleration and jerk against the formula
+    to 1e-15 of their scales; from rest at t0 with acceleration A w^2."""
+    from sdsm.laws.factory import make_law
+    from sdsm.laws.specs import RaisedCosineLaw
+
+    spec = RaisedCosineLaw(type="raised_cosine", amplitude=0.02, frequency=0.5, offset=0.1,
+                           start_time=1.0)
+    law = make_law(spec, None)
+    w = 2 * math.pi * 0.5
+    t = np.linspace(0.0, 5.0, 41)
+    tau = t - 1.0
+    exact = (0.1 + 0.02 * (1 - np.cos(w * tau)), 0.02 * w * np.sin(w * tau),
+             0.02 * w**2 * np.cos(w * tau), -0.02 * w**3 * np.sin(w * tau))
+    got = law.rows(t)
+    for k, (g, e) in enumerate(zip(got, exact)):
+        assert np.abs(np.asarray(g) - e).max() <= 1e-15 * 0.02 * w**k * 10, k
+    p, v, a, _ = law.rows(1.0)
+    assert p == pytest.approx(0.1, abs=1e-17) and abs(v) < 1e-17
+    assert a == pytest.approx(0.02 * w**2, rel=1e-15)
+
+
+def test_a_frequency_below_zero_says_hz():
+    from sdsm.errors import CaseError
+
+    text = _case("static").text.replace("frequency: 0.5", "frequency: -3.14")
+    with pytest.raises(CaseError, match=r"^<string>:4: laws\.sway\.frequency: must be > 0 Hz "
+                       r"\(frequencies are in Hz, not rad/s\), got -3\.14$"):
+        sdsm.case_from_text(text)

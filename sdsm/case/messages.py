@@ -257,7 +257,9 @@ def _describe(r: _Record, data: Any, model: type[BaseModel],
         return r.path, f"required key '{disc}' missing{expected}"
     if t in _COMPARISONS:
         key, op = _COMPARISONS[t]
-        return r.path, f"must be {op} {_number(r.ctx.get(key))}{got}"
+        # a frequency given in rad/s is the commonest slip: say which unit is meant
+        hz = " Hz (frequencies are in Hz, not rad/s)" if _unit(model, r.loc) == " [Hz]" else ""
+        return r.path, f"must be {op} {_number(r.ctx.get(key))}{hz}{got}"
     if t == "finite_number":
         return r.path, f"must be a finite number{got}"
     if t == "multiple_of":

@@ -1,6 +1,7 @@
 """Build runtime laws from their case-file specs."""
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from sdsm.laws.base import Law
@@ -13,6 +14,7 @@ from sdsm.laws.specs import (
     JerkLimitedLaw,
     LinearLaw,
     PolynomialLaw,
+    RaisedCosineLaw,
     TabulatedLaw,
 )
 from sdsm.laws.tabulated import load_tabulated
@@ -50,6 +52,11 @@ def make_law(spec: object, base_dir: Path) -> Law:
     if isinstance(spec, HarmonicLaw):
         fields = ("amplitude", "frequency", "phase", "offset", "start_time", "ramp_time")
         return Harmonic(**{name: getattr(spec, name) for name in fields})
+    if isinstance(spec, RaisedCosineLaw):
+        # A (1 - cos w tau) = A + A sin(w tau - pi/2)
+        return Harmonic(amplitude=spec.amplitude, frequency=spec.frequency,
+                        phase=-0.5 * math.pi, offset=spec.offset + spec.amplitude,
+                        start_time=spec.start_time)
     if isinstance(spec, JerkLimitedLaw):
         return JerkLimitedProfile(
             distance=spec.distance,

@@ -71,6 +71,14 @@ class PolynomialLaw(_LawModel):
     start_time: FiniteFloat = Field(0.0, description="Time origin of the powers [s].")
 
 
+def representable_frequency(value: float) -> float:
+    """A frequency [Hz] whose law's jerk ``(2 pi f)^3`` is a float."""
+    if not _cube_finite(2.0 * math.pi * value):
+        raise ValueError("too high: the law's jerk (2 pi frequency)^3 would overflow; "
+                         f"expected at most {MAX_RATE / (2 * math.pi):.3g} Hz")
+    return value
+
+
 class HarmonicLaw(_LawModel):
     """Sinusoid offset + amplitude * r(t) * sin(2 pi frequency (t - start_time) + phase).
 
@@ -81,7 +89,7 @@ class HarmonicLaw(_LawModel):
 
     type: Literal["harmonic"] = Field("harmonic", description="Law type discriminator.")
     amplitude: FiniteFloat = Field(description="Amplitude [m].")
-    frequency: FiniteFloat = Field(gt=0.0, description="Frequency [Hz], > 0.")
+    frequency: FiniteFloat = Field(gt=0.0, description="Frequency [Hz], > 0 (not rad/s).")
     phase: FiniteFloat = Field(0.0, description="Phase at start_time [rad].")
     offset: FiniteFloat = Field(0.0, description="Mean position [m].")
     start_time: FiniteFloat = Field(0.0, description="Time origin of phase and ramp [s].")
@@ -93,10 +101,7 @@ class HarmonicLaw(_LawModel):
     @field_validator("frequency")
     @classmethod
     def _representable_frequency(cls, value: float) -> float:
-        if not _cube_finite(2.0 * math.pi * value):
-            raise ValueError("too high: the law's jerk (2 pi frequency)^3 would overflow; "
-                             f"expected at most {MAX_RATE / (2 * math.pi):.3g} Hz")
-        return value
+        return representable_frequency(value)
 
     @field_validator("ramp_time")
     @classmethod
@@ -132,6 +137,23 @@ class JerkLimitedLaw(_LawModel):
         return value
 
 
+class RaisedCosineLaw(_LawModel):
+    """offset + amplitude * (1 - cos(2 pi frequency (t - start_time))): from rest at start_time
+    with the acceleration amplitude (2 pi frequency)^2 at once (a sway or a start that is not
+    ramped); a harmonic with phase -pi/2 about offset + amplitude."""
+
+    type: Literal["raised_cosine"] = Field("raised_cosine", description="Law type discriminator.")
+    amplitude: FiniteFloat = Field(description="Amplitude A of A (1 - cos) [m].")
+    frequency: FiniteFloat = Field(gt=0.0, description="Frequency [Hz], > 0 (not rad/s).")
+    offset: FiniteFloat = Field(0.0, description="Position at start_time [m].")
+    start_time: FiniteFloat = Field(0.0, description="Time origin [s].")
+
+    @field_validator("frequency")
+    @classmethod
+    def _representable_frequency(cls, value: float) -> float:
+        return representable_frequency(value)
+
+
 class TabulatedLaw(_LawModel):
     """Position samples (time, value) read from a CSV file, interpolated by a quintic spline.
 
@@ -158,7 +180,8 @@ class TabulatedLaw(_LawModel):
 
 
 LawSpec = Annotated[
-    Union[ConstantLaw, LinearLaw, PolynomialLaw, HarmonicLaw, JerkLimitedLaw, TabulatedLaw],
+    Union[ConstantLaw, LinearLaw, PolynomialLaw, HarmonicLaw, RaisedCosineLaw, JerkLimitedLaw,
+          TabulatedLaw],
     Field(discriminator="type"),
 ]
 """Any motion law of a case file, selected by its ``type`` key."""
