@@ -65,7 +65,7 @@ TOP_KEYS = (
     "actuators, initial, solver, output, modes, results"
 )
 COMPONENT_TYPES = "string, rod, beam, point_mass, rigid_body, support, spring, damper, sheave"
-LAW_TYPES = "constant, linear, polynomial, harmonic, jerk_limited, tabulated"
+LAW_TYPES = "constant, linear, polynomial, harmonic, raised_cosine, jerk_limited, tabulated"
 
 
 def mutate(old: str, new: str) -> str:

@@ -24,7 +24,8 @@ def torque_driven(text, torque):
     if "excitations:" in text:
         text = text.replace("{type: rotation, sheave: sheave, angle: 0.0}",
                             f"{{type: torque, sheave: sheave, torque: {torque}}}")
-        text = text.replace("initial: {type: static}", "initial: {type: rest}")
+        for start in ("static", "quasi_static"):
+            text = text.replace(f"initial: {{type: {start}}}", "initial: {type: rest}")
     else:
         text = text.replace("solver:", "excitations:\n  - {type: torque, sheave: sheave, torque: "
                             f"{torque}}}\ninitial: {{type: rest}}\nsolver:")
