@@ -50,8 +50,11 @@ components:
     id: hoist
     description: Hoist ropes (4 x 10 mm) as one tensioned beam, x from the sheave downward.
     length: {offset: 10.0, terms: [{law: travel}]}
-    linear_density: 1.6
-    bending_stiffness: 20.0
+    rope_set:   # 4 x 10 mm steel wire ropes, 0.40 kg/m each (a steel-core rope; a 6x7 fibre-core
+                # one weighs 0.345 kg/m: 34.5 kg/100 m, API Spec 9A / ISO 2408 Table C.1)
+                # EI 5 N m^2 each (a few per cent of the solid-section value)
+                # totals 1.6 kg/m and EI = 20 N m^2
+      {count: 4, diameter: 0.010, linear_density_per_rope: 0.4, bending_stiffness_per_rope: 5.0}
     tension: {type: gravity, end_mass: car}
     orientation: down
     trials: 6

@@ -21,9 +21,10 @@
 # point mass; 6 internal terms per rope (coarse, enough for the car bounce and the first rope
 # modes); rtol 1e-6 and a coarse atol 1e-6 to keep the run short (about 5 s; travel_axial.yaml shows that atol 1e-6 can leave errors of order 100 N in tension right after the jerk switches: use 1e-7 for design numbers).
 #
-# Values (typical, not from one specific source): hoist rope 4 x 10 mm (1.6 kg/m,
-# EA = 2.4e7 N), compensating rope 1.6 kg/m, EA = 2.0e7 N; car plus load 1500 kg; tension
-# weight 400 kg; small distributed damping 10 N s/m^2.
+# Values (typical, not from one specific source): hoist ropes and compensating ropes each a
+# set of 4 x 10 mm (1.6 kg/m; EA = 2.4e7 N and 2.0e7 N in total, see the rope_set
+# comments); car plus load 1500 kg; tension weight 400 kg; small distributed damping
+# 10 N s/m^2.
 schema_version: 1
 name: car_compensated_axial
 description: >-
@@ -44,10 +45,13 @@ laws:
 components:
   - type: rod
     id: hoist
-    description: Hoist rope, x from the drive downward.
+    description: Hoist ropes (4 x 10 mm) as one rope set, x from the drive downward.
     length: {offset: 10.0, terms: [{law: travel}]}
-    linear_density: 1.6
-    axial_stiffness: 2.4e7
+    rope_set:   # 4 x 10 mm steel wire ropes, 0.40 kg/m each (a steel-core rope; a 6x7 fibre-core
+                # one weighs 0.345 kg/m: 34.5 kg/100 m, API Spec 9A / ISO 2408 Table C.1)
+                # EA 6e6 N each (metallic area about 50 mm^2, rope modulus about 1.2e11 Pa)
+                # totals 1.6 kg/m and EA = 2.4e7 N
+      {count: 4, diameter: 0.010, linear_density_per_rope: 0.4, axial_stiffness_per_rope: 6.0e6}
     damping: 10.0
     orientation: down
     trials: 6
@@ -57,10 +61,13 @@ components:
     mass: 1500.0
   - type: rod
     id: comp
-    description: Compensating rope, x from the pit sheave upward.
+    description: Compensating ropes (4 x 10 mm) as one rope set, x from the pit sheave upward.
     length: {offset: 40.0, terms: [{law: travel, scale: -1.0}]}
-    linear_density: 1.6
-    axial_stiffness: 2.0e7
+    rope_set:   # 4 x 10 mm steel wire ropes, 0.40 kg/m each (a steel-core rope; a 6x7 fibre-core
+                # one weighs 0.345 kg/m: 34.5 kg/100 m, API Spec 9A / ISO 2408 Table C.1)
+                # EA 5e6 N each (a compensating rope, less stiff)
+                # totals 1.6 kg/m and EA = 2.0e7 N
+      {count: 4, diameter: 0.010, linear_density_per_rope: 0.4, axial_stiffness_per_rope: 5.0e6}
     damping: 10.0
     orientation: up
     trials: 6

@@ -15,9 +15,9 @@
 # the lateral natural frequencies of the frozen system; the time run starts from a small
 # pluck of the first sine term (5 cm at mid-span) and is a free, undamped vibration.
 #
-# The rope: five 12 mm steel wire hoist ropes in parallel (1:1 roping), lumped into one
-# equivalent rope. A 12 mm eight-strand rope weighs about 0.5 kg/m, so rho = 5 x 0.5 =
-# 2.5 kg/m (typical catalogue value, not from one specific source).
+# The rope: a set of six 11 mm steel wire hoist ropes in parallel (1:1 roping), modelled as
+# one rope with the set's totals. An 11 mm six- or eight-strand fibre-core rope weighs about
+# 0.417 kg/m (41.7 kg/100 m, API Spec 9A / ISO 2408 Table C.1), so rho = 6 x 0.4167 = 2.5 kg/m.
 # The car: empty car plus a part load, 2000 kg in total (typical value).
 # The guide: roller guide shoes, an effective lateral stiffness of 5e4 N/m (typical range
 # 1e4 - 1e5 N/m).
@@ -29,16 +29,18 @@ description: >-
   own weight) with the car at its lower end restrained laterally by a guide spring; fixed top.
   For lateral modal analysis against the exact Bessel-function solution (README, The method §7.2).
   Parameter values are typical high-rise traction elevator data, not from one specific source:
-  five 12 mm steel wire ropes of about 0.5 kg/m each lumped into one rope of 2.5 kg/m, car plus
+  six 11 mm steel wire ropes of 0.4167 kg/m each (a rope set, 2.5 kg/m in total), car plus
   load 2000 kg, guide shoe stiffness 5e4 N/m, rope length 250 m; of the same kind as the
   elevator cable-car examples of Zhu and Ren (2013), J. Vib. Acoust. 135(5), Part II.
 gravity: 9.81
 components:
   - type: string
     id: hoist
-    description: Equivalent hoist rope (5 x 12 mm), x from the sheave downward.
+    description: Hoist ropes (6 x 11 mm) as one rope set, x from the sheave downward.
     length: 250.0
-    linear_density: 2.5
+    rope_set:   # 6 x 11 mm steel wire ropes: 0.4167 kg/m each (41.7 kg/100 m, API Spec 9A /
+                # ISO 2408 Table C.1, 11 mm); totals 2.5 kg/m
+      {count: 6, diameter: 0.011, linear_density_per_rope: 0.4166666666666667}
     orientation: down
     tension: {type: gravity, end_mass: car}
     trials: 20

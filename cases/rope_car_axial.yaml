@@ -15,9 +15,10 @@
 # The run stays at that equilibrium; `sdsm modes` gives the axial frequencies, the roots of
 # (b l) tan(b l) = rho l / m (README, The method §7.1; sdsm.reference.rod_end_mass_frequencies).
 #
-# The rope: five 12 mm steel wire hoist ropes in parallel (1:1 roping): rho = 5 x 0.5 kg/m and
-# EA = 5 x 8e6 N (metallic area about 80 mm^2 per rope, rope modulus about 1e11 Pa: typical
-# catalogue values, not from one specific source). The car: 2000 kg with its load.
+# The rope: a set of six 11 mm steel wire hoist ropes in parallel (1:1 roping): rho =
+# 6 x 0.4167 kg/m (41.7 kg/100 m at 11 mm, API Spec 9A / ISO 2408 Table C.1) and EA =
+# 6 x 6.667e6 N (metallic area about 67 mm^2 per rope, rope modulus about 1e11 Pa: typical
+# values, not from one specific source). The car: 2000 kg with its load.
 # The length: 250 m. The first axial frequency is then about 1.35 Hz, the "bounce" of a car
 # at the bottom of a high-rise shaft.
 schema_version: 1
@@ -26,17 +27,21 @@ description: >-
   Hoist rope as a fixed-top rod (static stretch included) with the car hanging at its lower end;
   axial modes and the static stretch and tension against the exact solutions (README, The method §7.1; 5).
   Parameter values are typical high-rise traction elevator data, not from one specific source:
-  five 12 mm steel wire ropes lumped into one rope with linear density 2.5 kg/m and axial
-  stiffness EA = 4e7 N (5 x 8e6 N), car plus load 2000 kg, rope length 250 m; of the same kind
+  six 11 mm steel wire ropes (a rope set) with linear density 2.5 kg/m and axial stiffness
+  EA = 4e7 N in total (6 x 0.4167 kg/m, 6 x 6.667e6 N), car plus load 2000 kg, rope length
+  250 m; of the same kind
   as the elevator cable-car examples of Zhu and Ren (2013), J. Vib. Acoust. 135(5), Part II.
 gravity: 9.81
 components:
   - type: rod
     id: hoist
-    description: Equivalent hoist rope (5 x 12 mm), x from the sheave downward.
+    description: Hoist ropes (6 x 11 mm) as one rope set, x from the sheave downward.
     length: 250.0
-    linear_density: 2.5
-    axial_stiffness: 4.0e7
+    rope_set:   # 6 x 11 mm steel wire ropes: 0.4167 kg/m each (41.7 kg/100 m, API Spec 9A /
+                # ISO 2408 Table C.1, 11 mm); EA 6.667e6 N each (metallic area about 67 mm^2,
+                # rope modulus about 1e11 Pa); totals 2.5 kg/m and 4e7 N
+      {count: 6, diameter: 0.011, linear_density_per_rope: 0.4166666666666667,
+       axial_stiffness_per_rope: 6666666.666666667}
     orientation: down
     trials: 10
   - type: point_mass

@@ -39,8 +39,9 @@
 # car and counterweight are point masses; 6 internal terms per rope (coarse); Radau with rtol
 # 1e-6 and a coarse atol 1e-6 to keep the run short (see travel_axial.yaml on atol).
 #
-# Values (typical, not from one specific source): ropes 4 x 10 mm lumped into one rope per
-# side (1.6 kg/m, EA = 2.4e7 N), compensating ropes 1.6 kg/m, EA = 2.0e7 N; car plus load
+# Values (typical, not from one specific source): hoist ropes a set of 4 x 10 mm per side
+# (1.6 kg/m, EA = 2.4e7 N, minimum breaking load 4 x 60 kN in total), compensating ropes a set
+# of 4 x 10 mm (1.6 kg/m, EA = 2.0e7 N); see the rope_set comments; car plus load
 # 1500 kg, counterweight 1700 kg (car plus about 40 % of a 500 kg load); traction sheave
 # radius 0.32 m, inertia 50 kg m^2; pit sheave radius 0.3 m, inertia 8 kg m^2, 60 kg; tension
 # weight 600 kg; distributed damping 10 N s/m^2.
@@ -72,8 +73,13 @@ components:
     id: hoist_car
     description: Hoist ropes on the car side, x from the sheave downward.
     length: {offset: 8.0, terms: [{law: travel}]}
-    linear_density: 1.6
-    axial_stiffness: 2.4e7
+    rope_set:   # 4 x 10 mm steel wire ropes, 0.40 kg/m each (a steel-core rope; a 6x7 fibre-core
+                # one weighs 0.345 kg/m: 34.5 kg/100 m, API Spec 9A / ISO 2408 Table C.1)
+                # EA 6e6 N each (metallic area about 50 mm^2, rope modulus about 1.2e11 Pa)
+                # MBL 60 kN each (58.8 kN for 10 mm grade 1770, API Spec 9A Table C.1)
+                # totals 1.6 kg/m, EA = 2.4e7 N, MBL 2.4e5 N
+      {count: 4, diameter: 0.010, linear_density_per_rope: 0.4, axial_stiffness_per_rope: 6.0e6,
+       minimum_breaking_load_per_rope: 6.0e4}
     damping: 10.0
     orientation: down
     trials: 6
@@ -81,8 +87,13 @@ components:
     id: hoist_cw
     description: Hoist ropes on the counterweight side, x from the sheave downward.
     length: {offset: 32.0, terms: [{law: travel, scale: -1.0}]}
-    linear_density: 1.6
-    axial_stiffness: 2.4e7
+    rope_set:   # 4 x 10 mm steel wire ropes, 0.40 kg/m each (a steel-core rope; a 6x7 fibre-core
+                # one weighs 0.345 kg/m: 34.5 kg/100 m, API Spec 9A / ISO 2408 Table C.1)
+                # EA 6e6 N each (metallic area about 50 mm^2, rope modulus about 1.2e11 Pa)
+                # MBL 60 kN each (58.8 kN for 10 mm grade 1770, API Spec 9A Table C.1)
+                # totals 1.6 kg/m, EA = 2.4e7 N, MBL 2.4e5 N
+      {count: 4, diameter: 0.010, linear_density_per_rope: 0.4, axial_stiffness_per_rope: 6.0e6,
+       minimum_breaking_load_per_rope: 6.0e4}
     damping: 10.0
     orientation: down
     trials: 6
@@ -92,8 +103,11 @@ components:
     id: comp_car
     description: Compensating rope below the car, x from the pit sheave upward.
     length: {offset: 36.0, terms: [{law: travel, scale: -1.0}]}
-    linear_density: 1.6
-    axial_stiffness: 2.0e7
+    rope_set:   # 4 x 10 mm steel wire ropes, 0.40 kg/m each (a steel-core rope; a 6x7 fibre-core
+                # one weighs 0.345 kg/m: 34.5 kg/100 m, API Spec 9A / ISO 2408 Table C.1)
+                # EA 5e6 N each (a compensating rope, less stiff)
+                # totals 1.6 kg/m and EA = 2.0e7 N
+      {count: 4, diameter: 0.010, linear_density_per_rope: 0.4, axial_stiffness_per_rope: 5.0e6}
     damping: 10.0
     orientation: up
     trials: 6
@@ -101,8 +115,11 @@ components:
     id: comp_cw
     description: Compensating rope below the counterweight, x from the pit sheave upward.
     length: {offset: 4.0, terms: [{law: travel}]}
-    linear_density: 1.6
-    axial_stiffness: 2.0e7
+    rope_set:   # 4 x 10 mm steel wire ropes, 0.40 kg/m each (a steel-core rope; a 6x7 fibre-core
+                # one weighs 0.345 kg/m: 34.5 kg/100 m, API Spec 9A / ISO 2408 Table C.1)
+                # EA 5e6 N each (a compensating rope, less stiff)
+                # totals 1.6 kg/m and EA = 2.0e7 N
+      {count: 4, diameter: 0.010, linear_density_per_rope: 0.4, axial_stiffness_per_rope: 5.0e6}
     damping: 10.0
     orientation: up
     trials: 6
@@ -141,7 +158,7 @@ results:
     - {sheave: traction, wrap_angle: 3.14159, groove: {type: undercut, angle: 1.745, seat_angle: 0.524},
        stalled: {counterweight: cw, masses: {car: 1100.0}}}
   safety:
-    hoist_car: {minimum_breaking_load: 2.4e5, required_factor: 12}
-    hoist_cw: {minimum_breaking_load: 2.4e5, required_factor: 12}
+    hoist_car: {required_factor: 12}   # breaking load: the rope set's, 4 x 60 kN
+    hoist_cw: {required_factor: 12}
   fatigue: {positions: [0.5]}
   ride: {car: car}

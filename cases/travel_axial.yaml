@@ -28,8 +28,8 @@
 # about 9 s and agrees with the 1e-9 run to 0.05 N in tension and 3e-5 m/s^2 in car
 # acceleration; atol 1e-6 is too loose (errors of 100 N around the departure).
 #
-# Values (typical, not from one specific source): five 12 mm steel wire ropes lumped into one
-# rope with 2.5 kg/m and EA = 5 x 8e6 N = 4e7 N; a small distributed damping of 10 N s/m^2
+# Values (typical, not from one specific source): a set of six 11 mm steel wire ropes,
+# 2.5 kg/m and EA = 6 x 6.667e6 N = 4e7 N in total (see the rope_set comment); a small distributed damping of 10 N s/m^2
 # (about 2 % of critical for the car bounce at 250 m, less on the short rope); car plus load
 # 2000 kg; rated speed 5 m/s, acceleration 1 m/s^2, jerk 1.5 m/s^3.
 schema_version: 1
@@ -39,7 +39,7 @@ description: >-
   1 m/s^2, 1.5 m/s^3): axial vibration of the lengthening hoist rope (rod with static stretch,
   10 m to 250 m) and the car; rope tension and car acceleration during start, cruise and stop.
   Parameter values are typical high-rise traction elevator data, not from one specific source:
-  five 12 mm steel wire ropes lumped into one rope of 2.5 kg/m and EA = 4e7 N, car plus load
+  six 11 mm steel wire ropes (a rope set, 2.5 kg/m and EA = 4e7 N in total), car plus load
   2000 kg; of the same kind as the elevator cable-car examples of Zhu and Ren (2013), J. Vib.
   Acoust. 135(5), Part II.
 gravity: 9.81
@@ -55,11 +55,14 @@ laws:
 components:
   - type: rod
     id: hoist
-    description: Equivalent hoist rope (5 x 12 mm), x from the sheave downward.
+    description: Hoist ropes (6 x 11 mm) as one rope set, x from the sheave downward.
     length: {offset: 250.0, terms: [{law: height, scale: -1.0}]}
     material_speed: length_rate
-    linear_density: 2.5
-    axial_stiffness: 4.0e7
+    rope_set:   # 6 x 11 mm steel wire ropes: 0.4167 kg/m each (41.7 kg/100 m, API Spec 9A /
+                # ISO 2408 Table C.1, 11 mm); EA 6.667e6 N each (metallic area about 67 mm^2,
+                # rope modulus about 1e11 Pa); totals 2.5 kg/m and 4e7 N
+      {count: 6, diameter: 0.011, linear_density_per_rope: 0.4166666666666667,
+       axial_stiffness_per_rope: 6666666.666666667}
     damping: 10.0
     orientation: down
     trials: 10

@@ -33,8 +33,8 @@
 # moves with the sway; the car is a point mass (the two guide shoes act in parallel, so only
 # their sum matters here); the rope's bending stiffness is neglected (string).
 #
-# Values (typical, not from one specific source): five 12 mm steel wire ropes of about
-# 0.5 kg/m each lumped into one rope of 2.5 kg/m; car plus load 2000 kg; two roller guide shoe
+# Values (typical, not from one specific source): a set of six 11 mm steel wire ropes of
+# 0.4167 kg/m each, 2.5 kg/m in total (see the rope_set comment); car plus load 2000 kg; two roller guide shoe
 # sets of 2.5e4 N/m each (5e4 N/m together); guide damping 2e3 N s/m (about 10 % of critical
 # for the car on its guides); rated speed 5 m/s, acceleration 1 m/s^2, jerk 1.5 m/s^3; building
 # sway period 6 s, amplitude 0.1 m at the machine room (moderate wind on a ~250 m tower).
@@ -45,8 +45,8 @@ description: >-
   1 m/s^2, 1.5 m/s^3): lateral vibration of the lengthening hoist rope (string, 10 m to 250 m)
   and the guided car, excited by building sway at the machine room (6 s period, 0.1 m amplitude,
   smoothly ramped in). Parameter values are typical high-rise traction elevator data, not from
-  one specific source: five 12 mm steel wire ropes of about 0.5 kg/m lumped into one rope of
-  2.5 kg/m, car plus load 2000 kg, guide shoe stiffness 2 x 2.5e4 N/m, guide damping 2e3 N s/m;
+  one specific source: six 11 mm steel wire ropes of 0.4167 kg/m each (a rope set, 2.5 kg/m
+  in total), car plus load 2000 kg, guide shoe stiffness 2 x 2.5e4 N/m, guide damping 2e3 N s/m;
   of the same kind as the elevator cable-car examples of Zhu and Ren (2013), J. Vib. Acoust.
   135(5), Part II.
 gravity: 9.81
@@ -71,10 +71,12 @@ components:
     description: Traction sheave in the machine room, moving with the building.
   - type: string
     id: hoist
-    description: Equivalent hoist rope (5 x 12 mm), x from the sheave downward.
+    description: Hoist ropes (6 x 11 mm) as one rope set, x from the sheave downward.
     length: {offset: 250.0, terms: [{law: height, scale: -1.0}]}
     material_speed: length_rate
-    linear_density: 2.5
+    rope_set:   # 6 x 11 mm steel wire ropes: 0.4167 kg/m each (41.7 kg/100 m, API Spec 9A /
+                # ISO 2408 Table C.1, 11 mm); totals 2.5 kg/m
+      {count: 6, diameter: 0.011, linear_density_per_rope: 0.4166666666666667}
     orientation: down
     tension: {type: gravity, end_mass: car}
     trials: 12

@@ -159,7 +159,8 @@ BAD = [
     ),
     pytest.param(
         "    linear_density: 1.0\n", "",
-        "case.yaml:7: components.hoist.linear_density: required key missing",
+        "case.yaml:7: components.hoist.linear_density: required key missing "
+        "(or give rope_set with linear_density_per_rope)",
         id="missing-key-points-at-parent",
     ),
     pytest.param(

@@ -118,7 +118,8 @@ def test_travel_lateral_summary_equals_the_result():
     assert np.max(rel[:, 0]) < 1e-12 < 0.05 < np.max(np.abs(fields["displacement"][:, 0]))
     assert [line.quantity for line in summary.lines] == [
         SWAY, "peak car acceleration, lateral"] + [
-        "min end tension", "max end tension"] * 2 + ["min tension along the rope"]
+        "min end tension", "max end tension"] * 2 + [
+        "min tension along the rope", "max tension per rope"]  # hoist: a set of 6 ropes
     assert summary.failures == ()
 
 

@@ -740,11 +740,15 @@ def _engineering_problem(quantity: str, case, components) -> str | None:
             return f"no traction check of '{target}' (checked: {', '.join(sheaves)})"
         return None
     if name == "min_safety_factor":
-        if not res.safety:
+        from sdsm.case.results import rope_limit
+
+        rated = [c.id for c in case.components
+                 if c.type in ("string", "rod", "beam") and rope_limit(case, c) is not None]
+        if not rated:
             return (f"{quantity} needs results.safety in the base case (the ropes' minimum "
-                    "breaking loads)")
-        if target and target not in res.safety:
-            return f"no minimum breaking load for '{target}' (given: {', '.join(res.safety)})"
+                    "breaking loads) or a rope set with minimum_breaking_load_per_rope")
+        if target and target not in rated:
+            return f"no minimum breaking load for '{target}' (given: {', '.join(rated)})"
         return None
     if target and target not in components:
         return (f"no rope '{target}' in the base case (ropes: "

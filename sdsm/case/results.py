@@ -8,6 +8,7 @@
            seat_angle: 0.524}, stalled: {counterweight: cw, masses: {car: 1100}}}
       safety:                           # per rope: minimum breaking load [N]
         hoist_car: {minimum_breaking_load: 1.6e5, required_factor: 12}
+        hoist_cw: {required_factor: 12}   # a rope set with minimum_breaking_load_per_rope
       fatigue: {positions: [0.5]}       # rainflow tables at these xi besides the two ends
       ride: {car: car}                  # ISO 18738-1 measures of the car
 
@@ -20,6 +21,7 @@ joins, a stalled car whose tensions follow statically) are checked with the rest
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -97,8 +99,10 @@ class TractionSpec(_Model):
 class RopeSafetySpec(_Model):
     """Rope safety: the minimum breaking load and, optionally, the safety factor required."""
 
-    minimum_breaking_load: _Positive = Field(
-        description="Minimum breaking load of the rope (all its strands together) [N], > 0.")
+    minimum_breaking_load: _Positive | None = Field(
+        None, description="Minimum breaking load of the rope (all its strands together; of a "
+        "rope set, all its ropes) [N], > 0; leave it out for a rope set that gives "
+        "minimum_breaking_load_per_rope.")
     required_factor: _Positive | None = Field(
         None, description="Safety factor required [-] (EN 81-20: 12 with three or more ropes, "
         "16 with two); a run falling below it is flagged.")
@@ -147,6 +151,38 @@ class Results(_Model):
         {}, description="Per rope id: minimum breaking load [N] and required safety factor.")
     fatigue: FatigueSpec = Field(FatigueSpec(), description="Rainflow tables of the tensions.")
     ride: RideSpec | None = Field(None, description="Ride quality of a car (ISO 18738-1).")
+
+
+@dataclass(frozen=True)
+class RopeLimit:
+    """The breaking load of a rope and the safety factor it needs: ``minimum_breaking_load``
+    [N] of the whole component, ``count`` [-] ropes sharing its tension (1 without a rope set),
+    ``required_factor`` [-] or None."""
+
+    minimum_breaking_load: float
+    count: int
+    required_factor: float | None
+
+    @property
+    def per_rope(self) -> float:
+        """Minimum breaking load of one rope [N]."""
+        return self.minimum_breaking_load / self.count
+
+
+def rope_limit(case, comp) -> RopeLimit | None:
+    """The :class:`RopeLimit` of the rope ``comp``: its minimum breaking load from its rope set
+    (``count`` times the per-rope value) or from ``results.safety``, or None when neither gives
+    one (no safety factor is then computed)."""
+    spec = case.results.safety.get(comp.id)
+    rs = getattr(comp, "rope_set", None)
+    count = 1 if rs is None else rs.count
+    if rs is not None and rs.minimum_breaking_load_per_rope is not None:
+        mbl = count * rs.minimum_breaking_load_per_rope
+    elif spec is not None and spec.minimum_breaking_load is not None:
+        mbl = spec.minimum_breaking_load
+    else:
+        return None
+    return RopeLimit(float(mbl), count, None if spec is None else spec.required_factor)
 
 
 def tangent_rope_ends(case, sheave_id: str):
@@ -248,12 +284,23 @@ def results_errors(case, by_id: dict):
             yield where, message
         if spec.stalled is not None:
             yield from _stalled_errors(case, by_id, spec, ("results", "traction", i, "stalled"))
-    for rope in res.safety:
+    for rope, spec in res.safety.items():
         comp = by_id.get(rope)
         if not is_distributed(comp) or (comp.type == "beam" and comp.tension is None):
             ropes = sorted(c.id for c in case.components if is_distributed(c))
             yield ("results", "safety", rope), (f"'{rope}' is not a rope (ropes: "
                                                 f"{', '.join(ropes) or 'none'})")
+            continue
+        rs = comp.rope_set
+        per_rope = rs is not None and rs.minimum_breaking_load_per_rope is not None
+        if per_rope and spec.minimum_breaking_load is not None:
+            yield ("results", "safety", rope, "minimum_breaking_load"), (
+                f"'{rope}' is a rope set with minimum_breaking_load_per_rope: give the "
+                "breaking load there or here, not both")
+        elif not per_rope and spec.minimum_breaking_load is None:
+            yield ("results", "safety", rope, "minimum_breaking_load"), (
+                "required key missing (or give the rope set's "
+                "minimum_breaking_load_per_rope)")
     if res.ride is not None:
         if not is_body(by_id.get(res.ride.car)):
             yield ("results", "ride", "car"), f"'{res.ride.car}' is not a point mass or rigid body id"

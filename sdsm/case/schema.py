@@ -114,6 +114,66 @@ Tension = Annotated[
 ]
 
 
+# --------------------------------------------------------------------------- rope sets
+STEEL_ROPE_DENSITY = 0.36e4
+"""Linear density of a steel wire rope per square of its nominal diameter [kg/m^3] (0.36 kg/m
+per cm^2 of d^2), for the plausibility of a rope set's diameter.
+
+Tables of approximate nominal length mass give ``rho / d^2`` of 0.34 to 0.36 kg/(m cm^2) for
+six- and eight-strand ropes with a fibre core, the usual lift ropes (e.g. API Spec 9A / ISO 2408
+Table C.1, class 6x7 fibre core: 34.5 kg/100 m at 10 mm, 88.3 kg/100 m at 16 mm; ISO 4344 and
+the lift-rope catalogues, e.g. PFEIFER DRAKO "Steel Wire Ropes in Elevators", list 8x19 Seale
+fibre-core lift ropes close to these), and about 0.40 with a steel core. A rope set whose
+per-rope density differs from ``STEEL_ROPE_DENSITY d^2`` by more than :data:`ROPE_DENSITY_FACTOR`
+is refused: the diameter or the density is then in the wrong unit (mm for m, g for kg) or
+belongs to another rope (a total given as a per-rope value)."""
+ROPE_DENSITY_FACTOR = 3.0
+"""Largest ratio [-] between a rope set's per-rope density and ``STEEL_ROPE_DENSITY d^2``."""
+
+
+class RopeSet(_Model):
+    """A set of ``count`` identical ropes acting as one component (1:1 roping: all ropes
+    between the same two points, equally tensioned).
+
+    The model uses the set's totals: linear density, axial stiffness and bending stiffness
+    ``count`` times the per-rope values (the ropes stretch together and bend independently, each
+    about its own axis, so their ``EI`` add), and a minimum breaking load ``count`` times the
+    per-rope one. Each rope carries ``1 / count`` of the component's tension, so its safety
+    factor ``MBL_rope / (P_max / count)`` equals the set's ``MBL_set / P_max``; the result and
+    the run summary report the per-rope tension and this factor. Give either the rope set or
+    the component's own totals (`linear_density`, `axial_stiffness`, `bending_stiffness`), and
+    the breaking load here or in `results.safety`, not both."""
+
+    count: Count = Field(ge=1, le=100, description="Number of ropes in the set [-].")
+    diameter: Positive = Field(
+        description="Nominal diameter d of one rope [m] (checked against the per-rope density: "
+        "a steel wire rope weighs about 0.36 kg/m per cm^2 of d^2, a factor 3 either way is "
+        "accepted).")
+    linear_density_per_rope: Positive = Field(description="Mass per unit length of one rope "
+                                              "[kg/m].")
+    axial_stiffness_per_rope: Positive | None = Field(
+        None, description="Axial stiffness EA of one rope [N] (rods: required).")
+    bending_stiffness_per_rope: Positive | None = Field(
+        None, description="Bending stiffness EI of one rope [N m^2] (beams: required).")
+    minimum_breaking_load_per_rope: Positive | None = Field(
+        None, description="Minimum breaking load of one rope [N]; given, the safety factor per "
+        "rope is reported (`results.safety` may add the required factor).")
+
+
+def rope_set_totals(comp) -> dict[str, float]:
+    """The totals of ``comp``'s rope set (``{}`` without one): ``linear_density``,
+    ``axial_stiffness``, ``bending_stiffness``, ``minimum_breaking_load``, each ``count``
+    times the per-rope value given."""
+    rs = getattr(comp, "rope_set", None)
+    if rs is None:
+        return {}
+    per = {"linear_density": rs.linear_density_per_rope,
+           "axial_stiffness": rs.axial_stiffness_per_rope,
+           "bending_stiffness": rs.bending_stiffness_per_rope,
+           "minimum_breaking_load": rs.minimum_breaking_load_per_rope}
+    return {k: rs.count * v for k, v in per.items() if v is not None}
+
+
 # --------------------------------------------------------------------------- components
 class _Distributed(_Model):
     id: Id = Field(description="Unique component id.")
@@ -127,7 +187,12 @@ class _Distributed(_Model):
         "attached to the material, v = dl/dt), `zero` (stationary material, a guide rope), or "
         "the rate of an affine combination of position laws (a belt).",
     )
-    linear_density: Positive = Field(description="Mass per unit length rho [kg/m].")
+    linear_density: Positive | None = Field(
+        None, description="Mass per unit length rho [kg/m]; required unless `rope_set` gives "
+        "it.")
+    rope_set: RopeSet | None = Field(
+        None, description="The component as a set of identical ropes (per-rope values; the "
+        "model uses the totals): give it instead of the totals.")
     damping: NonNegative = Field(
         0.0, description="Distributed viscous damping c [N s/m^2] on the material velocity."
     )
@@ -154,6 +219,17 @@ class _Distributed(_Model):
         "(clamped for a beam) and the end displacement (and slope) are sums over the terms.",
     )
 
+    @model_validator(mode="after")
+    def _rope_set_totals(self):
+        """Fill the totals a rope set gives (``count`` times the per-rope values) into the
+        fields left out, so every reader of the component sees the model's totals; a total
+        given besides the set is kept as given (and refused by :func:`rope_set_errors`, which
+        tells them apart by ``model_fields_set``)."""
+        for key, value in rope_set_totals(self).items():
+            if key in type(self).model_fields and getattr(self, key) is None:
+                object.__setattr__(self, key, value)
+        return self
+
 
 class StringComponent(_Distributed):
     """A taut string (lateral motion; the tension carries the load)."""
@@ -166,7 +242,8 @@ class RodComponent(_Distributed):
     """An elastic rod (axial motion; static stretch included, axial force `EA u_x`)."""
 
     type: Literal["rod"] = Field(description="Component type.")
-    axial_stiffness: Positive = Field(description="Axial stiffness EA [N].")
+    axial_stiffness: Positive | None = Field(
+        None, description="Axial stiffness EA [N]; required unless `rope_set` gives it.")
 
 
 class BeamComponent(_Distributed):
@@ -187,7 +264,8 @@ class BeamComponent(_Distributed):
     """
 
     type: Literal["beam"] = Field(description="Component type.")
-    bending_stiffness: Positive = Field(description="Bending stiffness EI [N m^2].")
+    bending_stiffness: Positive | None = Field(
+        None, description="Bending stiffness EI [N m^2]; required unless `rope_set` gives it.")
     tension: Tension | None = Field(
         None, description="How the tension P(x, t) is obtained; omitted: no tension (P = 0)."
     )
@@ -715,6 +793,7 @@ def reference_errors(case: Case):
     for i, comp in enumerate(case.components):
         base = ("components", i)
         if isinstance(comp, DISTRIBUTED):
+            yield from rope_set_errors(comp, base)
             yield from law_errors(comp.length, base + ("length",))
             if isinstance(comp.material_speed, Affine):
                 yield from law_errors(comp.material_speed, base + ("material_speed",))
@@ -793,6 +872,50 @@ def reference_errors(case: Case):
                 yield ("initial", "internal", name), (
                     f"{len(amps)} amplitudes given but '{name}' has {comp.trials} trials"
                 )
+
+
+_NEEDS = {"string": ("linear_density",), "rod": ("linear_density", "axial_stiffness"),
+          "beam": ("linear_density", "bending_stiffness")}
+_WHAT = {"linear_density": "the linear density [kg/m]", "axial_stiffness": "the axial stiffness "
+         "EA [N]", "bending_stiffness": "the bending stiffness EI [N m^2]"}
+
+
+def rope_set_errors(comp, base: tuple):
+    """Yield ``(key_path, message)`` for a distributed component's totals and rope set: each
+    total the component type needs given exactly once (as the total or per rope in
+    ``rope_set``), no per-rope value the type does not use, and a diameter that fits the
+    per-rope density within :data:`ROPE_DENSITY_FACTOR` (:data:`STEEL_ROPE_DENSITY`)."""
+    rs = comp.rope_set
+    needs = _NEEDS[comp.type]
+    for key in needs:
+        per = f"{key}_per_rope"
+        if rs is None:
+            if getattr(comp, key) is None:
+                yield base + (key,), f"required key missing (or give rope_set with {per})"
+        elif key in comp.model_fields_set:
+            yield base + ("rope_set",), (f"gives {key} per rope besides the component's "
+                                         f"{key}: give the total or the rope set, not both")
+        elif getattr(rs, per) is None:
+            yield base + ("rope_set", per), (f"required key missing: a {comp.type} needs "
+                                             f"{_WHAT[key]} of one rope")
+    if rs is None:
+        return
+    for key in ("axial_stiffness", "bending_stiffness"):
+        per = f"{key}_per_rope"
+        if key not in needs and getattr(rs, per) is not None:
+            yield base + ("rope_set", per), (f"a {comp.type} does not use {_WHAT[key]}: "
+                                             f"leave {per} out")
+    d, rho = rs.diameter, rs.linear_density_per_rope
+    typical = STEEL_ROPE_DENSITY * d * d
+    ratio = rho / typical
+    if not 1.0 / ROPE_DENSITY_FACTOR <= ratio <= ROPE_DENSITY_FACTOR:
+        which = (f"{ratio:.3g} times that of" if ratio > 1.0
+                 else f"1/{1.0 / ratio:.3g} of that of")
+        yield base + ("rope_set", "diameter"), (
+            f"disagrees with linear_density_per_rope = {rho:g} kg/m by more than a factor "
+            f"{ROPE_DENSITY_FACTOR:g}: the density is {which} a steel wire rope of this "
+            f"diameter (about {typical:.3g} kg/m, 0.36 kg/m per cm^2 of d^2); check the units "
+            "(d in m, density per rope in kg/m)")
 
 
 def _hangs_at(case: Case, by_id: dict, end: str, body: str) -> bool:

@@ -10,7 +10,9 @@ the result file and their values, as :mod:`sdsm.output.hdf5` computes them) and 
 * for every rope (string, rod, beam with a tension): ``tension_min`` / ``tension_max`` over
   its grid at each time, the minimum tension anywhere and when, a ``compression`` flag (an
   axial model reports compression, it does not stop), the safety factor over time when
-  ``results.safety`` gives its minimum breaking load, and rainflow tables (ASTM E1049) of the
+  ``results.safety`` or its rope set gives its minimum breaking load (a rope set of ``n``
+  ropes: the per-rope tension ``tension_max_per_rope = tension_max / n`` and the factor of one
+  rope, ``MBL_rope / (P_max / n)``, which equals the set's), and rainflow tables (ASTM E1049) of the
   tension at both ends and at ``results.fatigue.positions``;
 * ``/traction/<sheave>``: the traction check of every ``results.traction`` entry, from the
   tensions of the rope ends that reach the sheave's left and right points through joins, and
@@ -92,6 +94,7 @@ class TensionPass:
 
 def _rope_group(case, comp, tp: TensionPass, time) -> Group:
     """``components/<rope>``: tension extremes, safety factor and fatigue tables."""
+    from sdsm.case.results import rope_limit
     from sdsm.post.rainflow import rainflow
     from sdsm.post.safety import safety_factor
 
@@ -106,16 +109,32 @@ def _rope_group(case, comp, tp: TensionPass, time) -> Group:
                  max_tension_time=float(time[m]), compression=bool(compressed.size),
                  first_compression_time=float(time[compressed[0]]) if compressed.size
                  else float("nan"))
-    spec = case.results.safety.get(comp.id)
-    if spec is not None:
-        sf = safety_factor(hi, spec.minimum_breaking_load)
+    rs = comp.rope_set
+    n = 1 if rs is None else rs.count
+    if rs is not None:
+        per = hi / n
+        arrays.append(Array("tension_max_per_rope", per, "N", f"largest tension along the rope "
+                            f"at each time in one of the {n} ropes of the set (tension_max / "
+                            f"{n})"))
+        attrs.update(rope_count=n, rope_diameter=float(rs.diameter),
+                     min_tension_per_rope=float(lo[k]) / n,
+                     max_tension_per_rope=float(hi[m]) / n)
+    limit = rope_limit(case, comp)
+    if limit is not None:
+        # one rope of a set: its breaking load over its share of the tension (the set's factor)
+        sf = safety_factor(hi / n, limit.per_rope)
         j = int(np.argmin(sf))
         arrays.append(Array("safety_factor", sf, "1", "minimum breaking load over the largest "
-                            "tension along the rope at each time (inf: no tension)"))
-        ok = spec.required_factor is None or bool(sf[j] >= spec.required_factor)
-        attrs.update(minimum_breaking_load=float(spec.minimum_breaking_load),
+                            "tension along the rope at each time (inf: no tension); of a rope "
+                            "set, per rope: the breaking load of one rope over its share "
+                            "tension_max / rope_count, equal to the set's factor"))
+        required = limit.required_factor
+        ok = required is None or bool(sf[j] >= required)
+        attrs.update(minimum_breaking_load=limit.minimum_breaking_load,
                      min_safety_factor=float(sf[j]), min_safety_factor_time=float(time[j]),
-                     required_factor=nan_if_none(spec.required_factor), safety_ok=ok)
+                     required_factor=nan_if_none(required), safety_ok=ok)
+        if rs is not None:
+            attrs["minimum_breaking_load_per_rope"] = limit.per_rope
     tables = []
     for (name, pos), history in zip(_fatigue_tables(case), tp.histories):
         table = rainflow(history)
@@ -396,8 +415,12 @@ def summary_lines(f) -> list[str]:
             continue
         text = (f"rope {rope}: tension {a['min_tension']:.6g} N to {a['max_tension']:.6g} N "
                 f"(min at t = {a['min_tension_time']:g} s, xi = {a['min_tension_xi']:g})")
+        if "rope_count" in a:
+            text += (f", {a['rope_count']} ropes: up to {a['max_tension_per_rope']:.6g} N per "
+                     "rope")
         if "min_safety_factor" in a:
-            text += f", min safety factor {a['min_safety_factor']:.4g} at t = " \
+            each = " per rope" if "rope_count" in a else ""
+            text += f", min safety factor{each} {a['min_safety_factor']:.4g} at t = " \
                     f"{a['min_safety_factor_time']:g} s"
             if not math.isnan(a["required_factor"]):
                 text += (f" (required {a['required_factor']:g}: "

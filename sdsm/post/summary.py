@@ -28,7 +28,10 @@ same output grids and through the same field and body recovery as the result fil
   grid, checked ``>= 0`` (compression: an axial model carries it, a real rope goes slack);
   ``min safety factor`` [-] (minimum breaking load over the largest tension along the rope,
   :func:`sdsm.post.safety.safety_factor`) with ``results.safety``, checked against
-  ``required_factor`` when the case gives one.
+  ``required_factor`` when the case gives one. A rope set of ``n`` ropes adds ``max tension per
+  rope`` [N] (the largest tension along the rope over ``n``) and reports ``min safety factor per
+  rope``, ``MBL_rope / (P_max / n)`` (equal to the set's ``n MBL_rope / P_max``), with the
+  breaking load from the set or from ``results.safety``.
 * per ``results.traction`` entry: ``min traction margin`` [-] ``1 - ratio / exp(f alpha)``
   (:func:`sdsm.post.traction_results.traction_group`), checked ``>= 0`` (below: traction lost).
 
@@ -175,10 +178,12 @@ class _Peak:
 def run_summary(result, case) -> RunSummary:
     """The :class:`RunSummary` of ``result``, a run of ``case`` (its ``output`` chooses the
     grids as for the result file)."""
+    from sdsm.case.results import rope_limit
     from sdsm.case.schema import DISTRIBUTED
     from sdsm.post.safety import safety_factor
 
     model = result.model
+    by_id = {c.id: c for c in case.components}
     time = np.asarray(result.time, dtype=float)
     nt = time.size
     if nt == 0:
@@ -256,12 +261,20 @@ def run_summary(result, case) -> RunSummary:
         lines.append(SummaryLine("min tension along the rope", low.value, "N",
                                  float(time[low.k]), rope, f"xi = {grids[rope][low.j]:g}",
                                  limit=0.0, bound=">=", check="compression"))
-        spec = case.results.safety.get(rope)
-        if spec is not None:
-            sf = safety_factor(highest[rope], spec.minimum_breaking_load)
+        comp = by_id[rope]
+        n = 1 if comp.rope_set is None else comp.rope_set.count
+        if comp.rope_set is not None:
+            k = int(np.argmax(highest[rope]))
+            lines.append(SummaryLine("max tension per rope", float(highest[rope][k]) / n, "N",
+                                     float(time[k]), rope, f"{n} ropes"))
+        limit = rope_limit(case, comp)
+        if limit is not None:
+            sf = safety_factor(highest[rope] / n, limit.per_rope)
             k = int(np.argmin(sf))
-            required = spec.required_factor
-            lines.append(SummaryLine("min safety factor", float(sf[k]), "1", float(time[k]),
+            required = limit.required_factor
+            name = "min safety factor per rope" if comp.rope_set is not None \
+                else "min safety factor"
+            lines.append(SummaryLine(name, float(sf[k]), "1", float(time[k]),
                                      rope, limit=None if required is None else float(required),
                                      bound="" if required is None else ">=",
                                      check="" if required is None else "safety"))
