@@ -202,18 +202,20 @@ def test_end_mass_reached_through_a_hitch_spring_or_a_body_point_is_accepted(tmp
 
 
 # --------------------------------------------------------------------------- stiff + explicit
-STIFF = ["components.hoist.axial_stiffness=1e12", "solver.method=DOP853"]
+STIFF = ["components.hoist.rope_set.axial_stiffness_per_rope=1.6666666666666666e11",
+         "solver.method=DOP853"]  # EA = 1e12 N for the set of 6 ropes
 
 
 def test_stiff_rod_under_an_explicit_method_warns_and_names_an_implicit_one(tmp_path):
     case = ROOT / "cases" / "rope_car_axial.yaml"
     doc = sdsm.load_case(case, STIFF + ["solver.end_time=10"])
     texts = [w.located(doc) for w in validate(doc)]
-    assert texts[0].startswith(f"{case}:39: components.hoist.axial_stiffness: 1e12 N is far "
+    assert texts[0].startswith(f"{case}:44: components.hoist.rope_set.axial_stiffness_per_rope: "
+                               "1.667e11 N is far "
                                "above a typical axial stiffness EA of a rope or of a set of "
                                "ropes (1e5-5e9 N: ")
     assert texts[1] == (
-        f"{case}:59: solver.method: DOP853 is explicit and the model is stiff: its highest "
+        f"{case}:64: solver.method: DOP853 is explicit and the model is stiff: its highest "
         "frequency is about 7.948e4 rad/s (components.hoist: 10 trials, shortest length 250 m, "
         "wave speed sqrt(EA / rho) = 6.325e5 m/s), so DOP853 needs at least about 1.3e5 steps "
         "for the 10 s run for stability alone (more than 1e5); an implicit method steps by "
@@ -221,7 +223,8 @@ def test_stiff_rod_under_an_explicit_method_warns_and_names_an_implicit_one(tmp_
     assert len(texts) == 2
     # the implicit method it suggests: only the magnitude is left
     doc = sdsm.load_case(case, STIFF[:1] + ["solver.end_time=10"])
-    assert [w.key for w in validate(doc)] == [("components", "hoist", "axial_stiffness")]
+    assert [w.key for w in validate(doc)] == [("components", "hoist", "rope_set",
+                                               "axial_stiffness_per_rope")]
     res = invoke("run", "--strict", case, "--set", STIFF[0], "--set", STIFF[1],
                  "--set", "solver.end_time=10", "-o", tmp_path / "r.h5")
     assert res.exit_code == 2
@@ -253,8 +256,8 @@ def test_run_reports_every_error_as_validate_does_and_suggests_the_closest_key(t
     expected = [
         f"error: {case}:6: components.rope.length: required key missing",
         f"error: {case}:6: components.rope: unknown key 'lenght'; did you mean 'length'? "
-        "(expected one of: id, description, length, material_speed, linear_density, damping, "
-        "trials, curvature_terms, orientation, discretization, type, tension)",
+        "(expected one of: id, description, length, material_speed, linear_density, rope_set, "
+        "damping, trials, curvature_terms, orientation, discretization, type, tension)",
         f"error: {case}:14: solver.end_time: required key missing",
         f"error: {case}:14: solver: unknown key 'endtime'; did you mean 'end_time'? (expected "
         "one of: start_time, end_time, output_step, method, rtol, atol, max_step, "

@@ -39,14 +39,14 @@ def fixed_step(text, end_time):
 
 
 def split_car_rope(text):
-    """The car's hoist rope as two parallel ropes of half the density, stiffness and damping; the
-    second reaches the sheave only through the first one's start (and the car through its
-    end)."""
+    """The car's hoist rope as two parallel ropes of half the density, stiffness and damping
+    (two of its set of four ropes each); the second reaches the sheave only through the first
+    one's start (and the car through its end)."""
     start = text.index("  - type: rod\n    id: hoist_car\n")
     end = text.index("  - type: rod\n    id: hoist_cw\n")
-    rope = text[start:end].replace("linear_density: 1.6", "linear_density: 0.8").replace(
-        "axial_stiffness: 2.4e7", "axial_stiffness: 1.2e7").replace("damping: 10.0",
-                                                                    "damping: 5.0")
+    rope = text[start:end]
+    assert rope.count("{count: 4, ") == 1 and rope.count("damping: 10.0") == 1
+    rope = rope.replace("{count: 4, ", "{count: 2, ").replace("damping: 10.0", "damping: 5.0")
     text = text[:start] + rope.replace("id: hoist_car", "id: hoist_a") + rope.replace(
         "id: hoist_car", "id: hoist_b") + text[end:]
     return text.replace(

@@ -117,6 +117,14 @@ def short_number(value: float) -> str:
     return text
 
 
+def _given(comp, base: tuple, key: str) -> tuple[tuple, float]:
+    """``(key path, value)`` of the value the case gives for ``key``: the total, or for a rope
+    set the per-rope value (the typical ranges hold for one rope as for a set)."""
+    if comp.rope_set is None:
+        return base + (key,), getattr(comp, key)
+    return base + ("rope_set", f"{key}_per_rope"), getattr(comp.rope_set, f"{key}_per_rope")
+
+
 TYPICAL = {
     "linear_density": Typical(
         "linear density of a rope or of a set of ropes", "kg/m", 0.05, 200.0,
@@ -180,11 +188,9 @@ def case_warnings(case: Case) -> tuple[CaseWarning, ...]:
     for comp in case.components:
         base = ("components", comp.id)
         if isinstance(comp, DISTRIBUTED):
-            out.append(TYPICAL["linear_density"].check(base + ("linear_density",),
-                                                       comp.linear_density))
+            out.append(TYPICAL["linear_density"].check(*_given(comp, base, "linear_density")))
         if isinstance(comp, RodComponent):
-            out.append(TYPICAL["axial_stiffness"].check(base + ("axial_stiffness",),
-                                                        comp.axial_stiffness))
+            out.append(TYPICAL["axial_stiffness"].check(*_given(comp, base, "axial_stiffness")))
         elif isinstance(comp, (PointMass, RigidBody)):
             # only a body on a rope is a car, counterweight or conveyance; any other (a hitch,
             # a free test mass) may be light
