@@ -10,7 +10,8 @@ Channel names::
     <component>.<series>              /components/<component>/<series> of shape (nt,), e.g.
                                       hoist.length, hoist.length_rate, hoist.material_speed,
                                       hoist.tension_min, hoist.tension_max,
-                                      hoist.safety_factor
+                                      hoist.safety_factor, hoist.tension_max_per_rope
+                                      (a rope set)
     <sheave>.tension_left, <sheave>.tension_right, <sheave>.traction_ratio,
     <sheave>.traction_margin          /traction/<sheave>/... (with results.traction)
     <component>.<field>@top           grid field at xi = 0 (the space-fixed end x = 0)
