@@ -37,7 +37,8 @@ HANGING = [("components.car.mass=1500.0", "components.hoist.linear_density=2.0")
     ("hanging_short.yaml", HANGING, ()),
     # a lengthening rope (time-varying matrices, 15 coordinates), 3 s of the trip
     ("travel_lateral.yaml", [("components.car.mass=1500.0",), ("components.car.mass=2500.0",),
-                             ("components.hoist.linear_density=3.0",)],
+                             # its hoist is a set of 6 ropes: 3.0 kg/m in all
+                             ("components.hoist.rope_set.linear_density_per_rope=0.5",)],
      ("solver.end_time=3.0",)),
 ])
 def test_stacked_equals_case_by_case(name, variants, common, monkeypatch):

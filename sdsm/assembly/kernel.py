@@ -201,6 +201,24 @@ class Kernel:
         shape, n = C.shape[:-1], self.n
         return tuple((C[..., self.pos[k]] @ self._flat[k]).reshape(shape + (n, n)) for k in "MGK")
 
+    def step_matrices(self, C: np.ndarray, wm, wg, wk) -> np.ndarray:
+        """``wm M + wg G + wk K`` at the coefficient vectors ``C`` (leading axes kept; the
+        weights scalars or arrays of the leading shape): the weights applied to the
+        coefficients, then one product with the three stacks together (a third of the products
+        of forming each matrix)."""
+        joined = self.__dict__.get("_joined")
+        if joined is None:
+            joined = self._joined = (
+                np.concatenate([self.pos[k] for k in "MGK"]),
+                np.concatenate([self._flat[k] for k in "MGK"]),
+                [np.concatenate([np.full(self.pos[j].size, float(j == k)) for j in "MGK"])
+                 for k in "MGK"])
+        pos, flat, kinds = joined
+        w = [np.asarray(x, dtype=float)[..., None] for x in (wm, wg, wk)]
+        scale = w[0] * kinds[0] + w[1] * kinds[1] + w[2] * kinds[2]
+        n = self.n
+        return ((C[..., pos] * scale) @ flat).reshape(C.shape[:-1] + (n, n))
+
     def loads(self, C: np.ndarray, L: np.ndarray) -> np.ndarray:
         """``f = T^T F - MR lam'' - GR lam' - KR lam``: the load and coupling columns of the
         residual operator at ``C``, ``L``."""

@@ -87,15 +87,6 @@ class Outcome:
     states: dict | None = None
 
 
-def _flat(model):
-    """``(p, n*n)``: the constant stacks of ``M``, ``G``, ``K`` flattened, in the order of the
-    kernel's coefficient positions ``pos['M'], pos['G'], pos['K']``."""
-    n = model.n
-    return np.concatenate([np.concatenate([getattr(model, k).X0.reshape(1, n * n),
-                                           getattr(model, k).X.reshape(-1, n * n)])
-                           for k in "MGK"])
-
-
 def block_size(cases: int, n: int, q: int) -> int:
     """Steps per block so that the stacked matrices (``cases x n x n``), load columns and
     coefficient rows (``q`` a step) stay within :data:`BLOCK_BYTES`."""
@@ -127,14 +118,9 @@ def integrate(models, times: np.ndarray, s0: np.ndarray, *, max_step: float | No
     state_cols = np.flatnonzero(k0.cia < 3 * n)
     load_cols = np.flatnonzero(k0.cia >= 3 * n)
     ci_state = k0.cia[state_cols]
-    # per case: the constant stacks, the residual operator split into its state and load columns
-    flat = np.stack([_flat(m) for m in models])                  # (nc, p, n*n)
+    # per case: the residual operator's state columns (its load columns: Kernel.loads)
     H_state = np.stack([k.Ha[:, state_cols] for k in kernels])    # (nc, n, qs)
-    H_load = np.stack([k.Ha[:, load_cols] for k in kernels])      # (nc, n, ql)
-    pos_all = np.concatenate([k0.pos[k] for k in "MGK"])
-    kinds = [np.concatenate([np.full(k0.pos[j].size, float(j == k)) for j in "MGK"])
-             for k in "MGK"]
-    ri_state, ri_load, ci_load = k0.ria[state_cols], k0.ria[load_cols], k0.cia[load_cols]
+    ri_state = k0.ria[state_cols]
     alive = np.flatnonzero(ends > 1)  # cases still stepping, in order
     S = np.array(s0[alive], dtype=float)
     # the step times of every output interval, as the case-by-case loop forms them
@@ -153,8 +139,7 @@ def integrate(models, times: np.ndarray, s0: np.ndarray, *, max_step: float | No
                                {int(i): S[a].copy() for a, i in enumerate(alive)})
         if block is None or done >= block[0] + block[1]:
             block = _block(models, kernels, times, counts, done, min(total, done + size),
-                           af, alive, flat, pos_all, kinds, (am, af, gamma, beta),
-                           H_load, ri_load, ci_load, ri_state, n, last)
+                           af, alive, (am, af, gamma, beta), ri_state, n, last)
         first, length, ts, hs, A, g, Cs, rows = block
         b = done - first
         m = int(counts[k - 1])
@@ -201,8 +186,8 @@ def integrate(models, times: np.ndarray, s0: np.ndarray, *, max_step: float | No
     return Outcome(y, reached, steps, errors)
 
 
-def _block(models, kernels, times, counts, done, stop, af, alive, flat, pos_all, kinds,
-           constants, H_load, ri_load, ci_load, ri_state, n, last):
+def _block(models, kernels, times, counts, done, stop, af, alive, constants, ri_state, n,
+           last):
     """The step matrices of steps ``done .. stop - 1`` of the cases ``alive``: ``(first,
     length, ts, hs, A, g, Cs, rows)``, ``A[r, b]`` the step matrix of step ``first + b`` of the
     case in row ``r`` (``rows[i]``: the row of case ``i``), ``g`` its load columns of the
@@ -227,15 +212,9 @@ def _block(models, kernels, times, counts, done, stop, af, alive, flat, pos_all,
         C, L = batched.coefficient_table(kernel, ts[:use])
         # the step weights, per step (the sub-steps of unequal output intervals differ)
         hu = hs[:use]
-        wm = np.full(use, 1.0 - am)
-        wg = (1.0 - af) * hu * gamma
-        wk = (1.0 - af) * hu * hu * beta
-        scale = wm[:, None] * kinds[0] + wg[:, None] * kinds[1] + wk[:, None] * kinds[2]
-        A[r, :use] = ((C[:, pos_all] * scale) @ flat[i]).reshape(use, n, n)
-        e = np.empty((use, kernel.e.size))
-        e[:, 3 * n: 3 * n + 3 * nl] = L
-        e[:, -1] = 1.0
-        g[r, :use] = (C[:, ri_load] * e[:, ci_load]) @ H_load[i].T
+        A[r, :use] = kernel.step_matrices(C, np.full(use, 1.0 - am), (1.0 - af) * hu * gamma,
+                                          (1.0 - af) * hu * hu * beta)
+        g[r, :use] = kernel.loads(C, L)
         Cs[r, :use] = C[:, ri_state]
     return done, nb, ts, hs, A, g, Cs, rows
 
