@@ -189,6 +189,17 @@ def test_diameter_check_bounds():
             case_from_text(text("rod", rope_set("rod", linear_density_per_rope=rho)))
 
 
+@pytest.mark.parametrize("change", [{"diameter": 1e-200}, {"linear_density_per_rope": 1e-300},
+                                    {"diameter": 1e300}])
+def test_extreme_diameters_and_densities_are_refused_by_the_check(change):
+    """d^2 of a tiny diameter underflows and a ratio of extremes overflows: the check works in
+    logarithms and still gives its one-line message (found by tests/test_fuzz.py)."""
+    message = error(text("rod", rope_set("rod", **change)))
+    assert message.startswith(f"case.yaml:{LINE}: components.hoist.rope_set.diameter: "
+                              "disagrees with linear_density_per_rope = ")
+    assert "\n" not in message
+
+
 def test_set_and_totals_both_given():
     both = ROD.replace(rope_set("rod"), rope_set("rod") + "\n    linear_density: 4.27")
     assert error(both) == (

@@ -14,6 +14,8 @@ its centre of mass ``car`` and named attachment points ``car.top`` (see :class:`
 """
 from __future__ import annotations
 
+import math
+
 from typing import Annotated, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -907,10 +909,12 @@ def rope_set_errors(comp, base: tuple):
                                              f"leave {per} out")
     d, rho = rs.diameter, rs.linear_density_per_rope
     typical = STEEL_ROPE_DENSITY * d * d
-    ratio = rho / typical
-    if not 1.0 / ROPE_DENSITY_FACTOR <= ratio <= ROPE_DENSITY_FACTOR:
-        which = (f"{ratio:.3g} times that of" if ratio > 1.0
-                 else f"1/{1.0 / ratio:.3g} of that of")
+    # in logarithms: d^2 of a tiny positive diameter underflows, a ratio of extremes overflows
+    log_ratio = math.log(rho) - math.log(STEEL_ROPE_DENSITY) - 2.0 * math.log(d)
+    if abs(log_ratio) > math.log(ROPE_DENSITY_FACTOR):
+        factor = math.exp(min(abs(log_ratio), 700.0))
+        which = (f"{factor:.3g} times that of" if log_ratio > 0.0
+                 else f"1/{factor:.3g} of that of")
         yield base + ("rope_set", "diameter"), (
             f"disagrees with linear_density_per_rope = {rho:g} kg/m by more than a factor "
             f"{ROPE_DENSITY_FACTOR:g}: the density is {which} a steel wire rope of this "
