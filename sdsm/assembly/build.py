@@ -353,6 +353,15 @@ def _hung_ropes(case, distributed, body, nominal) -> tuple[tuple, tuple]:
       ``start`` down; the downward force on the body is ``F = -s P(l)`` at an end and
       ``+s P(0)`` at a start (``s = 1`` down, ``-1`` up), and the lever is ``F / P`` times the
       point's axial offset.
+    - Except the far end (``x = l``) of a span of stationary material (``material_speed:
+      zero``, a guide rope): the conveyance slides along that rope, whose material passes the
+      guide point and is held at the rope's anchors, so the rope exerts only its lateral force
+      there and no axial pull; its tension continues into the next span (or the rope beyond),
+      not into the body. Without this exception a guide rope joined rigidly through its upper
+      span's end alone (the two spans joined to each other) would add the false pendulum
+      stiffness ``-e_ax P`` that joining both span ends to the body cancels only because the
+      two spans' pulls are equal and opposite: the two ways of writing the same joint must
+      give the same model (:mod:`sdsm.reference.guided`).
     - A body whose only axial attachment is one rod end: the rod carries the quasi-static
       ``m (g - a_nominal)`` upward at that point (a column below makes it an inverted
       pendulum). With several axial attachments the split of the weight is not known and this
@@ -360,6 +369,7 @@ def _hung_ropes(case, distributed, body, nominal) -> tuple[tuple, tuple]:
     """
     offsets = {p: e_ax for p, (b, _, e_ax) in body_points(case).items() if b == body.id}
     orientation = {c.id: getattr(c, "orientation", None) for c in case.components}
+    stationary = {c.id for c in case.components if getattr(c, "material_speed", None) == "zero"}
     levers, ends, axial = [], [], []
     for itf in case.interfaces:
         if not isinstance(itf, Join):
@@ -375,6 +385,8 @@ def _hung_ropes(case, distributed, body, nominal) -> tuple[tuple, tuple]:
             if (itf.directions and "lateral" not in itf.directions) or comp is None \
                     or comp.kind == "rod" or getattr(comp, "tension", None) is None \
                     or orientation[name] not in ("down", "up"):
+                continue
+            if end == "end" and name in stationary:
                 continue
             s = 1.0 if orientation[name] == "down" else -1.0
             side = -s if end == "end" else s

@@ -11,9 +11,13 @@ from sdsm.reference.exact import (
     rod_end_mass_frequencies,
     tensioned_pinned_beam_frequencies,
 )
+from sdsm.reference.guided import GuideRope, HungRope, guided_conveyance_frequencies
 
 __all__ = [
+    "GuideRope",
+    "HungRope",
     "clamped_clamped_beam_frequencies",
+    "guided_conveyance_frequencies",
     "hanging_rod_static",
     "hanging_rope_frequencies",
     "moving_string_displacement",

@@ -1,0 +1,165 @@
+"""A rigid conveyance between two guide ropes (GitHub issue 13, item 6): frozen frequencies
+against the exact solution from the string spans' dynamic stiffness
+(:mod:`sdsm.reference.guided`), joined rigidly in either layout or through shoes, with equal and
+different guide tensions; the two ways of writing a rigid guide joint give one model."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sdsm
+from sdsm.reference.guided import GuideRope, HungRope, guided_conveyance_frequencies
+
+CASES = Path(__file__).resolve().parents[1] / "cases"
+MASS, INERTIA, RHO, DEPTH = 8000.0, 2.0e4, 4.0, 60.0
+ABOVE = (10.2, 13.8)  # upper span lengths of guide ropes A and B [m]
+HOIST = dict(length=12.0, tension=8.5e4, linear_density=5.0, offset=-2.0)
+COUNT, TOL = 8, 1e-6
+
+GEOMETRIES = {  # (tension A, tension B [N], axial offsets of guide points A, B [m])
+    "equal": (1.0e5, 1.0e5, -1.8, 1.8),
+    "tension_difference": (1.0e5, 1.2e5, -1.8, 1.8),
+    "points_0.9": (1.0e5, 1.2e5, -0.9, 0.9),
+}
+
+
+def conveyance(layout, tension_a, tension_b, offset_a, offset_b, *, shoe=None, hoist=False,
+               trials=None):
+    """The conveyance on guide ropes A and B (constant tension, stationary material, fixed at
+    the shaft's top and bottom, 60 m apart). ``layout``: ``split`` (the spans' ends joined to
+    each other, the upper end joined to the conveyance point: the layout of
+    cases/mine_conveyance.yaml), ``both`` (both span ends joined to the point) or ``shoe`` (the
+    split rope on a lateral spring of stiffness ``shoe`` [N/m]); ``hoist``: a hoisting rope
+    hung at the hitch."""
+    tr = "" if trials is None else f", trials: {trials}"
+    comps = [f"  - {{id: conv, type: rigid_body, mass: {MASS}, inertia: {INERTIA}, points: "
+             f"{{a: [-0.9, {offset_a}], b: [0.9, {offset_b}], hitch: [0.0, {HOIST['offset']}]}}}}"]
+    itfs = []
+    for g, tension, above in (("a", tension_a, ABOVE[0]), ("b", tension_b, ABOVE[1])):
+        for span, length, orientation in ((f"{g}_up", above, "down"),
+                                          (f"{g}_lo", DEPTH - above, "up")):
+            comps.append(f"  - {{id: {span}, type: string, length: {length}, material_speed: "
+                         f"zero, linear_density: {RHO}, tension: {{type: constant, value: "
+                         f"{tension}}}, orientation: {orientation}{tr}}}")
+            itfs.append(f"  - {{type: fixed, point: {span}.start}}")
+        if layout == "shoe":
+            comps.append(f"  - {{id: shoe_{g}, type: spring, stiffness: {shoe}, direction: "
+                         f"lateral, ends: [conv.{g}, {g}_up.end]}}")
+            itfs.append(f"  - {{type: join, points: [{g}_up.end, {g}_lo.end]}}")
+        elif layout == "split":
+            itfs.append(f"  - {{type: join, points: [{g}_up.end, {g}_lo.end]}}")
+            itfs.append(f"  - {{type: join, points: [{g}_up.end, conv.{g}]}}")
+        else:
+            itfs.append(f"  - {{type: join, points: [{g}_up.end, conv.{g}]}}")
+            itfs.append(f"  - {{type: join, points: [{g}_lo.end, conv.{g}]}}")
+    if hoist:
+        comps.append(f"  - {{id: hoist, type: string, length: {HOIST['length']}, linear_density: "
+                     f"{HOIST['linear_density']}, tension: {{type: constant, value: "
+                     f"{HOIST['tension']}}}, orientation: down{tr}}}")
+        itfs += ["  - {type: fixed, point: hoist.start}",
+                 "  - {type: join, points: [hoist.end, conv.hitch], directions: [lateral]}"]
+    return sdsm.case_from_text(
+        "name: guided\ngravity: 9.81\ncomponents:\n" + "\n".join(comps) + "\ninterfaces:\n"
+        + "\n".join(itfs) + f"\nsolver: {{end_time: 1.0, output_step: 0.1}}\nmodes: {{count: {COUNT}}}\n")
+
+
+def exact(tension_a, tension_b, offset_a, offset_b, *, shoe=None, hoist=False):
+    guides = [GuideRope(offset_a, ABOVE[0], DEPTH - ABOVE[0], tension_a, RHO, shoe),
+              GuideRope(offset_b, ABOVE[1], DEPTH - ABOVE[1], tension_b, RHO, shoe)]
+    hung = [HungRope(HOIST["offset"], HOIST["length"], HOIST["tension"],
+                     HOIST["linear_density"])] if hoist else []
+    return guided_conveyance_frequencies(mass=MASS, inertia=INERTIA, guides=guides, hung=hung,
+                                         count=COUNT, omega_max=60.0)
+
+
+def frozen(case):
+    return sdsm.modes(sdsm.build(case), transport="frozen").omega
+
+
+@pytest.mark.parametrize("layout", ["split", "both", "shoe"])
+@pytest.mark.parametrize("geometry", GEOMETRIES)
+def test_frozen_frequencies_match_the_exact_guided_conveyance(geometry, layout):
+    """The first 8 frequencies (the conveyance's lateral and rotation modes and the guide spans'
+    modes up to 35 rad/s) at the default 10 trials per span, relative tolerance 1e-6. Measured:
+    rigid joins, either layout, <= 2.2e-11; shoes (2e5 N/m) <= 5.7e-9 (5.0e-11 at 20 trials).
+    Before the build left out the guide ropes' pull, the ``split`` layout's first frequency was
+    18 % low at the 20 % tension difference and 81 % low with guide points at +-0.9 m."""
+    args = GEOMETRIES[geometry]
+    shoe = 2.0e5 if layout == "shoe" else None
+    omega = frozen(conveyance(layout, *args, shoe=shoe))
+    ref = exact(*args, shoe=shoe)
+    np.testing.assert_allclose(omega, ref, rtol=TOL, atol=0.0)
+
+
+def test_the_reference_has_the_two_body_modes_first():
+    """The exact solution is the conveyance's, not the fixed ropes': the first two frequencies
+    (1.68 and 1.91 rad/s at the tension difference) lie far below the guide spans' own first
+    frequencies (pi / l sqrt(T / rho): 3.2 rad/s for the 49.8 m span, 10.3 for 46.2 m at
+    1.2e5 N), and with equal tensions the body frequencies are those of the rigid body on the
+    two ropes' static stiffnesses T (1/a + 1/b) to within 3 % (the ropes' mass lowers them)."""
+    ref = exact(*GEOMETRIES["tension_difference"])
+    assert ref[:2] == pytest.approx([1.68061022, 1.91131168], rel=1e-8)
+    k = [1.0e5 * (1.0 / a + 1.0 / (DEPTH - a)) for a in ABOVE]
+    e = (-1.8, 1.8)
+    K = np.array([[sum(k), -sum(ki * ei for ki, ei in zip(k, e))],
+                  [-sum(ki * ei for ki, ei in zip(k, e)), sum(ki * ei**2 for ki, ei in zip(k, e))]])
+    static = np.sqrt(np.sort(np.linalg.eigvals(np.linalg.solve(np.diag([MASS, INERTIA]), K)).real))
+    equal = exact(*GEOMETRIES["equal"])
+    assert np.all(equal[:2] < static) and np.all(equal[:2] > 0.97 * static)
+
+
+@pytest.mark.parametrize("layout", ["split", "both"])
+def test_a_rope_hung_on_the_conveyance_keeps_its_pendulum_stiffness(layout):
+    """A hoisting rope hung at the hitch 2 m above the centre (8.5e4 N) does pull the
+    conveyance up: its pendulum stiffness 2 m * 8.5e4 N stays, the guide ropes' pulls do not
+    enter (tolerance 1e-6; measured 6.7e-11). Without the hoisting rope's pendulum term the
+    second frequency would be 35 % low."""
+    args = GEOMETRIES["tension_difference"]
+    omega = frozen(conveyance(layout, *args, hoist=True))
+    ref = exact(*args, hoist=True)
+    np.testing.assert_allclose(omega, ref, rtol=TOL, atol=0.0)
+
+
+def _both_ends_joined(text: str) -> str:
+    """The shipped tension-difference case with each guide rope's lower span joined to the
+    conveyance point instead of to the upper span's end."""
+    out = text
+    for g, point in (("a", "top_shoe"), ("b", "bottom_shoe")):
+        old = (f"  - {{type: join, id: split_{g}, points: [guide_{g}_upper.end, "
+               f"guide_{g}_lower.end]}}\n")
+        assert old in out
+        out = out.replace(old, f"  - {{type: join, id: low_{g}, points: [guide_{g}_lower.end, "
+                               f"conv.{point}], directions: [lateral]}}\n")
+    return out
+
+
+def test_the_shipped_tension_difference_case_is_the_same_model_in_both_layouts():
+    """cases/mine_conveyance_tension_difference.yaml (gravity tensions, a hoisting rope, 20 %
+    more tension on guide B, rigid joins): its frozen frequencies at the start and at 6 s
+    (moving, mid trip) are the same, to 1e-9, whichever way the guide joints are written.
+    Before, the shipped layout gave a second frequency of 3.363 instead of 3.606 rad/s at the
+    start (6.7 % low)."""
+    text = (CASES / "mine_conveyance_tension_difference.yaml").read_text(encoding="utf-8")
+    shipped = sdsm.build(sdsm.case_from_text(text))
+    both = sdsm.build(sdsm.case_from_text(_both_ends_joined(text)))
+    for at in (0.0, 6.0):
+        a = sdsm.modes(shipped, at=at, transport="frozen").omega
+        b = sdsm.modes(both, at=at, transport="frozen").omega
+        np.testing.assert_allclose(a, b, rtol=1e-9, atol=0.0)
+    assert sdsm.modes(shipped, transport="frozen").omega[1] == pytest.approx(3.60597046, rel=1e-7)
+
+
+def test_guide_points_close_to_the_centre_give_one_model():
+    """The shipped tension-difference case with the guide points 0.9 m above and below the
+    centre (the guide spans shortened or lengthened by 0.9 m to match): the same frozen
+    frequencies in both layouts, to 1e-9 (before: the shipped layout's first frequency 1.8915
+    instead of 1.8995 rad/s, the second 4.2 % low)."""
+    text = (CASES / "mine_conveyance_tension_difference.yaml").read_text(encoding="utf-8")
+    text = text.replace("top_shoe: [-0.9, -1.8], bottom_shoe: [0.9, 1.8]",
+                        "top_shoe: [-0.9, -0.9], bottom_shoe: [0.9, 0.9]")
+    text = text.replace("offset: 10.2,", "offset: 11.1,").replace("offset: 49.8,", "offset: 48.9,")
+    text = text.replace("offset: 13.8,", "offset: 12.9,").replace("offset: 46.2,", "offset: 47.1,")
+    a = sdsm.modes(sdsm.build(sdsm.case_from_text(text)), transport="frozen").omega
+    b = sdsm.modes(sdsm.build(sdsm.case_from_text(_both_ends_joined(text))),
+                   transport="frozen").omega
+    np.testing.assert_allclose(a, b, rtol=1e-9, atol=0.0)
