@@ -2,12 +2,14 @@
 against the exact solution from the string spans' dynamic stiffness
 (:mod:`sdsm.reference.guided`), joined rigidly in either layout or through shoes, with equal and
 different guide tensions; the two ways of writing a rigid guide joint give one model."""
+import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import sdsm
+from sdsm.errors import BuildError
 from sdsm.reference.guided import GuideRope, HungRope, guided_conveyance_frequencies
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
@@ -163,3 +165,34 @@ def test_guide_points_close_to_the_centre_give_one_model():
     b = sdsm.modes(sdsm.build(sdsm.case_from_text(_both_ends_joined(text))),
                    transport="frozen").omega
     np.testing.assert_allclose(a, b, rtol=1e-9, atol=0.0)
+
+
+@pytest.mark.parametrize("layout", ["split", "both"])
+@pytest.mark.parametrize("trip, message", [
+    (("distance: 50.0", "end_time: 22.0", None),
+     r"^components\.guide_b_lower\.length: conveyance 'conv' leaves its guiding rope "
+     r"'guide_b_upper' \+ 'guide_b_lower' at t = 18\.1636 s: its point 'conv\.bottom_shoe' "
+     r"reaches 63\.8 m along the rope from 'guide_b_upper\.start' at t = 21\.175 s, outside "
+     r"the rope's extent \[0, 60\] m \(shorten the trip or lengthen the rope\)$"),
+    (("distance: -20.0", "end_time: 12.0", "offset: 30.0, terms: [{law: travel}]}"),
+     r"^components\.guide_a_upper\.length: conveyance 'conv' leaves its guiding rope "
+     r"'guide_a_upper' \+ 'guide_a_lower' at t = 6\.15 s: its point 'conv\.top_shoe' reaches "
+     r"-9\.8 m along the rope"),
+])
+def test_a_guide_point_outside_its_rope_is_one_line_naming_the_span_in_both_layouts(
+        layout, trip, message):
+    """A trip that takes a guide point beyond the bottom (50 m down) or above the top (20 m up
+    from 10.2 m below the top anchor) of its guide rope: a one-line build error keyed on the
+    span that runs out, the same whichever way the rigid guide joint is written (both span
+    ends joined to the conveyance point are one rope, as the spans joined to each other)."""
+    distance, end_time, hoist = trip
+    text = (CASES / "mine_conveyance_tension_difference.yaml").read_text(encoding="utf-8")
+    text = text.replace("distance: 20.0", distance).replace("end_time: 12.0", end_time)
+    if hoist is not None:
+        text = text.replace("offset: 10.0, terms: [{law: travel}]}", hoist)
+    if layout == "both":
+        text = _both_ends_joined(text)
+    with pytest.raises(BuildError) as info:
+        sdsm.build(sdsm.case_from_text(text))
+    assert "\n" not in str(info.value)
+    assert re.match(message, str(info.value)), str(info.value)

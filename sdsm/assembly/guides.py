@@ -3,8 +3,8 @@
 A guiding rope is stationary material (``material_speed: zero``) whose span changes length as
 a conveyance slides along it; the conveyance is attached (spring, damper or join) at the span's
 far end ``x = l(t)``. A rope split at the conveyance is two such spans whose far ends are
-joined: measured from the first span's anchor the conveyance is at ``s(t) = l_1(t)`` and the
-rope extends over ``[0, l_1 + l_2]``. The conveyance leaves the rope when ``s`` leaves that
+joined (to each other, or both to the conveyance's point): measured from the first span's
+anchor the conveyance is at ``s(t) = l_1(t)`` and the rope extends over ``[0, l_1 + l_2]``. The conveyance leaves the rope when ``s`` leaves that
 interval, i.e. when a span's length would reach zero. :func:`check_guides` finds that before
 anything is integrated (sampled at 2001 times over the run, the first crossing refined by
 Brent's method) and names the conveyance, the rope, the time and the position.
@@ -37,14 +37,12 @@ def guiding_ropes(case, distributed: dict) -> list[tuple[tuple[str, ...], str, s
     bodies = {c.id for c in case.components if isinstance(c, (PointMass, RigidBody))}
     points = body_points(case)
     pairs = _attachments(case)
+    joined = [tuple(itf.points) for itf in case.interfaces if isinstance(itf, Join)]
     out, seen = [], set()
     for cid in sorted(stationary, key=lambda c: _order(case, c)):
         if cid in seen:
             continue
-        end = f"{cid}.end"
-        partner = next((split_point(b)[0] for a, b in pairs + [p[::-1] for p in pairs]
-                        if a == end and b.endswith(".end") and split_point(b)[0] in stationary
-                        and split_point(b)[0] != cid), None)
+        partner = _partner(cid, stationary, pairs, joined, points)
         spans = (cid,) if partner is None else (cid, partner)
         seen.update(spans)
         ends = {f"{s}.end" for s in spans}
@@ -54,6 +52,22 @@ def guiding_ropes(case, distributed: dict) -> list[tuple[tuple[str, ...], str, s
                 out.append((spans, body, b))
                 break
     return out
+
+
+def _partner(cid: str, stationary: set, pairs: list, joined: list, points) -> str | None:
+    """The other span of the rope split at ``cid``'s far end: a stationary span whose far end
+    is attached to ``cid.end`` directly, or joined to the same body point as ``cid.end`` (both
+    span ends joined to the conveyance: the same physical joint written the other way)."""
+    end = f"{cid}.end"
+    both = pairs + [p[::-1] for p in pairs]
+    direct = next((split_point(b)[0] for a, b in both if a == end and b.endswith(".end")
+                   and split_point(b)[0] in stationary and split_point(b)[0] != cid), None)
+    if direct is not None:
+        return direct
+    joins = joined + [p[::-1] for p in joined]
+    at = {b for a, b in joins if a == end and b in points}
+    return next((split_point(a)[0] for a, b in joins if b in at and a.endswith(".end")
+                 and split_point(a)[0] in stationary and split_point(a)[0] != cid), None)
 
 
 def case_component(case, cid: str):
