@@ -196,3 +196,43 @@ def test_a_guide_point_outside_its_rope_is_one_line_naming_the_span_in_both_layo
         sdsm.build(sdsm.case_from_text(text))
     assert "\n" not in str(info.value)
     assert re.match(message, str(info.value)), str(info.value)
+
+
+def _finite_difference(tension_a, tension_b, offset_a, offset_b, segments):
+    """Frequencies of the rigid-joined conveyance with every guide span a chain of
+    ``segments`` equal string segments (lumped masses): independent of the dynamic stiffness,
+    second order in the segment length."""
+    import scipy.linalg
+
+    spans = [(offset_a, tension_a, ABOVE[0]), (offset_a, tension_a, DEPTH - ABOVE[0]),
+             (offset_b, tension_b, ABOVE[1]), (offset_b, tension_b, DEPTH - ABOVE[1])]
+    n = 2 + len(spans) * (segments - 1)
+    M, K = np.zeros((n, n)), np.zeros((n, n))
+    M[0, 0], M[1, 1] = MASS, INERTIA
+    for s, (e, tension, length) in enumerate(spans):
+        h = length / segments
+        first = 2 + s * (segments - 1)
+        # node 0 at the guide point (u - e theta), nodes 1..segments-1 inside, the last fixed
+        nodes = [({0: 1.0, 1: -e})] + [{first + k: 1.0} for k in range(segments - 1)] + [{}]
+        for k in range(segments):
+            d = dict(nodes[k + 1])
+            for i, c in nodes[k].items():
+                d[i] = d.get(i, 0.0) - c
+            for i, ci in d.items():
+                for j, cj in d.items():
+                    K[i, j] += tension / h * ci * cj
+        for k, node in enumerate(nodes[:-1]):
+            for i, ci in node.items():
+                for j, cj in node.items():
+                    M[i, j] += RHO * h * (0.5 if k == 0 else 1.0) * ci * cj
+    return np.sqrt(scipy.linalg.eigh(K, M, eigvals_only=True, subset_by_index=[0, COUNT - 1]))
+
+
+def test_the_reference_matches_a_fine_finite_difference_chain():
+    """Independent check of :mod:`sdsm.reference.guided`: the guide spans as chains of 100 and
+    200 lumped-mass segments, Richardson-extrapolated (second order), agree with the exact
+    frequencies to 1e-6 (measured 1.0e-8; 200 segments alone 9.3e-5)."""
+    args = GEOMETRIES["tension_difference"]
+    coarse, fine = (_finite_difference(*args, n) for n in (100, 200))
+    extrapolated = fine + (fine - coarse) / 3.0
+    np.testing.assert_allclose(extrapolated, exact(*args), rtol=1e-6, atol=0.0)
