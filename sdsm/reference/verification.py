@@ -12,6 +12,8 @@ import numpy as np
 ROD = dict(length=100.0, rho=1.5, ea=2.0e7, mass=1000.0)
 ROPE = dict(length=120.0, rho=1.2, mass=1500.0, spring=2.0e4)
 MOVING = dict(A=2.0, f=0.5, l0=10.0, P=1.0e4, rho=1.0, amp=0.01)
+GUIDED = dict(mass=8000.0, inertia=2.0e4, rho=4.0, depth=60.0, above=(10.2, 13.8),
+              tension=(1.0e5, 1.2e5), offset=(-1.8, 1.8))
 
 
 def _rod_case(trials: int) -> str:
@@ -54,6 +56,27 @@ solver: {{end_time: 1.0, output_step: 0.5, rtol: 1.0e-11, atol: 1.0e-13}}
 """
 
 
+def _guided_case(trials: int) -> str:
+    """A conveyance joined rigidly to two guide ropes of different tensions (stationary
+    material, each split at its guide point, the spans' ends joined to each other and the
+    upper one to the conveyance), no gravity in the tensions (constant)."""
+    p = GUIDED
+    lines = [f"  - {{id: conv, type: rigid_body, mass: {p['mass']}, inertia: {p['inertia']}, "
+             f"points: {{a: [-0.9, {p['offset'][0]}], b: [0.9, {p['offset'][1]}]}}}}"]
+    joins = []
+    for g, tension, above in zip("ab", p["tension"], p["above"]):
+        for span, length, orientation in ((f"{g}_up", above, "down"),
+                                          (f"{g}_lo", p["depth"] - above, "up")):
+            lines.append(f"  - {{id: {span}, type: string, length: {length}, material_speed: "
+                         f"zero, linear_density: {p['rho']}, tension: {{type: constant, value: "
+                         f"{tension}}}, orientation: {orientation}, trials: {trials}}}")
+            joins.append(f"{{type: fixed, point: {span}.start}}")
+        joins += [f"{{type: join, points: [{g}_up.end, {g}_lo.end]}}",
+                  f"{{type: join, points: [{g}_up.end, conv.{g}]}}"]
+    return ("name: verify_guided\ncomponents:\n" + "\n".join(lines) + "\ninterfaces: ["
+            + ", ".join(joins) + "]\nsolver: {end_time: 1.0, output_step: 0.1}\n")
+
+
 def _travel(t: float):
     A, w = MOVING["A"], 2.0 * math.pi * MOVING["f"]
     return A * (1.0 - math.cos(w * t)) ** 2, 2.0 * A * w * (1.0 - math.cos(w * t)) * math.sin(w * t)
@@ -62,8 +85,9 @@ def _travel(t: float):
 def rows(trials: int = 10) -> list[tuple[str, float, float]]:
     """``(quantity, exact, sdsm)`` rows."""
     import sdsm
-    from sdsm.reference import (hanging_rod_static, hanging_rope_frequencies,
-                                moving_string_displacement, rod_end_mass_frequencies)
+    from sdsm.reference import (GuideRope, guided_conveyance_frequencies, hanging_rod_static,
+                                hanging_rope_frequencies, moving_string_displacement,
+                                rod_end_mass_frequencies)
     from sdsm.solve.integrate import initial_state
     from sdsm.solve.result import Result
 
@@ -86,6 +110,15 @@ def rows(trials: int = 10) -> list[tuple[str, float, float]]:
                                      9.81, 6)
     for k, (e, s) in enumerate(zip(exact, sdsm.modes(model, count=6).omega), 1):
         out.append((f"hanging rope + car + guide spring, lateral omega_{k} [rad/s] (§7.2)", e, s))
+    p = GUIDED
+    guides = [GuideRope(e, a, p["depth"] - a, t, p["rho"])
+              for e, a, t in zip(p["offset"], p["above"], p["tension"])]
+    exact = guided_conveyance_frequencies(mass=p["mass"], inertia=p["inertia"], guides=guides,
+                                          count=2, omega_max=5.0)
+    model = sdsm.build(sdsm.case_from_text(_guided_case(trials)))
+    for k, (e, s) in enumerate(zip(exact, sdsm.modes(model, count=2).omega), 1):
+        out.append((f"conveyance on two guide ropes (T_B = 1.2 T_A), omega_{k} [rad/s] (§7.6)",
+                    e, s))
     result = sdsm.run(sdsm.build(sdsm.case_from_text(_moving_case(trials))))
     f = result.fields(np.array([0.5]))["s"]
     x = 0.5 * f["length"][-1]
