@@ -151,6 +151,23 @@ def test_the_shipped_tension_difference_case_is_the_same_model_in_both_layouts()
     assert sdsm.modes(shipped, transport="frozen").omega[1] == pytest.approx(3.60597046, rel=1e-7)
 
 
+def test_the_shipped_trip_is_the_same_in_both_layouts():
+    """The first 6 s of the shipped tension-difference trip (the descent starts at 1 s): the
+    conveyance's lateral displacement and rotation in the two layouts agree to 1e-9 of their
+    peaks (measured 7e-13; peaks 1.2e-4 m and 1.3e-4 rad): the moving spans' transport terms
+    are the same too, not only the frozen stiffness (before: the rotations differed by 47 % of
+    the peak, the lateral displacements by 7.8 %)."""
+    text = (CASES / "mine_conveyance_tension_difference.yaml").read_text(encoding="utf-8")
+    text = text.replace("end_time: 12.0", "end_time: 6.0")
+    runs = [sdsm.run(sdsm.build(sdsm.case_from_text(t))).bodies()["conv"]
+            for t in (text, _both_ends_joined(text))]
+    for direction in ("lateral", "rotation"):
+        a, b = (r[direction]["displacement"] for r in runs)
+        peak = np.abs(a).max()
+        assert peak > 1e-5
+        assert np.abs(a - b).max() < 1e-9 * peak, direction
+
+
 def test_guide_points_close_to_the_centre_give_one_model():
     """The shipped tension-difference case with the guide points 0.9 m above and below the
     centre (the guide spans shortened or lengthened by 0.9 m to match): the same frozen
