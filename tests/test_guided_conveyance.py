@@ -253,3 +253,61 @@ def test_the_reference_matches_a_fine_finite_difference_chain():
     coarse, fine = (_finite_difference(*args, n) for n in (100, 200))
     extrapolated = fine + (fine - coarse) / 3.0
     np.testing.assert_allclose(extrapolated, exact(*args), rtol=1e-6, atol=0.0)
+
+
+# --------------------------------------------------------------------------- contact forces
+@pytest.mark.parametrize("layout", ["split", "both", "shoe"])
+def test_guide_forces_and_the_push_move_the_conveyance_by_newtons_law(layout):
+    """A harmonic lateral push (1 kN, 0.7 Hz) on the centre of the conveyance, 3 s: the guide
+    forces ``lateral.guide_force_a``, ``_b`` (the forces the guide ropes exert on it, through
+    the rigid joins or the shoes) satisfy ``m u'' = push + f_a + f_b`` and
+    ``J theta'' = -e_a f_a - e_b f_b`` at every output time, to 1e-9 of the peak force
+    (measured 2e-14 rigid, 2e-14 shoes; peak guide force about 290 N)."""
+    tension_a, tension_b, offset_a, offset_b = GEOMETRIES["tension_difference"]
+    case = conveyance(layout, tension_a, tension_b, offset_a, offset_b,
+                      shoe=2.0e5 if layout == "shoe" else None)
+    text = case.text.replace(
+        "solver: {end_time: 1.0, output_step: 0.1}",
+        "laws:\n  push: {type: harmonic, amplitude: 1000.0, frequency: 0.7}\nexcitations:\n"
+        "  - {type: force, point: conv, direction: lateral, force: push}\n"
+        "solver: {end_time: 3.0, output_step: 0.01, rtol: 1.0e-10, atol: 1.0e-12}")
+    result = sdsm.run(sdsm.build(sdsm.case_from_text(text)))
+    body = result.bodies()["conv"]
+    fa, fb = body["lateral"]["guide_force_a"], body["lateral"]["guide_force_b"]
+    push = 1000.0 * np.sin(2.0 * np.pi * 0.7 * result.time)
+    peak = max(np.abs(fa).max(), np.abs(fb).max())
+    assert 100.0 < peak < 1000.0
+    lateral = MASS * body["lateral"]["acceleration"] - (push + fa + fb)
+    rotation = INERTIA * body["rotation"]["acceleration"] + offset_a * fa + offset_b * fb
+    assert np.abs(lateral).max() < 1e-9 * peak
+    assert np.abs(rotation).max() < 1e-9 * peak
+
+
+def test_shoe_forces_of_the_shipped_case_are_the_spring_and_damper_forces(tmp_path):
+    """cases/mine_conveyance.yaml, first 3 s: the guide force at each shoe is
+    ``k (q_e - y) + c (q_e' - y')`` (``q_e`` the rope end coordinate, ``y = u - e_ax theta``
+    the shoe point), to 1e-9 of its peak (measured 1e-14 of 2.7 N), and is written to the
+    result file as ``bodies/conv/lateral/guide_force_<point>`` in N."""
+    from sdsm.output.hdf5 import write_result
+
+    doc = sdsm.load_case(CASES / "mine_conveyance.yaml", overrides=["solver.end_time=3.0"])
+    model = sdsm.build(doc)
+    result = sdsm.run(model)
+    body = result.bodies()["conv"]
+    q, qd, _ = result.coordinates()
+    for point, rope, offset in (("top_shoe", "guide_a_upper", -1.8),
+                                ("bottom_shoe", "guide_b_upper", 1.8)):
+        i = model.labels.index(f"{rope}.end")
+        y = body["lateral"]["displacement"] - offset * body["rotation"]["displacement"]
+        yd = body["lateral"]["velocity"] - offset * body["rotation"]["velocity"]
+        expected = 2.0e5 * (q[:, i] - y) + 2.0e3 * (qd[:, i] - yd)
+        got = body["lateral"][f"guide_force_{point}"]
+        assert np.abs(expected).max() > 0.1
+        assert np.abs(got - expected).max() < 1e-9 * np.abs(expected).max()
+    import h5py
+
+    with h5py.File(write_result(result, doc, tmp_path / "m.h5"), "r") as f:
+        ds = f["bodies/conv/lateral/guide_force_top_shoe"]
+        assert ds.attrs["units"] == "N"
+        assert "guide rope" in ds.attrs["description"]
+        np.testing.assert_array_equal(ds[:], body["lateral"]["guide_force_top_shoe"])

@@ -16,12 +16,12 @@ from sdsm.assembly.constraints import check_conditions, eliminate
 from sdsm.assembly.dofs import (
     DIRECTIONS, check_forces_targets, conditions, difference, number, point_directions,
 )
-from sdsm.assembly.guides import check_guides
+from sdsm.assembly.guides import check_guides, guiding_ropes
 from sdsm.assembly.model import Model, RunInfo, Stack
 from sdsm.assembly.nominal import nominal_motions
 from sdsm.assembly.plausibility import plausibility
 from sdsm.assembly.rail import rail_law
-from sdsm.assembly.reactions import drives, nominal_inertia, torque_drives
+from sdsm.assembly.reactions import contacts, drives, nominal_inertia, torque_drives
 from sdsm.assembly.slopes import pinned_beam_ends, with_physical_slopes
 from sdsm.basis.hermite import beam_basis
 from sdsm.basis.sine import sine_basis
@@ -237,6 +237,8 @@ def _build(case, base_dir) -> Model:
                      control=control(case, dofs, reduction.T),
                      pinned_beam_ends=pinned_beam_ends(case),
                      drives=drives(case, parts, reduction, prescribed_idx),
+                     contacts=contacts(guiding_ropes(case, distributed), parts, reduction,
+                                       dofs),
                      torque_drives=torque_drives(case, signal, laws)),
     )
 

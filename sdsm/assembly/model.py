@@ -58,6 +58,9 @@ class RunInfo:
     """The prescribed sheave rotations whose drive torque is reported."""
     torque_drives: tuple = ()
     """``(sheave, law)`` of the sheaves driven by a given torque."""
+    contacts: tuple = ()
+    """The guide ropes whose lateral force on their conveyance is reported
+    (:class:`sdsm.assembly.reactions.Contact`)."""
 
 
 @dataclass(frozen=True)

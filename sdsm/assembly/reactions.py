@@ -71,16 +71,41 @@ class Drive:
     def torque(self, model, times, z, zd, zdd, lam) -> np.ndarray:
         """Drive torque [N m] at ``times`` from the independent coordinates and ``lam`` (the
         prescribed motions, rates and accelerations, shape ``(3, nt, n_lam)``)."""
-        out = np.empty(len(times))
-        for i, t in enumerate(times):
-            cM, cG, cK, cF = model.coefficients(float(t))
-            value = -(self.F0 + (cF @ self.F if cF.size else 0.0))
-            for rows, c, zz, ll in ((self.M, cM, zdd, lam[2]), (self.G, cG, zd, lam[1]),
-                                    (self.K, cK, z, lam[0])):
-                rt, rl = rows.combine(c)
-                value += rt @ zz[i] + rl @ ll[i]
-            out[i] = value
-        return out
+        return _residual(self, model, times, z, zd, zdd, lam)
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Reaction rows of the lateral force a guide rope (its spans ``spans``) exerts on the
+    conveyance ``body`` at its point ``point``: minus the residual of the spans' own equations
+    at their far-end coordinates (see :func:`contacts`)."""
+
+    body: str
+    point: str
+    spans: tuple
+    M: Rows
+    G: Rows
+    K: Rows
+    F0: float
+    F: np.ndarray
+
+    def force(self, model, times, z, zd, zdd, lam) -> np.ndarray:
+        """Lateral force [N] on the conveyance at ``times`` (arguments as :meth:`Drive.torque`)."""
+        return -_residual(self, model, times, z, zd, zdd, lam)
+
+
+def _residual(rows, model, times, z, zd, zdd, lam) -> np.ndarray:
+    """``w^T (M Q'' + G Q' + K Q - F)`` of the reaction rows ``rows`` at ``times``."""
+    out = np.empty(len(times))
+    for i, t in enumerate(times):
+        cM, cG, cK, cF = model.coefficients(float(t))
+        value = -(rows.F0 + (cF @ rows.F if cF.size else 0.0))
+        for kind, c, zz, ll in ((rows.M, cM, zdd, lam[2]), (rows.G, cG, zd, lam[1]),
+                                (rows.K, cK, z, lam[0])):
+            rt, rl = kind.combine(c)
+            value += rt @ zz[i] + rl @ ll[i]
+        out[i] = value
+    return out
 
 
 def drives(case, parts, reduction, prescribed_idx) -> tuple[Drive, ...]:
@@ -91,7 +116,31 @@ def drives(case, parts, reduction, prescribed_idx) -> tuple[Drive, ...]:
         exc = case.excitations[i]
         if not isinstance(exc, RotationExcitation):
             continue
-        out.append(Drive(sheaves[exc.sheave].id, column, *_rows(parts, reduction, column)))
+        weights = {id(p): reduction.R[list(p.dofs), column] for p in parts}
+        out.append(Drive(sheaves[exc.sheave].id, column, *_rows(parts, reduction, weights)))
+    return tuple(out)
+
+
+def contacts(ropes, parts, reduction, dofs) -> tuple[Contact, ...]:
+    """The :class:`Contact` of every guide rope ``(spans, body, point)`` (from
+    :func:`sdsm.assembly.guides.guiding_ropes`) whose spans have far-end coordinates.
+
+    The spans' own equations (their blocks only) at their far-end coordinates ``q_e`` (lateral
+    end displacement ``s q_e``, ``s = +-1``) have the residual ``r = M Q'' + G Q' + K Q - F``
+    that the rest of the system balances: by virtual work ``s r`` is the lateral force on the
+    rope's end, exerted by whatever holds it there (the rigid join to the conveyance, or the
+    shoe spring and damper; the join between the two spans' ends is internal and cancels in the
+    sum over both spans). The conveyance feels the opposite force. A span without an end
+    coordinate (``discretization: assumed_modes``) gets no contact force."""
+    out = []
+    for spans, body, point in ropes:
+        ends = [dofs.maps.get((f"{s}.end", "lateral"), {}) for s in spans]
+        if any(len(e) != 1 for e in ends):
+            continue
+        weight = {i: c for e in ends for i, c in e.items()}
+        weights = {id(p): np.array([weight.get(i, 0.0) for i in p.dofs]) for p in parts
+                   if p.name in spans}
+        out.append(Contact(body, point, tuple(spans), *_rows(parts, reduction, weights)))
     return tuple(out)
 
 
@@ -120,7 +169,10 @@ def nominal_inertia(case, sheave, dof: int, distributed: dict) -> Contribution |
 
 
 
-def _rows(parts, reduction, column):
+def _rows(parts, reduction, weights):
+    """The rows ``w^T X T`` and ``w^T X R`` of every block, ``weights[id(part)]`` the weight
+    ``w`` on the part's coordinates (zero for a part not in ``weights``: every part keeps its
+    rows, so the rows line up with the model's coefficient vector)."""
     T, R = reduction.T, reduction.R
     nz, nl = T.shape[1], R.shape[1]
     kinds = []
@@ -128,7 +180,7 @@ def _rows(parts, reduction, column):
         T0, L0, Ts, Ls = np.zeros(nz), np.zeros(nl), [], []
         for p in parts:
             idx = list(p.dofs)
-            rk, Tc, Rc = R[idx, column], T[idx], R[idx]
+            rk, Tc, Rc = weights.get(id(p), np.zeros(len(idx))), T[idx], R[idx]
             for block in getattr(p, kind):
                 row = rk @ block
                 if p.coefficients is None:
@@ -137,10 +189,11 @@ def _rows(parts, reduction, column):
                 else:
                     Ts.append(row @ Tc)
                     Ls.append(row @ Rc)
-        kinds.append(Rows(T0, np.array(Ts).reshape(-1, nz), L0, np.array(Ls).reshape(-1, nl)))
+        kinds.append(Rows(T0, np.array(Ts).reshape(len(Ts), nz), L0,
+                          np.array(Ls).reshape(len(Ls), nl)))
     F0, F = 0.0, []
     for p in parts:
-        rk = R[list(p.dofs), column]
+        rk = weights.get(id(p), np.zeros(len(p.dofs)))
         for vec in p.F:
             if p.coefficients is None:
                 F0 += float(rk @ vec)

@@ -12,7 +12,8 @@ authoritative description; ``tests/test_output.py`` checks written files against
                             generalized coordinates ``q``
     /bodies/<id>/<dir>/...  per point mass or rigid body and direction: displacement, velocity,
                             acceleration (axial also the nominal motion; a rigid body's
-                            ``rotation`` in rad, rad/s, rad/s^2)
+                            ``rotation`` in rad, rad/s, rad/s^2; a conveyance's
+                            ``lateral/guide_force_<point>`` [N] from each guide rope)
     /modes/...              natural frequencies and mode shapes, when modes are given
 
 Every dataset has the string attributes ``units`` and ``description``, and ``sha256`` (the
@@ -94,6 +95,8 @@ ROTATION_INFO: dict[str, tuple[str, str]] = {
                             "way its rotation is positive)"),
 }
 STATS_PREFIX = "solver_"
+GUIDE_FORCE = "guide_force_"
+"""Prefix of a conveyance's ``lateral/guide_force_<point>`` datasets."""
 
 RESULT = Artefact("result", hdf5_with(lambda a: "case_sha256" in a and "sdsm_version" in a
                                       and "kind" not in a))
@@ -503,6 +506,10 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None)
         else:
             info = ROTATION_INFO if parts[2] == "rotation" else BODY_INFO
             units, description = info.get(name, ("unknown", name))
+            if name.startswith(GUIDE_FORCE):
+                units, description = "N", (
+                    f"lateral force the guide rope at point '{name[len(GUIDE_FORCE):]}' exerts "
+                    "on the conveyance (through the rigid join or the shoe)")
             description = f"{parts[1]} {parts[2]}: {description}"
         ds = _dataset(group, name, values, units, description, rows=nt, chunk_rows=block,
                       compress=not reconstructed)

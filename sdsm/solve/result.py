@@ -114,7 +114,9 @@ class Result:
         [rad/s^2], positive when it turns the lateral axis towards the axial (downward) one.
         A sheave with a prescribed rotation also has ``rotation.drive_torque`` [N m], the
         torque its drive applies (:mod:`sdsm.assembly.reactions`); a torque-driven one the
-        torque given."""
+        torque given. A conveyance on guide ropes also has ``lateral.guide_force_<point>`` [N],
+        the lateral force the guide rope at its point ``<point>`` exerts on it (through the
+        rigid join or the shoe: :func:`sdsm.assembly.reactions.contacts`)."""
         q, qd, qdd = coordinates if coordinates is not None else self.coordinates()
         out = {}
         for name, dofs, nominal in self.model.bodies:
@@ -137,4 +139,12 @@ class Result:
                     self.model, self.time, self.z, self.zdot, zdd, lam)
         for sheave, law in self.model.meta.torque_drives:  # the torque given
             out[sheave]["rotation"]["drive_torque"] = law.evaluate(self.time)[0]
+        contacts = self.model.meta.contacts
+        if contacts:  # guide ropes: the lateral force each exerts on its conveyance [N]
+            red, lam = self.model.reduction, self.prescribed()
+            zdd = (qdd - lam[2] @ red.R.T) @ red.T
+            for contact in contacts:
+                key = "guide_force_" + contact.point.split(".", 1)[1]
+                out[contact.body]["lateral"][key] = contact.force(
+                    self.model, self.time, self.z, self.zdot, zdd, lam)
         return out
