@@ -26,10 +26,12 @@ gives ``D(omega) q = 0`` with
 
     D_uu = sum k_i' - m omega^2,   D_ut = -sum e_i k_i',   D_tt = sum e_i^2 k_i' + K_p - J omega^2
 
-(rigid: ``k_i' = k_i``; shoes: ``k_i' = k_s`` and the rows ``(k_i + k_s) z_i - k_s y_i = 0``).
-The frequencies are the roots of ``det D``. ``det D`` is affine in every span's ``cot`` (each
-``k_i`` sits in one row and column of a matrix whose other entries do not depend on it, and
-the rigid 2 x 2 form has no ``k_i^2`` terms: ``(e_i - e_j)^2 k_i k_j``), so
+(rigid: ``k_i' = k_i``; shoes: ``k_i' = k_s`` and the rows ``(k_i + k_s) z_i - k_s y_i = 0``;
+``K_p = -e_h P`` of a hung rope, which adds its own ``k`` at ``e_h`` like a rigid guide).
+The frequencies are the roots of ``det D``. ``det D`` is affine in every rope's ``k`` (a
+shoe's ``k_i`` sits in one diagonal entry; a rigid join's, and the hung rope's, is a rank-one
+update ``k v v^T`` of the body block, ``v = (1, -e)``, and ``det(A + k v v^T) = det A +
+k v^T adj(A) v``), and ``k`` times its spans' sines is entire, so
 
     f(omega) = det D(omega) * prod_spans sin(beta a)
 
@@ -38,8 +40,8 @@ on a uniform grid of ``samples`` points in ``(0, omega_max]`` and refined by Bre
 root of ``f`` where some ``sin(beta a) = 0`` would be spurious unless it is a true mode (then
 both spans of that rope have a node at the guide point together, the body at rest); the
 generic lengths of the tests avoid it. A double root (no sign change) would be missed: the
-grid must resolve the closest pair, which the tests check by comparing the count with the
-model's.
+grid must resolve the closest pair; the tests compare every frequency with the model's, so a
+missed root would show.
 """
 from __future__ import annotations
 
