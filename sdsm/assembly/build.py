@@ -359,11 +359,11 @@ def _hung_ropes(case, distributed, body, nominal) -> tuple[tuple, tuple]:
       zero``, a guide rope): the conveyance slides along that rope, whose material passes the
       guide point and is held at the rope's anchors, so the rope exerts only its lateral force
       there and no axial pull; its tension continues into the next span (or the rope beyond),
-      not into the body. Without this exception a guide rope joined rigidly through its upper
-      span's end alone (the two spans joined to each other) would add the false pendulum
-      stiffness ``-e_ax P`` that joining both span ends to the body cancels only because the
-      two spans' pulls are equal and opposite: the two ways of writing the same joint must
-      give the same model (:mod:`sdsm.reference.guided`).
+      not into the body. Counting it would give a guide rope joined rigidly through its upper
+      span's end alone (the two spans joined to each other) the pendulum stiffness
+      ``-e_ax P``, which joining both span ends to the body cancels (the two spans' pulls are
+      equal and opposite); left out, the two ways of writing the same joint give the same
+      model (:mod:`sdsm.reference.guided`).
     - A body whose only axial attachment is one rod end: the rod carries the quasi-static
       ``m (g - a_nominal)`` upward at that point (a column below makes it an inverted
       pendulum). With several axial attachments the split of the weight is not known and this

@@ -4,8 +4,9 @@ A guiding rope is stationary material (``material_speed: zero``) whose span chan
 a conveyance slides along it; the conveyance is attached (spring, damper or join) at the span's
 far end ``x = l(t)``. A rope split at the conveyance is two such spans whose far ends are
 joined (to each other, or both to the conveyance's point): measured from the first span's
-anchor the conveyance is at ``s(t) = l_1(t)`` and the rope extends over ``[0, l_1 + l_2]``. The conveyance leaves the rope when ``s`` leaves that
-interval, i.e. when a span's length would reach zero. :func:`check_guides` finds that before
+anchor the conveyance is at ``s(t) = l_1(t)`` and the rope extends over ``[0, l_1 + l_2]``.
+The conveyance leaves the rope when ``s`` leaves that interval, i.e. when a span's length
+would reach zero. :func:`check_guides` finds that before
 anything is integrated (sampled at 2001 times over the run, the first crossing refined by
 Brent's method) and names the conveyance, the rope, the time and the position.
 """
