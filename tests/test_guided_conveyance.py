@@ -84,8 +84,9 @@ def test_frozen_frequencies_match_the_exact_guided_conveyance(geometry, layout):
     """The first 8 frequencies (the conveyance's lateral and rotation modes and the guide spans'
     modes up to 35 rad/s) at the default 10 trials per span, relative tolerance 1e-6. Measured:
     rigid joins, either layout, <= 2.2e-11; shoes (2e5 N/m) <= 5.7e-9 (5.0e-11 at 20 trials).
-    Before the build left out the guide ropes' pull, the ``split`` layout's first frequency was
-    18 % low at the 20 % tension difference and 81 % low with guide points at +-0.9 m."""
+    Counting the guide ropes' pull on the body as a hung rope's would make the ``split``
+    layout's first frequency 18 % low at the 20 % tension difference and 81 % low with guide
+    points at +-0.9 m."""
     args = GEOMETRIES[geometry]
     shoe = 2.0e5 if layout == "shoe" else None
     omega = frozen(conveyance(layout, *args, shoe=shoe))
@@ -139,8 +140,8 @@ def test_the_shipped_tension_difference_case_is_the_same_model_in_both_layouts()
     """cases/mine_conveyance_tension_difference.yaml (gravity tensions, a hoisting rope, 20 %
     more tension on guide B, rigid joins): its frozen frequencies at the start and at 6 s
     (moving, mid trip) are the same, to 1e-9, whichever way the guide joints are written.
-    Before, the shipped layout gave a second frequency of 3.363 instead of 3.606 rad/s at the
-    start (6.7 % low)."""
+    Counting the guide ropes' pull as a hung rope's would give the shipped layout a second
+    frequency of 3.363 instead of 3.606 rad/s at the start (6.7 % low)."""
     text = (CASES / "mine_conveyance_tension_difference.yaml").read_text(encoding="utf-8")
     shipped = sdsm.build(sdsm.case_from_text(text))
     both = sdsm.build(sdsm.case_from_text(_both_ends_joined(text)))
@@ -155,8 +156,9 @@ def test_the_shipped_trip_is_the_same_in_both_layouts():
     """The first 6 s of the shipped tension-difference trip (the descent starts at 1 s): the
     conveyance's lateral displacement and rotation in the two layouts agree to 1e-9 of their
     peaks (measured 7e-13; peaks 1.2e-4 m and 1.3e-4 rad): the moving spans' transport terms
-    are the same too, not only the frozen stiffness (before: the rotations differed by 47 % of
-    the peak, the lateral displacements by 7.8 %)."""
+    are the same too, not only the frozen stiffness (the false pendulum of the guide ropes'
+    pull would make the rotations differ by 47 % of the peak, the lateral displacements by
+    7.8 %)."""
     text = (CASES / "mine_conveyance_tension_difference.yaml").read_text(encoding="utf-8")
     text = text.replace("end_time: 12.0", "end_time: 6.0")
     runs = [sdsm.run(sdsm.build(sdsm.case_from_text(t))).bodies()["conv"]
@@ -171,8 +173,9 @@ def test_the_shipped_trip_is_the_same_in_both_layouts():
 def test_guide_points_close_to_the_centre_give_one_model():
     """The shipped tension-difference case with the guide points 0.9 m above and below the
     centre (the guide spans shortened or lengthened by 0.9 m to match): the same frozen
-    frequencies in both layouts, to 1e-9 (before: the shipped layout's first frequency 1.8915
-    instead of 1.8995 rad/s, the second 4.2 % low)."""
+    frequencies in both layouts, to 1e-9 (the false pendulum of the guide ropes' pull would
+    make the shipped layout's first frequency 1.8915 instead of 1.8995 rad/s, the second
+    4.2 % low)."""
     text = (CASES / "mine_conveyance_tension_difference.yaml").read_text(encoding="utf-8")
     text = text.replace("top_shoe: [-0.9, -1.8], bottom_shoe: [0.9, 1.8]",
                         "top_shoe: [-0.9, -0.9], bottom_shoe: [0.9, 0.9]")
