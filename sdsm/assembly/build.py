@@ -16,12 +16,12 @@ from sdsm.assembly.constraints import check_conditions, eliminate
 from sdsm.assembly.dofs import (
     DIRECTIONS, check_forces_targets, conditions, difference, number, point_directions,
 )
-from sdsm.assembly.guides import check_guides
+from sdsm.assembly.guides import check_guides, guiding_ropes
 from sdsm.assembly.model import Model, RunInfo, Stack
 from sdsm.assembly.nominal import nominal_motions
 from sdsm.assembly.plausibility import plausibility
 from sdsm.assembly.rail import rail_law
-from sdsm.assembly.reactions import drives, nominal_inertia, torque_drives
+from sdsm.assembly.reactions import contacts, drives, nominal_inertia, torque_drives
 from sdsm.assembly.slopes import pinned_beam_ends, with_physical_slopes
 from sdsm.basis.hermite import beam_basis
 from sdsm.basis.sine import sine_basis
@@ -237,6 +237,8 @@ def _build(case, base_dir) -> Model:
                      control=control(case, dofs, reduction.T),
                      pinned_beam_ends=pinned_beam_ends(case),
                      drives=drives(case, parts, reduction, prescribed_idx),
+                     contacts=contacts(guiding_ropes(case, distributed), parts, reduction,
+                                       dofs),
                      torque_drives=torque_drives(case, signal, laws)),
     )
 
@@ -353,6 +355,15 @@ def _hung_ropes(case, distributed, body, nominal) -> tuple[tuple, tuple]:
       ``start`` down; the downward force on the body is ``F = -s P(l)`` at an end and
       ``+s P(0)`` at a start (``s = 1`` down, ``-1`` up), and the lever is ``F / P`` times the
       point's axial offset.
+    - Except the far end (``x = l``) of a span of stationary material (``material_speed:
+      zero``, a guide rope): the conveyance slides along that rope, whose material passes the
+      guide point and is held at the rope's anchors, so the rope exerts only its lateral force
+      there and no axial pull; its tension continues into the next span (or the rope beyond),
+      not into the body. Counting it would give a guide rope joined rigidly through its upper
+      span's end alone (the two spans joined to each other) the pendulum stiffness
+      ``-e_ax P``, which joining both span ends to the body cancels (the two spans' pulls are
+      equal and opposite); left out, the two ways of writing the same joint give the same
+      model (:mod:`sdsm.reference.guided`).
     - A body whose only axial attachment is one rod end: the rod carries the quasi-static
       ``m (g - a_nominal)`` upward at that point (a column below makes it an inverted
       pendulum). With several axial attachments the split of the weight is not known and this
@@ -360,6 +371,7 @@ def _hung_ropes(case, distributed, body, nominal) -> tuple[tuple, tuple]:
     """
     offsets = {p: e_ax for p, (b, _, e_ax) in body_points(case).items() if b == body.id}
     orientation = {c.id: getattr(c, "orientation", None) for c in case.components}
+    stationary = {c.id for c in case.components if getattr(c, "material_speed", None) == "zero"}
     levers, ends, axial = [], [], []
     for itf in case.interfaces:
         if not isinstance(itf, Join):
@@ -375,6 +387,8 @@ def _hung_ropes(case, distributed, body, nominal) -> tuple[tuple, tuple]:
             if (itf.directions and "lateral" not in itf.directions) or comp is None \
                     or comp.kind == "rod" or getattr(comp, "tension", None) is None \
                     or orientation[name] not in ("down", "up"):
+                continue
+            if end == "end" and name in stationary:
                 continue
             s = 1.0 if orientation[name] == "down" else -1.0
             side = -s if end == "end" else s
