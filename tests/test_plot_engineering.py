@@ -28,7 +28,8 @@ def invoke(*args):
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory) -> dict[str, Path]:
     """The first 20 s of travel_lateral (the rope from 10 m to 75.8 m; fields and
-    coordinates stores) and traction_elevator_axial (results.ride of the car)."""
+    coordinates stores) and traction_elevator_axial (results.ride of the car), by fixed-step
+    generalized-alpha (what is drawn is checked against the files themselves)."""
     d = tmp_path_factory.mktemp("engineering")
     out = {"lateral": d / "lateral.h5", "coordinates": d / "coordinates.h5",
            "axial": d / "axial.h5"}
@@ -37,6 +38,7 @@ def runs(tmp_path_factory) -> dict[str, Path]:
                               ("--set", "output.store=coordinates")),
                              ("axial", "traction_elevator_axial", ())):
         sets = ("--set", "solver.end_time=20") if case == "travel_lateral" else ()
+        sets += ("--set", "solver.method=generalized_alpha")
         res = invoke("run", ROOT / "cases" / f"{case}.yaml", *sets, *extra, "-o", out[key],
                      "-q")
         assert res.exit_code == 0, res.output
