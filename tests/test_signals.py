@@ -101,8 +101,9 @@ def test_sigterm_checkpoints_and_resume_agrees_with_an_uninterrupted_run(case):
 def test_sigkill_at_random_moments_never_leaves_a_complete_looking_file(case, capsys):
     """Runs killed at random moments (half of them first asked to stop by SIGTERM, so some die
     while writing the checkpoint or the partial result): a file at the output path either
-    cannot be opened, has ``complete`` false or missing, or is the full result of a run that
-    had finished; a checkpoint is either absent or complete. The runs are forked processes
+    cannot be opened, has ``complete`` false or missing, or is the full result (of a run that
+    had finished, or was killed after renaming its result into place, while it printed its
+    summary); a checkpoint is either absent or complete. The runs are forked processes
     running the CLI entry point (no interpreter start-up, so the moments fall in building,
     integrating and writing)."""
     overrides = ["solver.end_time=16"]
@@ -131,13 +132,14 @@ def test_sigkill_at_random_moments_never_leaves_a_complete_looking_file(case, ca
                     looks_complete = bool(f.attrs.get("complete", False))
             except OSError:
                 pass
-        # a run that ended by itself (exit 0, or 143 for a SIGTERM that came after its result
-        # was renamed into place) may leave the whole result; one that SIGKILL ended may not
+        # a complete-looking file is only ever the whole result: a run that ended by itself
+        # (exit 0, or 143 for a SIGTERM after its result was renamed into place), or one that
+        # SIGKILL ended after the rename (while it printed its summary)
         ended = proc.returncode != -signal.SIGKILL
         if looks_complete:
             looked_complete += not ended
-            assert ended, f"kill {i}: a killed run left a complete-looking {out}"
-            assert check_file(out).ok and assert_same_datasets(out, ref) == 26
+            assert check_file(out).ok and assert_same_datasets(out, ref) == 26, \
+                f"kill {i}: a complete-looking {out} that is not the whole result"
         else:
             assert not completed
             assert check_file(out).status in ("missing", "incomplete"), check_file(out)
@@ -153,9 +155,8 @@ def test_sigkill_at_random_moments_never_leaves_a_complete_looking_file(case, ca
     assert set(remove_stale(Path("."))) == temporaries  # every writer is gone: all removed
     with capsys.disabled():
         print(f"\n[sigkill] seed {SEED}: {KILLS} runs, {killed} killed while running, "
-              f"{finished} finished first, {looked_complete} complete-looking files from "
-              f"killed runs, {len(temporaries)} temporaries left (all removed)")
-    assert looked_complete == 0
+              f"{finished} finished first, {looked_complete} whole results left by runs "
+              f"killed after the rename, {len(temporaries)} temporaries left (all removed)")
     assert killed >= KILLS // 4  # the moments are spread over building, integrating, writing
 
 
