@@ -110,17 +110,9 @@ def field_envelope(path, component: str, name: str) -> tuple[np.ndarray, np.ndar
     import h5py
 
     with h5py.File(path, "r") as f:
-        g = f[f"components/{component}"]
-        nt, ng = f["time"].shape[0], g["xi"].shape[0]
-        stored = name in g
-        if not stored and name not in reconstructed(g):
-            raise KeyError(f"no field {name!r} of component {component!r} in {f.filename}")
-        model = None if stored else _Rebuilt(f)
-        xi = g["xi"][:]
+        ng = f[f"components/{component}/xi"].shape[0] if f"components/{component}" in f else 0
         lo, hi = np.full(ng, np.inf), np.full(ng, -np.inf)
-        for start, stop in _blocks(nt, ng):
-            v = g[name][start:stop] if stored else _rows(f, component, name, start, stop, xi,
-                                                        model)
+        for _, _, v in field_blocks(f, component, name):
             lo, hi = np.minimum(lo, v.min(axis=0)), np.maximum(hi, v.max(axis=0))
         return lo, hi
 

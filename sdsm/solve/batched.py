@@ -51,6 +51,9 @@ import numpy as np
 
 from sdsm.errors import PhysicsError
 from sdsm.solve import lti
+from sdsm.solve.generalized_alpha import (
+    AlphaState, output_grid, parameters, start_state, step_counts,
+)
 
 CHUNK_BYTES = 32 * 2**20
 """Memory bound of one chunk's stacked arrays [bytes]."""
@@ -275,7 +278,7 @@ def preferred(model, load=None) -> bool:
     return model.n <= BATCHED_N
 
 
-class BatchedAlpha:
+class BatchedAlpha(AlphaState):
     """Method ``generalized_alpha`` with its algebra done for a chunk of steps at once (module
     docstring), under the integrator contract (:mod:`sdsm.solve.integrators`): one
     :meth:`step` is one chunk, ending on an output time, and :meth:`values` gives the chunk's
@@ -290,9 +293,6 @@ class BatchedAlpha:
 
     def __init__(self, model, settings, t0: float, y0, t_bound: float, *, grid=None,
                  span=None, first_step=None, load=None):
-        from sdsm.solve.generalized_alpha import output_grid, parameters, start_state, \
-            step_counts
-
         kernel = model.kernel
         self.kernel, self.n = kernel, kernel.n
         self.constants = parameters(getattr(settings, "spectral_radius", 0.9))
@@ -318,14 +318,6 @@ class BatchedAlpha:
         self.picked = np.empty((0, 3 * self.n))
         self.failure = None
         self.status = "running" if self.total else "finished"
-
-    @property
-    def y(self) -> np.ndarray:
-        return self.s[: 2 * self.n].copy()
-
-    @property
-    def state(self) -> np.ndarray:
-        return self.s.copy()
 
     def step(self) -> None:
         """The next chunk of steps."""

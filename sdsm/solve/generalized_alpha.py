@@ -109,7 +109,23 @@ def output_grid(grid, t0: float, t_bound: float) -> np.ndarray:
     return grid
 
 
-class FixedAlpha:
+class AlphaState:
+    """``y`` and ``state`` (contract item 4) of a generalized-alpha integrator that holds its
+    state ``s = [d, v, a]`` of ``n`` coordinates each."""
+
+    s: np.ndarray
+    n: int
+
+    @property
+    def y(self) -> np.ndarray:
+        return self.s[: 2 * self.n].copy()
+
+    @property
+    def state(self) -> np.ndarray:
+        return self.s.copy()
+
+
+class FixedAlpha(AlphaState):
     """Method ``generalized_alpha``: fixed steps that divide each output interval, one step of
     :meth:`step` per output interval (its sub-steps ``solver.max_step`` apart at most), under
     the integrator contract (:mod:`sdsm.solve.integrators`).
@@ -145,14 +161,6 @@ class FixedAlpha:
     @property
     def t_old(self) -> float:
         return float(self.grid[max(0, self.j - 1)])
-
-    @property
-    def y(self) -> np.ndarray:
-        return self.s[: 2 * self.n].copy()
-
-    @property
-    def state(self) -> np.ndarray:
-        return self.s.copy()
 
     def step(self) -> None:
         """The sub-steps of the next output interval."""
@@ -211,5 +219,5 @@ def spectral_radius(omega_h: float, rho_inf: float, xi_h: float = 0.0) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(amplification_matrix(omega_h, xi_h, rho_inf)))))
 
 
-__all__ = ["FixedAlpha", "amplification_matrix", "newmark_maps", "output_grid", "parameters",
+__all__ = ["AlphaState", "FixedAlpha", "amplification_matrix", "newmark_maps", "output_grid", "parameters",
            "spectral_radius", "start_state", "step_counts"]
