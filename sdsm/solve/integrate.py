@@ -18,7 +18,7 @@ import scipy.linalg
 
 from sdsm.assembly.model import Model
 from sdsm.case.schema import CoordinatesInitial, QuasiStaticInitial, RestInitial
-from sdsm.case.methods import ADAPTIVE, FIXED_STEP, IMPLICIT, METHODS  # noqa: F401 (re-exported)
+from sdsm.case.methods import FIXED_STEP, METHODS
 from sdsm.errors import BuildError, CaseError, Interrupted, PhysicsError, SdsmError
 from sdsm.solve import stop as _stop
 from sdsm.solve.checkpoint import Checkpoint
@@ -177,7 +177,7 @@ class _Loop:
                      wall_time=self.wall(), n_coordinates=n, status=status, message=message,
                      outcome=outcome, start_time=float(self.times[0]),
                      end_time=float(self.times[-1]))
-        if s.method not in FIXED_STEP:
+        if METHODS[s.method].restarts:
             stats["segments"] = len(self.model.meta.breakpoints) + 1
         return Result(model=self.model, time=self.times[:k], z=self.y[:k, :n],
                       zdot=self.y[:k, n:], stats=stats)
@@ -239,7 +239,8 @@ def _march(model, settings, loop: _Loop, stop, progress) -> None:
         except _Stop:
             raise loop.interrupted(integrator.t, integrator.state, segment=s,
                                    step=integrator.h_abs) from None
-        ta, ya = tb, integrator.state
+        # the next segment starts from (z, z'), with the acceleration of the equations of motion
+        ta, ya = tb, integrator.y
 
 
 class _Stop(Exception):
