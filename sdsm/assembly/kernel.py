@@ -290,6 +290,14 @@ class Kernel:
         half = np.linalg.solve(low, r[:, :, None])
         return np.linalg.solve(np.swapaxes(low, 1, 2), half)[:, :, 0]
 
+    def acceleration(self, t: float, y: np.ndarray, load=None) -> np.ndarray:
+        """``z'' = M^-1 (f - G z' - K z + load)`` at ``t`` for ``y = [z, z']`` (``load``: a
+        constant force vector on the coordinates, e.g. a controller's held inputs)."""
+        t = float(t)
+        self.fill(t)
+        r = self.residual(t, y)
+        return self.solve(t, r if load is None else r + load)
+
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         """``y' = [z', M^-1 (f - G z' - K z)]``."""
         t, n = float(t), self.n

@@ -149,10 +149,8 @@ def first_order(model: Model):
     Returns ``(fun, jac)``; ``jac(t, y) = [[0, I], [-M^-1 K, -M^-1 G]]`` is exact because the
     model is linear in ``y``.
     """
-    from sdsm.assembly.kernel import Kernel
-
     n = model.n
-    fun = Kernel(model).rhs
+    fun = model.kernel.rhs  # the model's kernel, built once (a run may make many integrators)
 
     def jac(t, y):
         M, G, K, _ = model.matrices(t)

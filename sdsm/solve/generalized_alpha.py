@@ -91,11 +91,7 @@ def start_state(kernel, t0: float, y0, load=None) -> tuple[np.ndarray, int]:
     y0 = np.asarray(y0, dtype=float)
     if y0.size == 3 * n:
         return y0.copy(), 0
-    kernel.fill(t0)
-    r = kernel.residual(t0, y0[: 2 * n])
-    if load is not None:
-        r = r + load
-    return np.concatenate((y0[: 2 * n], kernel.solve(t0, r))), 1
+    return np.concatenate((y0[: 2 * n], kernel.acceleration(t0, y0[: 2 * n], load))), 1
 
 
 def output_grid(grid, t0: float, t_bound: float) -> np.ndarray:

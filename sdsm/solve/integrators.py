@@ -104,9 +104,7 @@ def _loaded(model, load: np.ndarray) -> Callable:
     kernel, n = model.kernel, model.n
 
     def fun(t, y):
-        t = float(t)
-        kernel.fill(t)
-        return np.concatenate((y[n:], kernel.solve(t, kernel.residual(t, y) + load)))
+        return np.concatenate((y[n:], kernel.acceleration(t, y, load)))
 
     return fun
 

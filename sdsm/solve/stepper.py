@@ -230,9 +230,7 @@ class Simulation:
     def _acceleration(self, t: float, y: np.ndarray) -> np.ndarray:
         """``z''`` at ``t`` for the state ``y = [z, z']`` under the inputs held now, through
         the model's fused kernel (as :meth:`Result.zddot`)."""
-        kernel, t = self.model.kernel, float(t)
-        kernel.fill(t)
-        return kernel.solve(t, kernel.residual(t, y) + self._load)
+        return self.model.kernel.acceleration(t, y, self._load)
 
     def _integrate(self, t0: float, t1: float) -> np.ndarray:
         """``[z, z']`` at ``t1`` from the state at ``t0`` under the held load: the case's
