@@ -148,11 +148,14 @@ def _s_functions(mu: float, y, b: float):
 
 def _matrix(k: float, alpha: float, b: float, nu: float, D: float, rho_h: float, EI: float,
             m_b: float) -> np.ndarray:
-    """The scaled 2 x 2 matrix of the edge conditions at ``y = b`` (module)."""
+    """The scaled 2 x 2 matrix of the edge conditions at ``y = b`` (module); ``EI < 0``
+    stands for a clamped edge (``Y = Y' = 0``)."""
     s1 = np.sqrt(k + alpha**2)
     mu = k - alpha**2
     th = np.tanh(s1 * b)
     S, Cs = (float(v) for v in _s_functions(mu, b, b))
+    if EI < 0.0:
+        return np.array([[th, S], [s1, Cs]])
     omega2 = D * k**2 / rho_h
     beta = (EI * alpha**4 - m_b * omega2) / D
     a2 = alpha**2
@@ -167,18 +170,24 @@ def _determinant(k, *args) -> float:
 
 
 def levy_modes(a: float, b: float, D: float, rho_h: float, nu: float, n: int,
-               beam_EI: float = 0.0, beam_mass: float = 0.0) -> list[LevyMode]:
+               beam_EI: float = 0.0, beam_mass: float = 0.0,
+               clamped: bool = False) -> list[LevyMode]:
     """First ``n`` modes, by ascending ``omega``, of the plate simply supported on
     ``x = 0, a`` and ``y = 0`` and free on ``y = b`` (``beam_EI = beam_mass = 0``) or carrying
     an edge beam of bending stiffness ``beam_EI`` [N m^2] and mass per length ``beam_mass``
-    [kg/m] there (see the module)."""
+    [kg/m] there (see the module); ``clamped``: ``y = b`` clamped instead (``Y(b) = Y'(b) =
+    0``; its roots lie above the simply supported ones, so the search runs up to the ``n``-th
+    ``pi^2 ((m/a)^2 + (2 j / b)^2)``, a generous bound; fewer than ``n`` roots below it would
+    raise, so it can never drop a root silently)."""
     _positive(a=a, b=b, D=D, rho_h=rho_h)
     if not -1.0 < nu < 0.5:
         raise ValueError(f"nu must lie in (-1, 0.5), got {nu!r}")
     if beam_EI < 0.0 or beam_mass < 0.0:
         raise ValueError("beam_EI and beam_mass must be >= 0")
+    if clamped:
+        beam_EI, beam_mass = -1.0, 0.0
     n = int(n)
-    k_cap = np.pi**2 * _pairs_lowest(a, b, n)[-1] * (1.0 + 1e-9)
+    k_cap = np.pi**2 * _pairs_lowest(a, b / 2.0 if clamped else b, n)[-1] * (1.0 + 1e-9)
     found: list[LevyMode] = []
     for m in range(1, 10_000):
         alpha = m * np.pi / a
@@ -220,7 +229,8 @@ def _mode(m, k, alpha, b, nu, D, rho_h, EI, m_b) -> LevyMode:
 
 
 def levy_frequencies(a: float, b: float, D: float, rho_h: float, nu: float, n: int,
-                     beam_EI: float = 0.0, beam_mass: float = 0.0) -> np.ndarray:
+                     beam_EI: float = 0.0, beam_mass: float = 0.0,
+                     clamped: bool = False) -> np.ndarray:
     """The ``omega`` [rad/s] of :func:`levy_modes`."""
     return np.array([mode.omega for mode in levy_modes(a, b, D, rho_h, nu, n, beam_EI,
-                                                       beam_mass)])
+                                                       beam_mass, clamped)])
