@@ -6,7 +6,7 @@ elimination (:func:`sdsm.assembly.constraints.eliminate`) -> stacked reduced mat
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -30,8 +30,9 @@ from sdsm.case.locate import located
 from sdsm.case.results import tangent_rope_ends
 from sdsm.case.schema import (
     Affine as AffineSpec, BeamComponent, ConstantTension, Damper, ForceExcitation, GravityTension,
-    Fixed, Join, PointMass, RailExcitation, RigidBody, RodComponent, RotationExcitation, Sheave,
-    Spring,
+    Fixed, Join, MembraneComponent, PlateComponent, PlatePatchLoad, PlatePointLoad,
+    PlatePointMass, PointMass, RailExcitation, RigidBody,
+    RodComponent, RotationExcitation, Sheave, Spring,
     StringComponent, TorqueExcitation,
 )
 from sdsm.components import contribution as contrib
@@ -39,6 +40,9 @@ from sdsm.components.assumed import assumed_modes_basis
 from sdsm.components.assumed_beam import assumed_modes_beam_basis
 from sdsm.components.beam import Beam
 from sdsm.components.distributed import Distributed, Tension
+from sdsm.components.plate import (
+    EDGE_NAMES, Edge as PlateEdgeCondition, Plate, flexural_rigidity, patch_vector, point_vector,
+)
 from sdsm.errors import BuildError, CaseError
 from sdsm.laws import Affine, Law, make_law
 
@@ -89,6 +93,93 @@ def make_distributed(comp, laws: dict, gravity: float, masses: dict) -> Distribu
         return Beam(kind="beam", tension=tension, bending_stiffness=comp.bending_stiffness,
                     lateral_load=comp.lateral_load, **common)
     return Distributed(kind="string", tension=tension, **common)
+
+
+def make_plate(comp) -> Plate:
+    """The :class:`~sdsm.components.plate.Plate` of a ``plate`` or ``membrane`` component."""
+    common = dict(a=comp.length_x, b=comp.length_y, nx=comp.trials_x, ny=comp.trials_y,
+                  discretization=comp.discretization, id=comp.id)
+    if isinstance(comp, MembraneComponent):
+        edges = {name: PlateEdgeCondition(getattr(comp.edges, name)) for name in EDGE_NAMES}
+        return Plate(edges=edges, stiffness=comp.tension, mass_per_area=comp.mass_per_area,
+                     kind="membrane", **common)
+    edges = {}
+    for name in EDGE_NAMES:
+        edge = getattr(comp.edges, name)
+        if isinstance(edge, str):
+            edges[name] = PlateEdgeCondition(edge)
+        elif edge.beam is not None:
+            edges[name] = PlateEdgeCondition("beam", edge.beam.bending_stiffness,
+                                             edge.beam.linear_density)
+        else:
+            edges[name] = PlateEdgeCondition(edge.condition)
+    nu = comp.poisson_ratio
+    return Plate(edges=edges, stiffness=flexural_rigidity(comp.youngs_modulus, comp.thickness, nu),
+                 mass_per_area=comp.density * comp.thickness, poisson=nu, **common)
+
+
+def _plate_parts(comp, plate: Plate, own: tuple, laws: dict) -> list:
+    """The contributions of one plate or membrane on its coefficients ``own``: its mass and
+    stiffness (with the edge beams), its damping, point masses and grounded springs ``m N N^T``,
+    ``k N N^T`` (``N`` the row of ``w`` at the point, :func:`point_vector`) and one load per
+    entry of ``loads`` (``F N`` or ``p int N dA``, times the load's signal)."""
+    M, G, K = [plate.mass], [], [plate.stiffness_matrix]
+    if comp.damping:
+        G.append(comp.damping * plate.area_mass())
+    for item in comp.attachments:
+        n = point_vector(plate, item.x, item.y)
+        if isinstance(item, PlatePointMass):
+            M.append(item.mass * np.outer(n, n))
+        else:
+            K.append(item.stiffness * np.outer(n, n))
+            if item.damping:
+                G.append(item.damping * np.outer(n, n))
+    parts = [contrib.Contribution(plate.id, own, M=(sum(M),), G=(sum(G),) if G else (),
+                                  K=(sum(K),))]
+    for k, load in enumerate(comp.loads):
+        if isinstance(load, PlatePointLoad):
+            vec, value = point_vector(plate, load.x, load.y), load.force
+        elif isinstance(load, PlatePatchLoad):
+            vec, value = patch_vector(plate, load.x, load.y), load.pressure
+        else:
+            vec = patch_vector(plate, (0.0, plate.a), (0.0, plate.b))
+            value = load.pressure
+        parts.append(_plate_load(f"{plate.id}.loads[{k}]", own, vec, signal(value, laws)))
+    return parts
+
+
+def _plate_load(name: str, own: tuple, vec: np.ndarray, law) -> contrib.Contribution:
+    """A load ``vec law(t)`` on a plate's coefficients (as :func:`contrib.force`)."""
+
+    def coefficients(t, frozen=False):
+        return [law.rows(t)[0]]
+
+    return contrib.Contribution(name, own, F=(vec,), coefficients=coefficients)
+
+
+def _with_plates(case, dofs, rows, laws):
+    """Plates and membranes (constant matrices, no points shared with other components): their
+    coefficients ``c_ij`` appended to the coordinates after every other component's, their
+    boundary conditions appended to the matching conditions (so the elimination makes every
+    one hold), and their contributions. Returns ``(dofs, rows, parts, plates)``, ``plates``
+    the ``(Plate, slice)`` pairs."""
+    comps = [(i, c) for i, c in enumerate(case.components)
+             if isinstance(c, (PlateComponent, MembraneComponent))]
+    if not comps:
+        return dofs, rows, [], ()
+    labels, slices, parts, plates = list(dofs.labels), dict(dofs.slices), [], []
+    for i, comp in comps:
+        plate = make_plate(comp)
+        start = len(labels)
+        labels += plate.labels
+        slices[plate.id] = slice(start, len(labels))
+        own = tuple(range(start, len(labels)))
+        for row in plate.conditions():
+            rows.append(({start + j: v for j, v in enumerate(row) if v != 0.0}, None,
+                         ("components", i, "edges")))
+        parts += _plate_parts(comp, plate, own, laws)
+        plates.append((plate, slices[plate.id]))
+    return replace(dofs, labels=tuple(labels), slices=slices), rows, parts, tuple(plates)
 
 
 def _breakpoints(laws: dict, t_span) -> tuple[float, ...]:
@@ -166,10 +257,11 @@ def _prepare(case, base_dir):
     check_forces_targets(case, dofs)
     check_results_targets(case, dofs)
     rows, prescribed_idx = conditions(case, dofs, dirs)
+    dofs, rows, plate_parts, plates = _with_plates(case, dofs, list(rows), laws)
     check_sheaves(case, distributed, t_span)
     check_guides(case, distributed, t_span)
     nominal = nominal_motions(case, distributed, dofs, t_span)
-    parts = _contributions(case, distributed, dofs, laws, nominal)
+    parts = _contributions(case, distributed, dofs, laws, nominal) + plate_parts
 
     n_q = len(dofs.labels)
     A = np.zeros((len(rows), n_q))
@@ -182,7 +274,7 @@ def _prepare(case, base_dir):
     prescribed = tuple(_prescribed_law(case.excitations[i], laws, base_dir, t_span,
                                        ("excitations", i)) for i in prescribed_idx)
     return (case, t_span, laws, distributed, dofs, rows, prescribed_idx, prescribed, nominal,
-            parts, A, B)
+            parts, A, B, plates)
 
 
 def check_build(case, base_dir: Path | None = None) -> Checked:
@@ -191,7 +283,7 @@ def check_build(case, base_dir: Path | None = None) -> Checked:
     :func:`sdsm.assembly.constraints.check_conditions`."""
     doc, case, base_dir = _document(case, base_dir)
     with located(doc):
-        case, t_span, _, distributed, dofs, rows, _, _, _, _, A, B = _prepare(case, base_dir)
+        case, t_span, _, distributed, dofs, rows, _, _, _, _, A, B, _ = _prepare(case, base_dir)
         free = check_conditions(A, B, [name for _, _, name in rows])
         control(case, dofs, free)  # an actuator must act on a free motion
     return Checked(tuple((distributed[c], dofs.slices[c]) for c in distributed), t_span,
@@ -215,7 +307,7 @@ def build(case, base_dir: Path | None = None) -> Model:
 
 def _build(case, base_dir) -> Model:
     (case, t_span, laws, distributed, dofs, rows, prescribed_idx, prescribed, nominal, parts,
-     A, B) = _prepare(case, base_dir)
+     A, B, plates) = _prepare(case, base_dir)
     n_q = len(dofs.labels)
     reduction = eliminate(A, B, [name for _, _, name in rows])
     stacks = _stacks(parts, reduction)
@@ -231,6 +323,7 @@ def _build(case, base_dir) -> Model:
         coefficient_fns=tuple(p.coefficients for p in parts if p.coefficients is not None),
         coefficient_sizes=tuple(p.sizes for p in parts if p.coefficients is not None),
         prescribed=prescribed, components=components, bodies=bodies, t_span=t_span,
+        plates=plates,
         warnings=plausibility(case, distributed, t_span),
         meta=RunInfo(solver=case.solver, output=case.output, initial=case.initial,
                      modes=case.modes, n_full=n_q, breakpoints=_breakpoints(laws, t_span),

@@ -98,6 +98,9 @@ class Model:
     coefficient_sizes: tuple = ()
     """``(nM, nG, nK, nF)`` per entry of ``coefficient_fns``: how many factors of each kind it
     returns."""
+    plates: tuple = ()
+    """``(Plate, slice)`` of every plate and membrane (:class:`sdsm.components.plate.Plate`):
+    its coefficients ``c_ij`` are ``Q[slice]``."""
 
     @property
     def n(self) -> int:

@@ -391,11 +391,170 @@ class Sheave(_Model):
     )
 
 
+# --------------------------------------------------------------------------- plates
+MAX_PLATE_TRIALS = 60
+"""Largest number of internal trial functions per direction of a plate or membrane [-]: the
+coordinates are ``(6 + n_x)(6 + n_y)`` (dense matrices; 60 x 60 gives 4356 of them, which the
+method needs for nothing: 12 x 12 already gives the first six frequencies to ~1e-8)."""
+
+PlateCondition = Literal["simply_supported", "clamped", "free"]
+
+
+class EdgeBeam(_Model):
+    """An Euler-Bernoulli beam along a free plate edge (no torsional stiffness: the edge moment
+    stays zero)."""
+
+    bending_stiffness: Positive = Field(description="Bending stiffness EI of the beam [N m^2].")
+    linear_density: NonNegative = Field(description="Mass per length of the beam [kg/m].")
+
+
+class PlateEdge(_Model):
+    """An edge given as a mapping: its condition and an optional edge beam (on a free edge)."""
+
+    condition: PlateCondition = Field(
+        "free", description="`simply_supported` (w = 0, M_n = 0), `clamped` (w = 0, w_n = 0) or "
+        "`free` (M_n = 0, V_n = 0; with a beam: the beam carries the edge shear).")
+    beam: EdgeBeam | None = Field(None, description="Edge beam along the edge (free edges only).")
+
+    @model_validator(mode="after")
+    def _beam_on_free_edge(self):
+        if self.beam is not None and self.condition != "free":
+            raise PydanticCustomError(
+                "edge_beam", "an edge beam on a {condition} edge would be ignored (the edge "
+                "does not move): give condition: free, or leave the beam out",
+                {"condition": self.condition.replace("_", " ")})
+        return self
+
+
+PlateEdgeSpec = Union[PlateCondition, PlateEdge]
+
+
+class PlateEdges(_Model):
+    """The four edges of a rectangle: ``x0`` (x = 0), ``xa`` (x = a), ``y0`` (y = 0), ``yb``
+    (y = b)."""
+
+    x0: PlateEdgeSpec = Field(description="Edge x = 0: a condition or {condition, beam}.")
+    xa: PlateEdgeSpec = Field(description="Edge x = a: a condition or {condition, beam}.")
+    y0: PlateEdgeSpec = Field(description="Edge y = 0: a condition or {condition, beam}.")
+    yb: PlateEdgeSpec = Field(description="Edge y = b: a condition or {condition, beam}.")
+
+
+class MembraneEdges(_Model):
+    """The four edges of a membrane: ``fixed`` (w = 0) or ``free`` (w_n = 0)."""
+
+    x0: Literal["fixed", "free"] = Field(description="Edge x = 0.")
+    xa: Literal["fixed", "free"] = Field(description="Edge x = a.")
+    y0: Literal["fixed", "free"] = Field(description="Edge y = 0.")
+    yb: Literal["fixed", "free"] = Field(description="Edge y = b.")
+
+
+class PlatePointMass(_Model):
+    """A point mass attached at ``(x, y)`` of a plate or membrane (moving with ``w`` there)."""
+
+    type: Literal["point_mass"] = Field(description="Attachment type.")
+    x: Finite = Field(description="Position along x, in [0, a] [m].")
+    y: Finite = Field(description="Position along y, in [0, b] [m].")
+    mass: Positive = Field(description="Mass [kg].")
+
+
+class PlateSpring(_Model):
+    """A spring (with an optional dashpot) from ``(x, y)`` of a plate or membrane to the
+    ground, acting on ``w`` there (a mount, an elastic stop)."""
+
+    type: Literal["spring"] = Field(description="Attachment type.")
+    x: Finite = Field(description="Position along x, in [0, a] [m].")
+    y: Finite = Field(description="Position along y, in [0, b] [m].")
+    stiffness: Positive = Field(description="Stiffness k [N/m].")
+    damping: NonNegative = Field(0.0, description="Dashpot c in parallel [N s/m].")
+
+
+PlateAttachment = Annotated[Union[PlatePointMass, PlateSpring], Field(discriminator="type")]
+
+
+class PlatePointLoad(_Model):
+    """A transverse point force ``F(t)`` at ``(x, y)`` (positive along ``w``)."""
+
+    type: Literal["point"] = Field(description="Load type.")
+    x: Finite = Field(description="Position along x, in [0, a] [m].")
+    y: Finite = Field(description="Position along y, in [0, b] [m].")
+    force: Signal = Field(description="Force F [N] over time.")
+
+
+class PlateUniformLoad(_Model):
+    """A uniform transverse pressure ``p(t)`` over the whole plate (positive along ``w``)."""
+
+    type: Literal["uniform"] = Field(description="Load type.")
+    pressure: Signal = Field(description="Pressure p [Pa] over time.")
+
+
+class PlatePatchLoad(_Model):
+    """A uniform transverse pressure ``p(t)`` on the rectangle ``x[0] <= x <= x[1]``,
+    ``y[0] <= y <= y[1]`` (positive along ``w``)."""
+
+    type: Literal["patch"] = Field(description="Load type.")
+    x: tuple[Finite, Finite] = Field(description="Extent along x, [x0, x1] in [0, a] [m].")
+    y: tuple[Finite, Finite] = Field(description="Extent along y, [y0, y1] in [0, b] [m].")
+    pressure: Signal = Field(description="Pressure p [Pa] over time.")
+
+
+PlateLoad = Annotated[Union[PlatePointLoad, PlateUniformLoad, PlatePatchLoad],
+                      Field(discriminator="type")]
+
+
+class _Rectangle(_Model):
+    id: Id = Field(description="Unique component id.")
+    description: str = Field("", description="Free text.")
+    length_x: Positive = Field(description="Side a along x [m].")
+    length_y: Positive = Field(description="Side b along y [m].")
+    damping: NonNegative = Field(0.0, description="Viscous damping per area c [N s/m^3] on the "
+                                 "transverse velocity (a load -c w_t per area).")
+    attachments: tuple[PlateAttachment, ...] = Field(
+        (), description="Point masses and grounded springs at points (x, y) of the surface.")
+    loads: tuple[PlateLoad, ...] = Field(
+        (), description="Transverse loads: point forces, uniform or patch pressures, each with "
+        "a signal (a constant or a law) as its time history.")
+    trials_x: Count = Field(8, ge=1, le=MAX_PLATE_TRIALS,
+                            description="Internal trial functions (sines) along x [-].")
+    trials_y: Count = Field(8, ge=1, le=MAX_PLATE_TRIALS,
+                            description="Internal trial functions (sines) along y [-].")
+    discretization: Literal["sdsm", "assumed_modes"] = Field(
+        "sdsm", description="`sdsm`: the new global spatial discretization method (2-D sines, "
+        "1-D boundary functions with their own boundary-induced terms, corner coordinates: "
+        "moments and shear forces converge uniformly); `assumed_modes` (for comparison): "
+        "products of `trials_x` x `trials_y` beam (string) modes, whose free-edge moment and "
+        "shear do not converge.")
+
+
+class PlateComponent(_Rectangle):
+    """A rectangular Kirchhoff plate ``0 <= x <= a, 0 <= y <= b`` (transverse motion ``w``;
+    flexural rigidity ``D = E h^3 / (12 (1 - nu^2))``, mass per area ``rho h``), each edge
+    simply supported, clamped, free, or free with an edge beam (`sdsm.components.plate`). It has
+    no points: nothing attaches to it in this version."""
+
+    type: Literal["plate"] = Field(description="Component type.")
+    thickness: Positive = Field(description="Thickness h [m].")
+    youngs_modulus: Positive = Field(description="Young's modulus E [Pa].")
+    poisson_ratio: Finite = Field(gt=-1.0, lt=0.5, description="Poisson ratio nu [-], in "
+                                  "(-1, 0.5).")
+    density: Positive = Field(description="Density rho [kg/m^3] (mass per area rho h).")
+    edges: PlateEdges = Field(description="Edge conditions.")
+
+
+class MembraneComponent(_Rectangle):
+    """A rectangular membrane under uniform tension per length ``T`` (transverse motion ``w``,
+    ``rho_A w_tt = T lap w``), each edge fixed or free (`sdsm.components.plate`)."""
+
+    type: Literal["membrane"] = Field(description="Component type.")
+    tension: Positive = Field(description="Tension per length T [N/m].")
+    mass_per_area: Positive = Field(description="Mass per area [kg/m^2].")
+    edges: MembraneEdges = Field(description="Edge conditions.")
+
+
 SHEAVE_POINTS = ("left", "right")
 
 Component = Annotated[
     Union[StringComponent, RodComponent, BeamComponent, PointMass, RigidBody, Support, Spring,
-          Damper, Sheave],
+          Damper, Sheave, PlateComponent, MembraneComponent],
     Field(discriminator="type"),
 ]
 
@@ -628,6 +787,19 @@ class Solver(_Model):
     )
 
 
+GridCount = Annotated[Count, Field(ge=2, le=10001)]
+PLATE_GRID = 21
+"""Default grid points per direction of a plate or membrane's fields [-]."""
+MAX_PLATE_GRID = 1001
+PlateGridCount = Annotated[Count, Field(ge=2, le=MAX_PLATE_GRID)]
+
+
+def plate_grid(output: "Output", comp) -> tuple[int, int]:
+    """``(nx, ny)``: the grid points of the fields of the plate or membrane ``comp``."""
+    n = output.grid.get(comp.id, (PLATE_GRID, PLATE_GRID))
+    return (int(n), int(n)) if isinstance(n, int) else (int(n[0]), int(n[1]))
+
+
 FieldName = Literal["displacement", "velocity", "slope", "tension", "bending_moment",
                     "shear_force", "coordinates"]
 
@@ -642,9 +814,10 @@ class Output(_Model):
     grid_points: Count = Field(
         51, ge=2, le=10001, description="Evaluation points along each distributed component [-]."
     )
-    grid: dict[Id, Annotated[Count, Field(ge=2, le=10001)]] = Field(
+    grid: dict[Id, Union[GridCount, tuple[PlateGridCount, PlateGridCount]]] = Field(
         {}, description="Evaluation points [-] for individual components (by id), overriding "
-        "grid_points."
+        "grid_points; for a plate or membrane `[nx, ny]` (or one number for both; default "
+        f"{PLATE_GRID} x {PLATE_GRID})."
     )
     fields: tuple[FieldName, ...] | None = Field(
         None, description="Grid fields written for each distributed component (default: all it "
@@ -814,6 +987,11 @@ def reference_errors(case: Case):
                         f"interfaces ({{type: join, points: [{comp.id}.end, {body}]}}) or give "
                         "the end mass in kg"
                     )
+        if isinstance(comp, (PlateComponent, MembraneComponent)):
+            yield from plate_errors(comp, base)
+            for k, load in enumerate(comp.loads):
+                key = "force" if isinstance(load, PlatePointLoad) else "pressure"
+                yield from law_errors(getattr(load, key), base + ("loads", k, key))
         if isinstance(comp, (Spring, Damper)):
             for k, ref in enumerate(comp.ends):
                 if ref != "ground" and (msg := point_error(ref)):
@@ -861,9 +1039,18 @@ def reference_errors(case: Case):
                 yield base + ("point",), f"'{exc.point}' is not a point mass id"
             yield from law_errors(exc.force, base + ("force",))
     yield from actuator_errors(case, by_id, point_error)
-    for name in case.output.grid:
-        if not isinstance(by_id.get(name), DISTRIBUTED):
-            yield ("output", "grid", name), f"'{name}' is not a distributed component"
+    for name, n in case.output.grid.items():
+        comp = by_id.get(name)
+        if isinstance(comp, (PlateComponent, MembraneComponent)):
+            if isinstance(n, int) and n > MAX_PLATE_GRID:
+                yield ("output", "grid", name), (f"{n} points per direction for {comp.type} "
+                                                 f"'{name}' (at most {MAX_PLATE_GRID})")
+        elif not isinstance(comp, DISTRIBUTED):
+            yield ("output", "grid", name), (f"'{name}' is not a distributed component, plate "
+                                             "or membrane")
+        elif not isinstance(n, int):
+            yield ("output", "grid", name), (f"'{name}' is a {comp.type}: give one number of "
+                                             "grid points, not [nx, ny]")
     yield from results_errors(case, by_id)
     if isinstance(case.initial, CoordinatesInitial):
         for name, amps in case.initial.internal.items():
@@ -874,6 +1061,25 @@ def reference_errors(case: Case):
                 yield ("initial", "internal", name), (
                     f"{len(amps)} amplitudes given but '{name}' has {comp.trials} trials"
                 )
+
+
+def plate_errors(comp, base: tuple):
+    """Yield ``(key_path, message)`` for the points and patches of a plate or membrane that
+    lie outside its rectangle ``[0, a] x [0, b]`` (or patches of no extent)."""
+    sides = {"x": comp.length_x, "y": comp.length_y}
+    for group in ("attachments", "loads"):
+        for k, item in enumerate(getattr(comp, group)):
+            for key, side in sides.items():
+                value = getattr(item, key, None)
+                where = base + (group, k, key)
+                if isinstance(value, tuple):
+                    lo, hi = value
+                    if not 0.0 <= lo < hi <= side:
+                        yield where, (f"patch [{lo:g}, {hi:g}] m must satisfy 0 <= start < end "
+                                      f"<= {side:g} m (the plate's length_{key})")
+                elif value is not None and not 0.0 <= value <= side:
+                    yield where, (f"{key} = {value:g} m lies outside the {comp.type} (0 to "
+                                  f"{side:g} m, its length_{key})")
 
 
 _NEEDS = {"string": ("linear_density",), "rod": ("linear_density", "axial_stiffness"),

@@ -325,6 +325,11 @@ class Plate:
                 M = M + edge.linear_density * self._edge_energy(name, 0)
         return M
 
+    def area_mass(self) -> np.ndarray:
+        """``int N N^T dA``: the mass matrix of a unit mass per area (no edge beams)."""
+        X, Y = self.directions
+        return self.a * self.b * np.kron(X.integral(0, 0), Y.integral(0, 0))
+
     @cached_property
     def stiffness_matrix(self) -> np.ndarray:
         """Stiffness matrix on the coefficients ``c_ij``."""
@@ -393,14 +398,20 @@ class Plate:
             return condition(moment) + condition(shear)
         return condition(moment)
 
+    def conditions(self) -> np.ndarray:
+        """The boundary conditions as rows ``A c = 0``, each scaled to unit norm (they mix
+        derivatives of different orders); none for the assumed modes, which meet theirs."""
+        if self.discretization == "assumed_modes":
+            return np.zeros((0, self.size))
+        rows = [r for name in EDGE_NAMES for r in self._rows(name)]
+        rows = [r / np.linalg.norm(r) for r in rows if np.linalg.norm(r) > 0.0]
+        return np.array(rows).reshape(len(rows), self.size)
+
     @cached_property
     def reduction(self) -> np.ndarray:
         """``T`` with ``c = T z``: an orthonormal basis of the coefficients that meet every
-        imposed boundary condition (the assumed modes meet theirs already: identity)."""
-        if self.discretization == "assumed_modes":
-            return np.eye(self.size)
-        rows = [r for name in EDGE_NAMES for r in self._rows(name)]
-        return _null_space(rows, self.size)
+        imposed boundary condition (:meth:`conditions`)."""
+        return _null_space(list(self.conditions()), self.size)
 
     def reduced(self) -> tuple[np.ndarray, np.ndarray]:
         """``(T^T M T, T^T K T)`` on the independent coordinates ``z``."""
@@ -451,3 +462,74 @@ class Plate:
 def flexural_rigidity(E: float, h: float, nu: float) -> float:
     """``D = E h^3 / (12 (1 - nu^2))`` [N m]."""
     return E * h**3 / (12.0 * (1.0 - nu**2))
+
+
+# -- loads, attachments and fields of a plate in a case ------------------------------------
+
+def point_vector(plate: Plate, x: float, y: float) -> np.ndarray:
+    """``N(x, y)``: the row with ``w(x, y) = N . c``; a point force ``F`` gives the load
+    ``F N``, a point mass ``m`` the mass ``m N N^T``, a spring ``k`` the stiffness
+    ``k N N^T``."""
+    X, Y = plate.directions
+    return np.kron(X.evaluate(x / plate.a)[0], Y.evaluate(y / plate.b)[0])
+
+
+def patch_vector(plate: Plate, x: tuple[float, float], y: tuple[float, float]) -> np.ndarray:
+    """``int_patch N dA`` over the rectangle ``x[0] <= x <= x[1]``, ``y[0] <= y <= y[1]``: the
+    load of a unit uniform pressure there (the whole plate for the full sides). A product of
+    1-D integrals, each by Gauss-Legendre on the sub-interval with enough nodes for the sines
+    and polynomials of the basis."""
+    X, Y = plate.directions
+
+    def along(direction, lo, hi, length):
+        n = 2 * direction.basis.size + 40
+        s, w = np.polynomial.legendre.leggauss(n)
+        lo, hi = lo / length, hi / length
+        s = 0.5 * (hi - lo) * (s + 1.0) + lo
+        return length * 0.5 * (hi - lo) * (w @ direction.evaluate(s))
+
+    return np.kron(along(X, x[0], x[1], plate.a), along(Y, y[0], y[1], plate.b))
+
+
+PLATE_FIELDS = ("displacement", "velocity", "Mx", "My", "Mxy", "Qx", "Qy")
+MEMBRANE_FIELDS = ("displacement", "velocity")
+
+
+def plate_fields(plate: Plate, q: np.ndarray, qdot: np.ndarray, x, y) -> dict:
+    """The grid fields over ``(nt, len(x), len(y))`` of the coefficients ``q``, ``qdot``
+    ``(nt, size)``: ``displacement`` ``w``, ``velocity`` ``w_t`` and, for a plate, the bending
+    moments ``Mx = -D (w_xx + nu w_yy)``, ``My = -D (w_yy + nu w_xx)``, ``Mxy = -D (1 - nu)
+    w_xy`` [N m/m] and the shear forces ``Qx = -D (w_xxx + w_xyy)``, ``Qy = -D (w_yyy +
+    w_xxy)`` [N/m] (:meth:`Plate.resultants`, the same sums, at every time at once)."""
+    X, Y = plate.directions
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    ex = [X.evaluate(x / plate.a, d) / plate.a**d for d in range(4)]
+    ey = [Y.evaluate(y / plate.b, d) / plate.b**d for d in range(4)]
+    shape = (np.shape(q)[0], X.size, Y.size)
+
+    def field(C, i, j):
+        return np.einsum("xi,tij,yj->txy", ex[i], C, ey[j], optimize=True)
+
+    Q = np.asarray(q, dtype=float).reshape(shape)
+    out = {"displacement": field(Q, 0, 0),
+           "velocity": field(np.asarray(qdot, dtype=float).reshape(shape), 0, 0)}
+    if plate.kind == "membrane":
+        return out
+    d = {k: field(Q, *k) for k in ((2, 0), (0, 2), (1, 1), (3, 0), (1, 2), (2, 1), (0, 3))}
+    D, nu = plate.stiffness, plate.poisson
+    out.update(Mx=-D * (d[2, 0] + nu * d[0, 2]), My=-D * (d[0, 2] + nu * d[2, 0]),
+               Mxy=-D * (1.0 - nu) * d[1, 1], Qx=-D * (d[3, 0] + d[1, 2]),
+               Qy=-D * (d[0, 3] + d[2, 1]))
+    return out
+
+
+def grid_points(plate: Plate, output) -> tuple[np.ndarray, np.ndarray]:
+    """``(x, y)``: the grid [m] of the plate's fields, ``output.grid[id]`` (``[nx, ny]`` or one
+    number for both) or :data:`sdsm.case.schema.PLATE_GRID` points per direction, edges
+    included (the first and last rows and columns are the fields along the edges)."""
+    from sdsm.case.schema import PLATE_GRID
+
+    n = output.grid.get(plate.id, PLATE_GRID) if output is not None else PLATE_GRID
+    nx, ny = (n, n) if isinstance(n, int) else n
+    return np.linspace(0.0, plate.a, int(nx)), np.linspace(0.0, plate.b, int(ny))

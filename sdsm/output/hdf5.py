@@ -387,8 +387,10 @@ def _write_run(f, result, case) -> tuple[dict, object]:
     ts.make_scale("time")
     grids = {comp.id: np.linspace(0.0, 1.0, int(output.grid.get(comp.id, output.grid_points)))
              for comp, _ in model.components}
+    plate_grids = plate_grid_points(model, output)
     wanted = None if output.fields is None else set(output.fields)
-    width = sum(6 * g.size for g in grids.values()) + 3 * len(model.labels) + 1
+    width = (sum(6 * g.size for g in grids.values()) + 3 * len(model.labels) + 1
+             + sum(7 * x.size * y.size for x, y in plate_grids.values()))
     block = max(1, BLOCK_VALUES // width)
     created, digests, reconstructed = {}, {}, {}
     evaluation = Evaluation(case, time, grids)
@@ -396,7 +398,7 @@ def _write_run(f, result, case) -> tuple[dict, object]:
         stop = min(nt, start + block)
         part = replace(result, time=result.time[start:stop], z=result.z[start:stop],
                        zdot=result.zdot[start:stop])
-        arrays = _block_arrays(part, grids, wanted, output.store)
+        arrays = _block_arrays(part, grids, wanted, output.store, plate_grids)
         evaluation.update(start, arrays)
         if output.store == COORDINATES:  # the grid fields are reconstructed when read
             if not reconstructed:
@@ -408,7 +410,7 @@ def _write_run(f, result, case) -> tuple[dict, object]:
         if not created:
             created = _create_run_datasets(f, model, grids, arrays, nt, block,
                                            reconstructed if output.store == COORDINATES
-                                           else None)
+                                           else None, plate_grids)
             digests = {path: RowDigest(ds.dtype, ds.shape) for path, ds in created.items()}
         for path, values in arrays.items():
             created[path][start:stop] = values
@@ -436,7 +438,7 @@ def _write_inputs(f, result) -> dict:
     return out
 
 
-def _block_arrays(part, grids, wanted, store: str = "fields") -> dict:
+def _block_arrays(part, grids, wanted, store: str = "fields", plate_grids=None) -> dict:
     """``{dataset path: array for the block's times}`` of every time series, and with ``store``
     ``coordinates`` also every component's coordinate rates ``qdot`` (the grid fields are
     computed in both cases: the engineering evaluation reads them)."""
@@ -464,7 +466,59 @@ def _block_arrays(part, grids, wanted, store: str = "fields") -> dict:
         for direction, values in per.items():
             for key, arr in values.items():
                 out[f"bodies/{name}/{direction}/{key}"] = np.asarray(arr, dtype=float)
+    out.update(_plate_arrays(part, plate_grids or {}, coords))
     return out
+
+
+def plate_grid_points(model, output) -> dict:
+    """``{plate id: (x, y)}`` (:func:`sdsm.components.plate.grid_points`)."""
+    from sdsm.components.plate import grid_points
+
+    return {plate.id: grid_points(plate, output) for plate, _ in model.plates}
+
+
+def _plate_arrays(part, plate_grids, coords) -> dict:
+    """``plates/<id>/<field>`` over ``(nt, nx, ny)`` and ``plates/<id>/q`` of a block."""
+    out = {}
+    for pid, fields in part.plate_fields(plate_grids, coords).items():
+        for name, values in fields.items():
+            out[f"plates/{pid}/{name}"] = np.asarray(values, dtype=float)
+    return out
+
+
+PLATE_INFO: dict[str, tuple[str, str]] = {
+    "displacement": ("m", "transverse displacement w(x, y, t) on the grid"),
+    "velocity": ("m/s", "transverse velocity w_t on the grid"),
+    "Mx": ("N*m/m", "bending moment Mx = -D (w_xx + nu w_yy) per unit length"),
+    "My": ("N*m/m", "bending moment My = -D (w_yy + nu w_xx) per unit length"),
+    "Mxy": ("N*m/m", "twisting moment Mxy = -D (1 - nu) w_xy per unit length"),
+    "Qx": ("N/m", "transverse shear force Qx = -D (w_xxx + w_xyy) per unit length"),
+    "Qy": ("N/m", "transverse shear force Qy = -D (w_yyy + w_xxy) per unit length"),
+    "q": ("m", "coefficients c_ij of the plate (tensor products of the 1-D boundary-induced "
+               "terms and sines; names in labels)"),
+}
+
+
+def _create_plate_groups(f, model, plate_grids) -> dict:
+    """``/plates/<id>`` with the dimension scales ``x`` and ``y`` [m]; returns them by id."""
+    if not plate_grids:
+        return {}
+    root = f.create_group("plates", track_order=True)
+    scales = {}
+    for plate, _ in model.plates:
+        g = root.create_group(plate.id, track_order=True)
+        g.attrs.update(type=plate.kind, length_x=float(plate.a), length_y=float(plate.b),
+                       trials_x=int(plate.nx), trials_y=int(plate.ny),
+                       discretization=plate.discretization)
+        x, y = plate_grids[plate.id]
+        sx = _dataset(g, "x", x, "m", "grid along x, 0 to length_x, edges included "
+                      "(dimension scale)", series=False)
+        sx.make_scale("x")
+        sy = _dataset(g, "y", y, "m", "grid along y, 0 to length_y, edges included "
+                      "(dimension scale)", series=False)
+        sy.make_scale("y")
+        scales[plate.id] = (sx, sy)
+    return scales
 
 
 def grid_field_names(arrays, component: str) -> list[str]:
@@ -475,10 +529,12 @@ def grid_field_names(arrays, component: str) -> list[str]:
             if p.startswith(base) and np.ndim(v) == 2 and p[len(base):] not in ("q", "qdot")]
 
 
-def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None) -> dict:
+def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None,
+                         plate_grids=None) -> dict:
     """Groups, attributes and the (nt, ...) datasets of the run, from the first block;
     ``reconstructed`` names per component the grid fields left to the reader (stored as the
     group attributes ``store`` and ``reconstructed_fields``)."""
+    plate_scales = _create_plate_groups(f, model, plate_grids or {})
     components = f.create_group("components", track_order=True)
     scales = {}
     for comp, sl in model.components:
@@ -501,7 +557,9 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None)
         parts = path.split("/")
         name = parts[-1]
         group = f.require_group("/".join(parts[:-1]))
-        if parts[0] == "components":
+        if parts[0] == "plates":
+            units, description = PLATE_INFO[name]
+        elif parts[0] == "components":
             units, description = _component_info(name)
         else:
             info = ROTATION_INFO if parts[2] == "rotation" else BODY_INFO
@@ -513,7 +571,16 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None)
             description = f"{parts[1]} {parts[2]}: {description}"
         ds = _dataset(group, name, values, units, description, rows=nt, chunk_rows=block,
                       compress=not reconstructed)
-        if parts[0] == "components":
+        if parts[0] == "plates":
+            if name == "q":
+                sl = dict((p.id, s) for p, s in model.plates)[parts[1]]
+                ds.attrs["labels"] = list(model.labels[sl])
+            else:
+                for axis, scale in ((1, plate_scales[parts[1]][0]),
+                                    (2, plate_scales[parts[1]][1])):
+                    ds.dims[axis].attach_scale(scale)
+                    ds.dims[axis].label = "xy"[axis - 1]
+        elif parts[0] == "components":
             xi = grids[parts[1]]
             if name in ("q", "qdot"):
                 sl = dict((c.id, s) for c, s in model.components)[parts[1]]
@@ -620,6 +687,8 @@ def _write_mode_fields(g, physical) -> None:
                  "unless the mode is a travelling wave)")):
             _attach(_dataset(c, name, np.ascontiguousarray(values, dtype=float), "m", text,
                              series=False), mode, xi)
+    if physical.plates:
+        _write_plate_modes(g, physical.plates, mode)
     bodies = g.create_group("bodies", track_order=True)
     for body in physical.bodies:
         b = bodies.create_group(body.name, track_order=True)
@@ -642,6 +711,32 @@ def _write_mode_fields(g, physical) -> None:
             mode, holder)
     _attach(_strings(g, "label", list(physical.labels), "label of each mode: where its kinetic "
                      "energy lies (<component> n=<half-waves> or <body> <direction>)"), mode)
+
+
+def _write_plate_modes(g, plates, mode) -> None:
+    """``/modes/plates/<id>/``: ``x``, ``y`` [m] (dimension scales) and each mode field over
+    ``(mode, x, y)`` (real part; ``<field>_imaginary`` the imaginary one)."""
+    root = g.create_group("plates", track_order=True)
+    root.attrs["description"] = ("mode shapes of every plate and membrane on its output grid: "
+                                 "displacement and (plates) moments and shear forces, the "
+                                 "scale that of shapes")
+    for shape in plates:
+        c = root.create_group(shape.id, track_order=True)
+        c.attrs["type"] = shape.kind
+        sx = _dataset(c, "x", np.asarray(shape.x, dtype=float), "m", "grid along x, edges "
+                      "included (dimension scale)", series=False)
+        sx.make_scale("x")
+        sy = _dataset(c, "y", np.asarray(shape.y, dtype=float), "m", "grid along y, edges "
+                      "included (dimension scale)", series=False)
+        sy.make_scale("y")
+        for name, values in shape.fields.items():
+            units, text = PLATE_INFO[name]
+            values = np.asarray(values)
+            for suffix, part, what in (("", values.real, "real part"),
+                                       ("_imaginary", values.imag, "imaginary part")):
+                _attach(_dataset(c, name + suffix, np.ascontiguousarray(part, dtype=float),
+                                 units, f"{text}, of each mode ({what}; scale that of shapes)",
+                                 series=False), mode, sx, sy)
 
 
 def _set_coordinate_units(ds, units) -> None:

@@ -60,6 +60,20 @@ class ComponentShape:
 
 
 @dataclass(frozen=True)
+class PlateShape:
+    """The mode shapes of one plate or membrane on its ``x`` x ``y`` grid: ``fields`` maps
+    ``displacement`` [m] (and for a plate ``Mx``, ``My``, ``Mxy`` [N m/m], ``Qx``, ``Qy``
+    [N/m], :func:`sdsm.components.plate.plate_fields`) to ``(count, nx, ny)`` arrays, in the
+    scale of the shapes (complex for a travelling wave)."""
+
+    id: str
+    kind: str
+    x: np.ndarray
+    y: np.ndarray
+    fields: dict
+
+
+@dataclass(frozen=True)
 class BodyShape:
     """The mode shapes of one body: per direction (``lateral``, ``axial``, ``rotation``) a
     ``(count,)`` array, [m] for the translations, [rad] for a rotation."""
@@ -85,6 +99,7 @@ class ModeShapes:
     to 1)."""
     labels: tuple[str, ...]
     """Each mode's label by where its kinetic energy lies (``hoist n=2``, ``car lateral``)."""
+    plates: tuple[PlateShape, ...] = ()
 
     @property
     def count(self) -> int:
@@ -139,7 +154,24 @@ def mode_shapes(model: Model, modes, points: int | dict | None = None) -> ModeSh
     holders, shares, labels = energy_shares(model, t, Q)
     return ModeShapes(time=t, frequency=np.asarray(modes.frequency, dtype=float),
                       components=tuple(comps), bodies=tuple(bodies), holders=holders,
-                      energy_share=shares, labels=labels)
+                      energy_share=shares, labels=labels, plates=_plate_shapes(model, Q))
+
+
+def _plate_shapes(model: Model, Q: np.ndarray) -> tuple[PlateShape, ...]:
+    """Every plate's mode fields on its output grid (that of a run's fields)."""
+    from sdsm.components.plate import grid_points, plate_fields
+
+    out = []
+    for plate, sl in model.plates:
+        x, y = grid_points(plate, model.meta.output)
+        q = Q[:, sl]
+        parts = [plate_fields(plate, q.real, np.zeros(q.shape), x, y)]
+        if np.iscomplexobj(q):
+            parts.append(plate_fields(plate, q.imag, np.zeros(q.shape), x, y))
+        fields = {name: parts[0][name] + (1j * parts[1][name] if len(parts) > 1 else 0.0)
+                  for name in parts[0] if name != "velocity"}
+        out.append(PlateShape(id=plate.id, kind=plate.kind, x=x, y=y, fields=fields))
+    return tuple(out)
 
 
 def _displacement(comp, times, q: np.ndarray, xi: np.ndarray) -> np.ndarray:
@@ -149,4 +181,5 @@ def _displacement(comp, times, q: np.ndarray, xi: np.ndarray) -> np.ndarray:
     return np.asarray(comp.fields(times, q, np.zeros_like(q), xi)["displacement"], dtype=float)
 
 
-__all__ = ["BodyShape", "ComponentShape", "ModeShapes", "grid_sizes", "mode_shapes"]
+__all__ = ["BodyShape", "ComponentShape", "ModeShapes", "PlateShape", "grid_sizes",
+           "mode_shapes"]

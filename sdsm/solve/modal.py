@@ -127,6 +127,7 @@ def modes(model: Model, at: float | None = None, count: int | None = None,
         q = model.reduction.T @ phi[:, 0]
         if abs(w2[0]) <= 1e-10 * scale:
             _check_pinned_rotation(model, q, t)
+            _check_free_plate(model, q, t)
         worst = model.labels[int(np.argmax(np.abs(q)))]
         kind = "an unrestrained rigid-body motion" if w2[0] > -1e-10 * scale else "an unstable mode"
         raise BuildError(f"modal analysis at t = {t:g} s: the system has {kind} "
@@ -153,6 +154,7 @@ def _full(model: Model, t: float, count: int) -> Modes:
     if size[low] <= 1e-5 * scale:  # the omega^2 <= 1e-10 of the frozen test, on |lambda|
         bad, kind = low, "an unrestrained rigid-body motion"
         _check_pinned_rotation(model, np.abs(model.reduction.T @ x[:, low]), t)
+        _check_free_plate(model, np.abs(model.reduction.T @ x[:, low]), t)
     else:
         rising = np.flatnonzero((lam.real > 0.0) & (np.abs(lam.imag) <= 1e-8 * size))
         if rising.size:
@@ -232,6 +234,20 @@ def _normalised(x: np.ndarray, M: np.ndarray) -> np.ndarray:
     if np.abs(x.imag).max(initial=0.0) <= 1e-12 * np.abs(x).max(initial=0.0):
         return np.ascontiguousarray(x.real)
     return x
+
+
+def _check_free_plate(model: Model, q: np.ndarray, t: float) -> None:
+    """The dedicated error for a plate or membrane whose edges leave a rigid-body motion
+    (the largest coordinate of the mode is one of its coefficients, labelled ``id.X*Y``)."""
+    label = model.labels[int(np.argmax(np.abs(q)))]
+    name, _, coefficient = label.partition(".")
+    if "*" not in coefficient:
+        return
+    raise BuildError(
+        f"modal analysis at t = {t:g} s: plate or membrane '{name}' moves as a rigid body: "
+        "its edges do not hold it (a plate needs one clamped edge or two simply supported or "
+        "clamped edges, a membrane one fixed edge); support an edge in "
+        f"components.{name}.edges", key=("components", name, "edges"))
 
 
 def _check_pinned_rotation(model: Model, q: np.ndarray, t: float) -> None:

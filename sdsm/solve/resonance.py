@@ -273,6 +273,12 @@ class _Holders:
             rest -= Tc.T @ Mc @ Tc
             q = shape[sl]
             energy.append(float(np.real(q.conj() @ Mc @ q)))
+        for plate, sl in model.plates:
+            Mc = plate.mass
+            Tc = T[sl]
+            rest -= Tc.T @ Mc @ Tc
+            q = shape[sl]
+            energy.append(float(np.real(q.conj() @ Mc @ q)))
         if self.body_rows.size:
             P = self.body_pinv
             D = P.T @ rest @ P
@@ -284,17 +290,22 @@ class _Holders:
         if top < len(model.components):
             comp, sl = model.components[top]
             return f"{comp.id} n={_half_waves(comp, shape[sl])}", share
+        if top < len(model.components) + len(model.plates):
+            plate, sl = model.plates[top - len(model.components)]
+            m, n = _plate_half_waves(plate, shape[sl])
+            return f"{plate.id} m={m},n={n}", share
         return self.names[top].replace(".", " ", 1), share
 
 
 def _holders(model: Model) -> _Holders:
     inside = np.zeros(len(model.labels), dtype=bool)
-    for _, sl in model.components:
+    for _, sl in model.components + model.plates:
         inside[sl] = True
     T = np.abs(model.reduction.T)
     moved = T.max(axis=1) > 1e-12 * max(T.max(), 1e-300)
     rows = np.flatnonzero(~inside & moved)
-    names = tuple(comp.id for comp, _ in model.components) + tuple(model.labels[r] for r in rows)
+    names = (tuple(comp.id for comp, _ in model.components + model.plates)
+             + tuple(model.labels[r] for r in rows))
     return _Holders(names, rows, np.linalg.pinv(model.reduction.T[rows]))
 
 
@@ -315,6 +326,22 @@ def _half_waves(comp, q: np.ndarray) -> int:
     w = w - (w[0] * (1.0 - xi) + w[-1] * xi)  # about the chord: ends that move do not count
     w = w[np.abs(w) > 1e-3 * max(np.abs(w).max(), 1e-300)]
     return int(np.count_nonzero(np.diff(np.sign(w)) != 0)) + 1
+
+
+def _plate_half_waves(plate, c: np.ndarray) -> tuple[int, int]:
+    """Half-waves of a plate mode along x and y: sign changes of ``w`` along the grid lines
+    through its largest value (module: Labels)."""
+    x = np.linspace(0.0, plate.a, ORDER_POINTS)
+    y = np.linspace(0.0, plate.b, ORDER_POINTS)
+    w = plate.derivative(c, x, y)
+    if np.iscomplexobj(w):
+        w = (w * np.exp(-0.5j * np.angle(np.sum(w * w)))).real
+    i, j = np.unravel_index(int(np.argmax(np.abs(w))), w.shape)
+    out = []
+    for line in (w[:, j], w[i, :]):
+        line = line[np.abs(line) > 1e-3 * max(np.abs(line).max(), 1e-300)]
+        out.append(int(np.count_nonzero(np.diff(np.sign(line)) != 0)) + 1)
+    return out[0], out[1]
 
 
 def _position(model: Model, times, lengths, names) -> tuple[np.ndarray, str]:

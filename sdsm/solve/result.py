@@ -106,6 +106,21 @@ class Result:
             out[comp.id] = f
         return out
 
+    def plate_fields(self, grids: dict, coordinates=None) -> dict:
+        """Per plate or membrane id, its grid fields over ``(nt, nx, ny)`` on ``grids[id] =
+        (x, y)`` [m] (:func:`sdsm.components.plate.plate_fields`: displacement, velocity and
+        for a plate the moments and shear forces), plus its coefficients ``q``."""
+        from sdsm.components.plate import plate_fields
+
+        q, qd, _ = coordinates if coordinates is not None else self.coordinates()
+        out = {}
+        for plate, sl in self.model.plates:
+            x, y = grids[plate.id]
+            f = plate_fields(plate, q[:, sl], qd[:, sl], x, y)
+            f["q"] = q[:, sl]
+            out[plate.id] = f
+        return out
+
     def bodies(self, coordinates=None) -> dict:
         """Per point mass or rigid body and direction: ``displacement``, ``velocity``,
         ``acceleration`` of the vibration (axial: about the nominal motion, also given as
