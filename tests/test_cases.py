@@ -263,3 +263,59 @@ def test_travel_lateral_car_response_is_bounded():
     assert abs(spec.distance) >= 200.0
     law = make_law(spec, doc.base_dir)
     assert result.time[0] < spec.start_time and law.end_time < result.time[-1]
+
+
+# --------------------------------------------------------------------------- plates
+def _plate_properties(comp):
+    from sdsm.components.plate import flexural_rigidity
+
+    return flexural_rigidity(comp.youngs_modulus, comp.thickness, comp.poisson_ratio), \
+        comp.density * comp.thickness
+
+
+def test_plate_edge_beam_modes_are_the_levy_solution():
+    """The seed's plate (SS-SS-SS with an edge beam on y = b): first six frequencies against
+    the exact Levy solution to 1e-6 (measured 1e-9 with 6 x 10 sines)."""
+    from sdsm.reference.plates import levy_frequencies
+
+    doc, model = loaded("plate_edge_beam")
+    panel = component(doc.case, "panel")
+    D, rho_h = _plate_properties(panel)
+    beam = panel.edges.yb.beam
+    exact = levy_frequencies(panel.length_x, panel.length_y, D, rho_h, panel.poisson_ratio, 6,
+                             beam.bending_stiffness, beam.linear_density)
+    omega = sdsm.modes(model, count=6, transport="frozen").omega
+    np.testing.assert_allclose(omega, exact, rtol=1e-6, atol=0.0)
+
+
+def test_plate_edge_beam_step_load_follows_the_modal_solution():
+    """Undamped, from rest, a constant point force: the first modal coordinate is exactly
+    ``g (1 - cos omega_1 t) / omega_1^2`` (``g`` the modal force); the run follows it to 1 %
+    (measured 0.6 %: the period error of generalized-alpha at omega_1 dt = 0.09)."""
+    import scipy.linalg
+
+    _, model, result, _ = ran("plate_edge_beam")
+    M, _, K, f = model.matrices(0.0)
+    w2, V = scipy.linalg.eigh(K, M)
+    g = V[:, 0] @ f
+    exact = g * (1.0 - np.cos(np.sqrt(w2[0]) * result.time)) / w2[0]
+    got = result.z @ (M @ V[:, 0])
+    assert np.abs(got - exact).max() < 1e-2 * np.abs(exact).max()
+
+
+def test_door_panel_antisymmetric_modes_are_the_levy_solution():
+    """Both vertical edges carry the same beam, so the modes antisymmetric about x = a/2 have
+    w = w_xx = 0 there: those of the half panel simply supported at x = a/2, a Levy plate
+    (SS on y = 0, b and at x = a/2, the beam at x = 0). Its first five frequencies are among
+    the panel's first twelve to 1e-8 (measured 5e-11)."""
+    from sdsm.reference.plates import levy_frequencies
+
+    doc, model = loaded("door_panel")
+    door = component(doc.case, "door")
+    D, rho_h = _plate_properties(door)
+    beam = door.edges.x0.beam
+    half = levy_frequencies(door.length_y, door.length_x / 2, D, rho_h, door.poisson_ratio, 5,
+                            beam.bending_stiffness, beam.linear_density)
+    omega = sdsm.modes(model, count=12, transport="frozen").omega
+    for value in half:
+        assert np.abs(omega / value - 1.0).min() < 1e-8

@@ -6,6 +6,7 @@ elimination (:func:`sdsm.assembly.constraints.eliminate`) -> stacked reduced mat
 """
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -41,7 +42,8 @@ from sdsm.components.assumed_beam import assumed_modes_beam_basis
 from sdsm.components.beam import Beam
 from sdsm.components.distributed import Distributed, Tension
 from sdsm.components.plate import (
-    EDGE_NAMES, Edge as PlateEdgeCondition, Plate, flexural_rigidity, patch_vector, point_vector,
+    EDGE_NAMES, Edge as PlateEdgeCondition, Plate, flexural_rigidity, one_blas_thread,
+    patch_vector, point_vector,
 )
 from sdsm.errors import BuildError, CaseError
 from sdsm.laws import Affine, Law, make_law
@@ -309,8 +311,11 @@ def _build(case, base_dir) -> Model:
     (case, t_span, laws, distributed, dofs, rows, prescribed_idx, prescribed, nominal, parts,
      A, B, plates) = _prepare(case, base_dir)
     n_q = len(dofs.labels)
-    reduction = eliminate(A, B, [name for _, _, name in rows])
-    stacks = _stacks(parts, reduction)
+    # one BLAS thread for a plate's dense factorisations (a few hundred wide, where threads
+    # only contend: the QR of the conditions took 20x longer with two on a loaded machine)
+    with one_blas_thread() if plates else contextlib.nullcontext():
+        reduction = eliminate(A, B, [name for _, _, name in rows])
+        stacks = _stacks(parts, reduction)
     components = tuple((distributed[c], dofs.slices[c]) for c in distributed)
     bodies = tuple(
         (c.id, {d: dofs.index[(c.id, d)] for d in DIRECTIONS + ("rotation",)

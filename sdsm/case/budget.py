@@ -12,7 +12,9 @@ everywhere. The numbers are upper estimates within a few values per output time:
 - per output time, ``1`` (time) + for each distributed component with ``g`` grid points
   ``g`` (``x``) + ``g`` per grid field written + 3 (length, rate, material speed) + its
   coordinates (when ``coordinates`` are written); 6 values per direction of a body (3
-  directions of a rigid body, 2 of a point mass, an axle and a rotation of a sheave);
+  directions of a rigid body, 2 of a point mass, an axle and a rotation of a sheave); for a
+  plate (membrane) on an ``nx x ny`` grid ``7`` (``2``) fields ``x nx ny`` + its
+  ``(trials_x + 6)(trials_y + 6)`` coefficients ``q``;
 - memory: the integrator keeps ``2 n`` values (coordinates and velocities) per output time
   until the result is written; ``n`` is the sum of the trial functions and boundary terms of
   the distributed components and the directions of the bodies;
@@ -41,7 +43,8 @@ import math
 from dataclasses import dataclass
 
 from sdsm.case.methods import FIXED_STEP
-from sdsm.case.schema import (BeamComponent, Case, PointMass, RigidBody, RodComponent, Sheave,
+from sdsm.case.schema import (BeamComponent, Case, MembraneComponent, PlateComponent,
+                              plate_grid, PointMass, RigidBody, RodComponent, Sheave,
                               StringComponent)
 from sdsm.errors import CaseError
 
@@ -103,6 +106,13 @@ def estimate(case: Case, solver=None) -> Estimate:
             values += g * (1 + len(fields)) + 3
             if wanted is None or "coordinates" in wanted:
                 values += n
+            coordinates += n
+        elif isinstance(comp, (PlateComponent, MembraneComponent)):
+            nx, ny = plate_grid(out, comp)
+            n = (comp.trials_x + 6) * (comp.trials_y + 6)
+            fields = 2 if isinstance(comp, MembraneComponent) else 7
+            grid_values += nx * ny * fields
+            values += nx * ny * fields + n
             coordinates += n
         elif isinstance(comp, (PointMass, RigidBody, Sheave)):
             directions = _BODY_DIRECTIONS[comp.type]

@@ -90,7 +90,7 @@ frequencies to ~1e-9 for the first 20 modes)."""
 _RANK_TOL = 1e-10
 
 
-def _one_thread():
+def one_blas_thread():
     """One BLAS thread for the dense factorisations here: the matrices are a few hundred wide,
     where threads only contend (the SVD of the edge relations took 15x longer with the default
     threads on a loaded 2-core machine)."""
@@ -226,7 +226,7 @@ def _null_space(rows: list[np.ndarray], size: int) -> np.ndarray:
     if not rows:
         return np.eye(size)
     A = np.array([r / np.linalg.norm(r) for r in rows if np.linalg.norm(r) > 0.0])
-    with _one_thread():
+    with one_blas_thread():
         _, s, vh = np.linalg.svd(A)
     rank = int(np.sum(s > _RANK_TOL * s[0]))
     return vh[rank:].T
@@ -243,7 +243,7 @@ def assumed_modes_direction(kinds: tuple[str, str], n: int, membrane: bool) -> D
     order = 1 if membrane else 2
     K = T.T @ basis.integral(0, order, order) @ T
     M = T.T @ basis.integral(0, 0, 0) @ T
-    with _one_thread():
+    with one_blas_thread():
         _, vec = scipy.linalg.eigh(0.5 * (K + K.T), 0.5 * (M + M.T))
     if n > vec.shape[1]:
         raise ValueError(f"at most {vec.shape[1]} assumed modes per direction")
@@ -416,7 +416,7 @@ class Plate:
     def reduced(self) -> tuple[np.ndarray, np.ndarray]:
         """``(T^T M T, T^T K T)`` on the independent coordinates ``z``."""
         T = self.reduction
-        with _one_thread():
+        with one_blas_thread():
             M, K = T.T @ self.mass @ T, T.T @ self.stiffness_matrix @ T
         return 0.5 * (M + M.T), 0.5 * (K + K.T)
 
@@ -425,7 +425,7 @@ class Plate:
         import scipy.linalg
 
         M, K = self.reduced()
-        with _one_thread():
+        with one_blas_thread():
             w2, vec = scipy.linalg.eigh(K, M)
         count = min(count, w2.size)
         return np.sqrt(np.maximum(w2[:count], 0.0)), (self.reduction @ vec[:, :count]).T

@@ -59,7 +59,7 @@ import numpy as np
 from scipy import optimize
 
 __all__ = ["LevyMode", "levy_modes", "levy_frequencies", "membrane_frequencies",
-           "simply_supported_plate_frequencies"]
+           "navier_static", "simply_supported_plate_frequencies"]
 
 _RTOL = 4.0 * np.finfo(float).eps
 _SAMPLES_PER_ROOT = 64
@@ -234,3 +234,31 @@ def levy_frequencies(a: float, b: float, D: float, rho_h: float, nu: float, n: i
     """The ``omega`` [rad/s] of :func:`levy_modes`."""
     return np.array([mode.omega for mode in levy_modes(a, b, D, rho_h, nu, n, beam_EI,
                                                        beam_mass, clamped)])
+
+
+def navier_static(a: float, b: float, D: float, nu: float, x: float, y: float, *,
+                  pressure: float = 0.0, force: float = 0.0, at=(0.0, 0.0),
+                  terms: int = 400) -> dict:
+    """Static deflection ``w`` and moments ``Mx``, ``My`` at ``(x, y)`` of a plate simply
+    supported on all edges (Navier's double sine series, Timoshenko and Woinowsky-Krieger
+    1959, sec. 28-29) under a uniform ``pressure`` [Pa] and a point ``force`` [N] at ``at``:
+
+        w = sum_{m,n} w_mn sin(alpha_m x) sin(beta_n y),   alpha_m = m pi / a, beta_n = n pi / b,
+        w_mn = q_mn / (D (alpha_m^2 + beta_n^2)^2),
+        q_mn = 16 p / (pi^2 m n)  (m, n odd)  +  4 F sin(alpha_m x0) sin(beta_n y0) / (a b),
+        Mx = D sum w_mn (alpha_m^2 + nu beta_n^2) sin sin,  My likewise with alpha, beta swapped,
+
+    ``terms`` x ``terms`` terms (the moments of a point force diverge at its point: ask them
+    elsewhere)."""
+    _positive(a=a, b=b, D=D)
+    m = np.arange(1, terms + 1)[:, None]
+    n = np.arange(1, terms + 1)[None, :]
+    al, be = m * np.pi / a, n * np.pi / b
+    odd = (m % 2 == 1) & (n % 2 == 1)
+    q = np.where(odd, 16.0 * pressure / (np.pi**2 * m * n), 0.0)
+    q = q + 4.0 * force * np.sin(al * at[0]) * np.sin(be * at[1]) / (a * b)
+    wmn = q / (D * (al**2 + be**2) ** 2)
+    s = np.sin(al * x) * np.sin(be * y)
+    return {"w": float(np.sum(wmn * s)),
+            "Mx": float(D * np.sum(wmn * (al**2 + nu * be**2) * s)),
+            "My": float(D * np.sum(wmn * (be**2 + nu * al**2) * s))}

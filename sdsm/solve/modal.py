@@ -113,6 +113,15 @@ def modes(model: Model, at: float | None = None, count: int | None = None,
     if transport not in TRANSPORT:
         raise InputError(f"transport {transport!r}: expected one of "
                          f"{', '.join(TRANSPORT)}")
+    if model.plates:  # dense and a few hundred wide: threads only contend
+        from sdsm.components.plate import one_blas_thread
+
+        with one_blas_thread():
+            return _modes(model, at, count, transport)
+    return _modes(model, at, count, transport)
+
+
+def _modes(model: Model, at, count, transport) -> Modes:
     t = model.t_span[0] if at is None else float(at)
     count = count or model.meta.modes.count
     if transport == "full":
@@ -154,7 +163,7 @@ def _full(model: Model, t: float, count: int) -> Modes:
     if size[low] <= 1e-5 * scale:  # the omega^2 <= 1e-10 of the frozen test, on |lambda|
         bad, kind = low, "an unrestrained rigid-body motion"
         _check_pinned_rotation(model, np.abs(model.reduction.T @ x[:, low]), t)
-        _check_free_plate(model, np.abs(model.reduction.T @ x[:, low]), t)
+        _check_free_plate(model, model.reduction.T @ x[:, low], t)
     else:
         rising = np.flatnonzero((lam.real > 0.0) & (np.abs(lam.imag) <= 1e-8 * size))
         if rising.size:
@@ -237,17 +246,37 @@ def _normalised(x: np.ndarray, M: np.ndarray) -> np.ndarray:
 
 
 def _check_free_plate(model: Model, q: np.ndarray, t: float) -> None:
-    """The dedicated error for a plate or membrane whose edges leave a rigid-body motion
-    (the largest coordinate of the mode is one of its coefficients, labelled ``id.X*Y``)."""
+    """The dedicated error for a plate or membrane whose edges leave a rigid-body motion (the
+    largest coordinate of the mode is one of its coefficients): which motion (a translation,
+    or a rotation about its one held edge, fitted as the plane ``w = c0 + cx x + cy y``) and
+    what holds it."""
     label = model.labels[int(np.argmax(np.abs(q)))]
-    name, _, coefficient = label.partition(".")
-    if "*" not in coefficient:
+    for plate, sl in model.plates:
+        if label.startswith(plate.id + ".") and sl.start <= model.labels.index(label) < sl.stop:
+            break
+    else:
         return
+    x = np.linspace(0.0, plate.a, 5)
+    y = np.linspace(0.0, plate.b, 5)
+    w = np.real(plate.derivative(np.asarray(q[sl]), x, y)).ravel()
+    X, Y = np.meshgrid(x / plate.a, y / plate.b, indexing="ij")
+    c0, cx, cy = np.linalg.lstsq(np.column_stack([np.ones(w.size), X.ravel(), Y.ravel()]), w,
+                                 rcond=None)[0]
+    held = [n for n, e in plate.edges.items() if e.kind in ("simply_supported", "clamped",
+                                                            "fixed")]
+    if max(abs(cx), abs(cy)) < 1e-3 * abs(c0):
+        motion = "a translation (w the same everywhere)"
+    elif held:
+        motion = f"a rotation about its edge {held[0]}"
+    else:
+        motion = "a rotation (w linear in x and y)"
+    need = ("one fixed edge" if plate.kind == "membrane" else
+            "one clamped edge, or two simply supported or clamped edges, or grounded springs at "
+            "three points not on one line")
     raise BuildError(
-        f"modal analysis at t = {t:g} s: plate or membrane '{name}' moves as a rigid body: "
-        "its edges do not hold it (a plate needs one clamped edge or two simply supported or "
-        "clamped edges, a membrane one fixed edge); support an edge in "
-        f"components.{name}.edges", key=("components", name, "edges"))
+        f"modal analysis at t = {t:g} s: {plate.kind} '{plate.id}' has a rigid-body motion, "
+        f"{motion}: its edges do not hold it (it needs {need}); support an edge in "
+        f"components.{plate.id}.edges", key=("components", plate.id, "edges"))
 
 
 def _check_pinned_rotation(model: Model, q: np.ndarray, t: float) -> None:

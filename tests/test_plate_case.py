@@ -1,0 +1,208 @@
+"""Plates and membranes in case files: loads and attachments against exact static and
+perturbation references, the result and mode files, and the bad-input messages.
+
+The plate is small (SI: a = 1.2 m, b = 0.8 m, steel 4 mm) and the trial counts low, so every
+test builds in well under a second.
+"""
+import h5py
+import numpy as np
+import pytest
+
+import sdsm
+from sdsm.case import case_from_text
+from sdsm.components.plate import flexural_rigidity
+from sdsm.errors import BuildError, CaseError
+from sdsm.reference.plates import (
+    membrane_frequencies, navier_static, simply_supported_plate_frequencies,
+)
+
+A, B, H, E, NU, RHO = 1.2, 0.8, 0.004, 2.1e11, 0.3, 7850.0
+D = flexural_rigidity(E, H, NU)
+
+
+def plate_case(edges="simply_supported", extra="", trials=(6, 6), solver=None,
+               initial="static", output="", modes=6):
+    edges = edges if isinstance(edges, dict) else dict.fromkeys(("x0", "xa", "y0", "yb"), edges)
+    edge_text = "\n".join(f"      {k}: {v}" for k, v in edges.items())
+    solver = solver or "{end_time: 0.01, output_step: 0.01, method: generalized_alpha}"
+    return f"""
+name: p
+laws: {{tap: {{type: harmonic, amplitude: 10.0, frequency: 30.0}}}}
+components:
+  - type: plate
+    id: panel
+    length_x: {A}
+    length_y: {B}
+    thickness: {H}
+    youngs_modulus: {E}
+    poisson_ratio: {NU}
+    density: {RHO}
+    trials_x: {trials[0]}
+    trials_y: {trials[1]}
+    edges:
+{edge_text}
+{extra}
+initial: {{type: {initial}}}
+solver: {solver}
+{output}
+modes: {{count: {modes}}}
+"""
+
+
+def build(text):
+    return sdsm.build(case_from_text(text, name="case.yaml"))
+
+
+# -- loads and attachments ---------------------------------------------------------------
+
+def test_uniform_pressure_and_point_force_give_navier_static_solution(tmp_path):
+    """initial: static under 2 kPa uniform + 300 N at (0.3, 0.5) m: the written w at the
+    centre (0.6, 0.4) m, and under the pressure alone Mx, My there, against the Navier
+    series (measured errors 5e-6 for w, the point force's sine series truncated at 8 x 8,
+    and 1.3e-5 for the moments, both series truncated at 8 x 8)."""
+    both = ("    loads: [{type: uniform, pressure: 2000.0}, {type: point, x: 0.3, y: 0.5, "
+            "force: 300.0}]")
+    fields = {}
+    for name, extra in (("both", both), ("uniform", "    loads: [{type: uniform, pressure: "
+                                                     "2000.0}]")):
+        text = plate_case(extra=extra, trials=(8, 8), output="output: {grid: {panel: [5, 9]}}")
+        doc = case_from_text(text, name="case.yaml")
+        result = sdsm.run(sdsm.build(doc))
+        path = sdsm.write(result, doc, tmp_path / f"{name}.h5")
+        with h5py.File(path, "r") as f:
+            g = f["plates/panel"]
+            x, y = g["x"][:], g["y"][:]
+            fields[name] = {k: g[k][-1] for k in ("displacement", "Mx", "My")}
+            assert g["displacement"].dims[1].label == "x" and g["Qy"].dims[2].label == "y"
+            assert g["Mx"].attrs["units"] == "N*m/m" and g["Qx"].attrs["units"] == "N/m"
+    i, j = 2, 4
+    assert (x[i], y[j]) == pytest.approx((0.6, 0.4))
+    exact = navier_static(A, B, D, NU, 0.6, 0.4, pressure=2000.0, force=300.0, at=(0.3, 0.5))
+    assert abs(fields["both"]["displacement"][i, j] / exact["w"] - 1.0) < 2e-5
+    exact = navier_static(A, B, D, NU, 0.6, 0.4, pressure=2000.0)
+    for key in ("Mx", "My"):
+        assert abs(fields["uniform"][key][i, j] / exact[key] - 1.0) < 5e-5
+
+
+def test_patch_load_is_the_integral_of_the_pressure():
+    """A patch covering the plate equals the uniform load; two halves add up to it."""
+    loads = {
+        "uniform": "[{type: uniform, pressure: 100.0}]",
+        "patch": f"[{{type: patch, x: [0.0, {A}], y: [0.0, {B}], pressure: 100.0}}]",
+        "halves": f"[{{type: patch, x: [0.0, 0.5], y: [0.0, {B}], pressure: 100.0}}, "
+                  f"{{type: patch, x: [0.5, {A}], y: [0.0, {B}], pressure: 100.0}}]",
+    }
+    F = {k: build(plate_case(extra=f"    loads: {v}", trials=(3, 3))).matrices(0.0)[3]
+         for k, v in loads.items()}
+    scale = np.abs(F["uniform"]).max()
+    assert np.abs(F["patch"] - F["uniform"]).max() < 1e-12 * scale
+    assert np.abs(F["halves"] - F["uniform"]).max() < 1e-12 * scale
+
+
+@pytest.mark.parametrize("kind", ["point_mass", "spring"])
+def test_attachment_shifts_the_first_frequency_as_perturbation_theory(kind):
+    """A small point mass dm (spring dk) at (x0, y0) of a simply supported plate: d(omega^2)
+    = -omega^2 dm phi^2 (+dk phi^2), phi = 2 sin sin / sqrt(rho h a b) the mass-normalised
+    first mode; first order, so with dm / (rho h a b) = 1e-4 the prediction holds to ~1e-4 of
+    the shift."""
+    x0, y0 = 0.45, 0.3
+    base = simply_supported_plate_frequencies(A, B, D, RHO * H, 1)[0]
+    phi2 = 4.0 * (np.sin(np.pi * x0 / A) * np.sin(np.pi * y0 / B)) ** 2 / (RHO * H * A * B)
+    if kind == "point_mass":
+        dm = 1e-4 * RHO * H * A * B
+        item, shift = f"mass: {dm}", -base**2 * dm * phi2
+    else:
+        dk = 1e-4 * base**2 * RHO * H * A * B
+        item, shift = f"stiffness: {dk}", dk * phi2
+    extra = f"    attachments: [{{type: {kind}, x: {x0}, y: {y0}, {item}}}]"
+    omega = sdsm.modes(build(plate_case(extra=extra, trials=(4, 4))), count=1,
+                       transport="frozen").omega[0]
+    assert abs((omega**2 - base**2) / shift - 1.0) < 1e-3
+
+
+def test_membrane_case_modes_are_exact(tmp_path):
+    text = f"""
+name: m
+components:
+  - {{type: membrane, id: skin, length_x: 1.3, length_y: 0.9, tension: 50.0,
+      mass_per_area: 2.0, trials_x: 4, trials_y: 4,
+      edges: {{x0: fixed, xa: fixed, y0: fixed, yb: fixed}}}}
+solver: {{end_time: 0.01, output_step: 0.01, method: generalized_alpha}}
+"""
+    doc = case_from_text(text, name="case.yaml")
+    model = sdsm.build(doc)
+    modes = sdsm.modes(model, count=6, transport="frozen")
+    exact = membrane_frequencies(1.3, 0.9, 50.0, 2.0, 6)
+    assert np.abs(modes.omega / exact - 1.0).max() < 1e-9
+    assert modes.frequency.size == 6
+
+
+def test_mode_file_has_plate_fields_and_labels(tmp_path):
+    """sdsm modes: /modes/plates/<id> over (mode, x, y); labels name the half-waves."""
+    from sdsm.cli.app import app
+    from typer.testing import CliRunner
+
+    path = tmp_path / "case.yaml"
+    path.write_text(plate_case(trials=(4, 4), modes=3), encoding="utf-8")
+    out = tmp_path / "m.h5"
+    res = CliRunner().invoke(app, ["modes", str(path), "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    with h5py.File(out, "r") as f:
+        g = f["modes/plates/panel"]
+        assert g["displacement"].shape == (3, 21, 21) and g["My"].attrs["units"] == "N*m/m"
+        labels = [v.decode() for v in f["modes/label"][:]]
+        omega = f["modes/omega"][:]
+    # a = 1.5 b: (1, 1), (2, 1), (1, 2)
+    assert labels == ["panel m=1,n=1", "panel m=2,n=1", "panel m=1,n=2"]
+    exact = simply_supported_plate_frequencies(A, B, D, RHO * H, 3)
+    assert np.abs(omega / exact - 1.0).max() < 1e-9
+
+
+# -- bad input -----------------------------------------------------------------------------
+
+BAD = [
+    ("thickness: 0.004", "thickness: 0", "components.panel.thickness: must be > 0"),
+    (f"density: {RHO}", "density: -1", "components.panel.density: must be > 0"),
+    (f"youngs_modulus: {E}", "youngs_modulus: 0", "components.panel.youngs_modulus: must be > 0"),
+    (f"length_x: {A}", "length_x: 0", "components.panel.length_x: must be > 0"),
+    (f"poisson_ratio: {NU}", "poisson_ratio: 0.5", "components.panel.poisson_ratio: must be < 0.5"),
+    (f"poisson_ratio: {NU}", "poisson_ratio: -1", "components.panel.poisson_ratio: must be > -1"),
+    ("trials_x: 6", "trials_x: 0", "components.panel.trials_x: must be >= 1"),
+    ("trials_y: 6", "trials_y: 1000", "components.panel.trials_y: must be <= 60"),
+    ("y0: simply_supported", "y0: {condition: clamped, beam: {bending_stiffness: 1, "
+     "linear_density: 1}}", "components.panel.edges.y0: an edge beam on a clamped edge would "
+     "be ignored"),
+    ("trials_y: 6", "trials_y: 6\n    attachments: [{type: point_mass, x: 0.5, y: 0.9, mass: 1}]",
+     "components.panel.attachments[0].y: y = 0.9 m lies outside the plate (0 to 0.8 m"),
+    ("trials_y: 6", "trials_y: 6\n    loads: [{type: point, x: -0.1, y: 0.5, force: 1}]",
+     "components.panel.loads[0].x: x = -0.1 m lies outside the plate"),
+    ("trials_y: 6", "trials_y: 6\n    loads: [{type: patch, x: [0.2, 1.5], y: [0, 0.1], "
+     "pressure: 1}]", "components.panel.loads[0].x: patch [0.2, 1.5] m must satisfy"),
+    ("trials_y: 6", "trials_y: 6\n    loads: [{type: uniform, pressure: gust}]",
+     "components.panel.loads[0].pressure: unknown law 'gust'"),
+    ("modes:", "output: {grid: {panel: [1, 5]}}\nmodes:", "output.grid.panel[0]: must be >= 2"),
+]
+
+
+@pytest.mark.parametrize("old, new, expected", BAD, ids=[b[2].split(":")[0] + str(i)
+                                                         for i, b in enumerate(BAD)])
+def test_bad_input_is_one_line_naming_the_key(old, new, expected):
+    text = plate_case()
+    assert old in text
+    with pytest.raises(CaseError) as info:
+        case_from_text(text.replace(old, new, 1), name="case.yaml")
+    message = str(info.value)
+    assert "\n" not in message and message.startswith("case.yaml:") and expected in message
+
+
+@pytest.mark.parametrize("edges, motion", [
+    ({"x0": "free", "xa": "free", "y0": "simply_supported", "yb": "free"},
+     "a rotation about its edge y0"),
+    ({"x0": "free", "xa": "free", "y0": "free", "yb": "free"}, "rigid-body motion"),
+])
+def test_modal_analysis_of_an_unheld_plate_says_which_motion(edges, motion):
+    model = build(plate_case(edges=edges, trials=(3, 3)))
+    for transport in ("frozen", "full"):
+        with pytest.raises(BuildError) as info:
+            sdsm.modes(model, transport=transport)
+        assert motion in str(info.value) and "components.panel.edges" in str(info.value)
