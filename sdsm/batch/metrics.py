@@ -40,7 +40,7 @@ def metric_units(f, m: Metric) -> str:
         return ENGINEERING_UNITS[name]
     parts = m.quantity.split(".")
     key = ("/".join(["bodies"] + parts[1:4]) if parts[0] == "bodies"
-           else f"components/{parts[1]}/{parts[2]}")
+           else f"{parts[0]}/{parts[1]}/{parts[2]}")
     if f is None or key not in f:
         return "unknown"
     units = f[key].attrs.get("units", "unknown")
@@ -58,8 +58,8 @@ def metric_value(f, m: Metric) -> float:
     parts = m.quantity.split(".")
     if parts[0] == "bodies":
         key = f"bodies/{parts[1]}/{parts[2]}/{parts[3]}"
-    else:
-        key = f"components/{parts[1]}/{parts[2]}"
+    else:  # components/<id>/<field> or plates/<id>/<field> (over time, x, y)
+        key = f"{parts[0]}/{parts[1]}/{parts[2]}"
     if key not in f:
         raise MetricError(f"metric {m.name}: no dataset /{key} in the result")
     data = np.asarray(f[key][...], dtype=float)

@@ -140,9 +140,15 @@ def plot_result(path: Path, *, directory: Path) -> list[Path]:
             ax.set_ylabel("frequency [Hz]")
             ax.set_title(f"{name}: natural frequencies at t = {f['modes'].attrs['time']:g} s")
             written.append(_save(fig, directory / f"{stem}_modes.png"))
-            if "fields" in f["modes"] or "bodies" in f["modes"]:
+            if len(f["modes"].get("fields", ())) or len(f["modes"].get("bodies", ())):
                 written.append(_plot_mode_shapes(plt, f["modes"], name,
                                                  directory / f"{stem}_mode_shapes.png"))
+            for pid, g in f["modes"].get("plates", {}).items():
+                written += _plot_plate_modes(plt, g, f["modes/frequency"][:], f"{name} {pid}",
+                                             directory / f"{stem}_{_safe(pid)}")
+        for pid, g in f.get("plates", {}).items():
+            written.append(_plot_plate_fields(plt, g, f"{name} {pid}",
+                                              directory / f"{stem}_{_safe(pid)}_fields.png"))
         if "frequency_map" in f:
             written.append(_plot_frequency_map(plt, f["frequency_map"], name,
                                                directory / f"{stem}_frequency_map.png"))
@@ -227,7 +233,8 @@ def _plot_mode_shapes(plt, g, name, target: Path) -> Path:
     scale = _mode_scale(g)
     comps = list(g["fields"].items()) if "fields" in g else []
     holders = [_text(v) for v in g["holder"][:]] if "holder" in g else []
-    body_cols = [k for k, h in enumerate(holders) if h not in dict(comps)]
+    plates = set(g["plates"]) if "plates" in g else set()
+    body_cols = [k for k, h in enumerate(holders) if h not in dict(comps) and h not in plates]
     panels = len(comps) + (1 if body_cols else 0)
     if panels == 0:
         raise PlotError(f"{name}: /modes has no rope, beam or body shapes to plot")
@@ -269,6 +276,82 @@ def _plot_mode_shapes(plt, g, name, target: Path) -> Path:
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     fig.suptitle(f"{name}: mode shapes at t = {float(g.attrs['time']):g} s "
                  f"({_text(g.attrs.get('transport', ''))} transport)")
+    return _save(fig, target)
+
+
+def _plate_panel(plt, fig, ax, x, y, values, title: str, units: str, diverging=True):
+    """One contour map of a plate field over ``(x, y)`` [m], true aspect, with a colour bar."""
+    top = float(np.abs(values).max()) or 1.0
+    kw = dict(cmap="RdBu_r", vmin=-top, vmax=top) if diverging else dict(cmap="viridis")
+    image = ax.contourf(x, y, np.asarray(values).T, levels=21, **kw)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(title, fontsize=9)
+    fig.colorbar(image, ax=ax, shrink=0.8, label=units)
+
+
+def _plot_plate_modes(plt, g, freq, name, stem: Path) -> list[Path]:
+    """``<stem>_mode_shapes.png``: the displacement of every mode of a plate (contours over
+    the plate, divided by its largest value); ``<stem>_mode_moments.png`` (plates): the
+    moments Mx, My, Mxy and shear forces Qx, Qy of the first mode, in its scale."""
+    x, y = g["x"][:], g["y"][:]
+    w = g["displacement"][()]
+    count = w.shape[0]
+    cols = min(3, count)
+    rows = math.ceil(count / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.6 * rows), squeeze=False,
+                             constrained_layout=True)
+    for k, ax in enumerate(axes.ravel()):
+        if k >= count:
+            ax.set_visible(False)
+            continue
+        scale = float(np.abs(w[k]).max()) or 1.0
+        _plate_panel(plt, fig, ax, x, y, w[k] / scale, f"mode {k + 1}: {freq[k]:.4g} Hz",
+                     "w / max|w| [-]")
+    fig.suptitle(f"{name}: mode shapes")
+    out = [_save(fig, stem.with_name(stem.name + "_mode_shapes.png"))]
+    names = [n for n in ("Mx", "My", "Mxy", "Qx", "Qy") if n in g]
+    if names:
+        fig, axes = plt.subplots(2, 3, figsize=(13, 7.5), squeeze=False,
+                                 constrained_layout=True)
+        panels = ["displacement"] + names
+        for ax, key in zip(axes.ravel(), panels):
+            _plate_panel(plt, fig, ax, x, y, g[key][0], f"mode 1 {key}",
+                         f"{key} [{_text(g[key].attrs.get('units', ''))}]")
+        for ax in axes.ravel()[len(panels):]:
+            ax.set_visible(False)
+        fig.suptitle(f"{name}: moments and shear forces of mode 1 ({freq[0]:.4g} Hz; the "
+                     "scale of the mass-normalised shape)")
+        out.append(_save(fig, stem.with_name(stem.name + "_mode_moments.png")))
+    return out
+
+
+def _plot_plate_fields(plt, g, name, target: Path) -> Path:
+    """The fields of a plate run at the output time of its largest deflection: w and (plates)
+    the moments Mx, My, Mxy and shear forces Qx, Qy over the plate, and w at its peak point
+    against time."""
+    x, y = g["x"][:], g["y"][:]
+    w = g["displacement"]
+    peak = np.abs(w[()]).reshape(w.shape[0], -1).max(axis=1)
+    k = int(np.argmax(peak))
+    i, j = np.unravel_index(int(np.argmax(np.abs(w[k]))), w.shape[1:])
+    names = ["displacement"] + [n for n in ("Mx", "My", "Mxy", "Qx", "Qy") if n in g]
+    fig, axes = plt.subplots(3, 3 if len(names) > 2 else 2, figsize=(13, 11), squeeze=False,
+                             constrained_layout=True)
+    t = g["time"][:] if "time" in g else np.arange(w.shape[0])
+    for ax, key in zip(axes.ravel(), names):
+        _plate_panel(plt, fig, ax, x, y, g[key][k], f"{key} at t = {t[k]:.4g} s",
+                     f"{key} [{_text(g[key].attrs.get('units', ''))}]")
+    ax = axes.ravel()[len(names)]
+    ax.plot(t, w[:, i, j], lw=1)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("w [m]")
+    ax.set_title(f"w at ({x[i]:.3g}, {y[j]:.3g}) m", fontsize=9)
+    ax.grid(True, alpha=0.3)
+    for ax in axes.ravel()[len(names) + 1:]:
+        ax.set_visible(False)
+    fig.suptitle(f"{name}: fields at the largest deflection")
     return _save(fig, target)
 
 

@@ -151,6 +151,7 @@ class Metric(_Model):
     quantity: str = Field(
         pattern=r"^(first_frequency|bodies\.[A-Za-z_][A-Za-z0-9_\-]*\.(lateral|axial)\.[a-z_]+"
         r"|components\.[A-Za-z_][A-Za-z0-9_\-]*\.[a-z_]+"
+        r"|plates\.[A-Za-z_][A-Za-z0-9_\-]*\.(displacement|velocity|Mx|My|Mxy|Qx|Qy)"
         r"|(traction_margin|traction_lost|min_safety_factor|min_tension|max_tension|compression"
         r"|stalled_margin)"
         r"(\.[A-Za-z_][A-Za-z0-9_\-]*)?"
@@ -159,7 +160,8 @@ class Metric(_Model):
         description="What to reduce: bodies.<id>.<lateral|axial>.<displacement|velocity|"
         "acceleration|nominal_*> (m, m/s, m/s^2), components.<id>.<displacement|velocity|slope|"
         "tension|length|tension_min|safety_factor|...> (m, m/s, 1, N, ...: the units of the "
-        "HDF5 dataset), first_frequency: the lowest natural frequency [Hz] of the system "
+        "HDF5 dataset), plates.<id>.<displacement|velocity|Mx|My|Mxy|Qx|Qy> (m, m/s, N m/m, "
+        "N/m: over the whole grid and every time; at null), first_frequency: the lowest natural frequency [Hz] of the system "
         "frozen at `time`; or an engineering result of the case's `results:` section (no "
         "reduce): traction_margin [-] (smallest 1 - ratio/exp(f alpha)), traction_lost (1 or "
         "0), stalled_margin [-] (EN 81-50 car stalled: 1 - exp(f alpha)/ratio, >= 0 when the "
@@ -264,7 +266,13 @@ class Study(_Model):
                                           "first_frequency); remove it",
                                           {"path": where + ("time",)})
             parts = m.quantity.split(".")
-            if parts[0] == "bodies":
+            if parts[0] == "plates":
+                if m.at is not None or m.reduce == "value_at":
+                    raise PydanticCustomError(
+                        "reference", "a plate field is reduced over its whole grid: at must be "
+                        "null and reduce one of max, min, max_abs, rms",
+                        {"path": where + ("at" if m.at is not None else "reduce",)})
+            elif parts[0] == "bodies":
                 if parts[3] not in BODY_FIELDS:
                     raise PydanticCustomError(
                         "reference", "unknown body quantity '{f}' (one of: {k})",
@@ -687,8 +695,12 @@ def plan_study(doc: StudyDocument, *, check: bool = True) -> StudyPlan:
 
 
 def _check_metric_targets(doc: StudyDocument, model, case=None) -> None:
+    from sdsm.components.plate import MEMBRANE_FIELDS, PLATE_FIELDS
+
     components = {comp.id: comp for comp, _ in model.components}
     bodies = {name: dofs for name, dofs, _ in model.bodies}
+    plates = {p.id: MEMBRANE_FIELDS if p.kind == "membrane" else PLATE_FIELDS
+              for p, _ in model.plates}
     problems = []
     for i, m in enumerate(doc.study.metrics):
         parts = m.quantity.split(".")
@@ -698,6 +710,12 @@ def _check_metric_targets(doc: StudyDocument, model, case=None) -> None:
             problem = _engineering_problem(m.quantity, case, components)
             if problem:
                 problems.append(where + problem)
+        elif parts[0] == "plates" and parts[1] not in plates:
+            problems.append(f"{where}no plate or membrane '{parts[1]}' in the base case "
+                            f"(plates: {', '.join(plates) or 'none'})")
+        elif parts[0] == "plates" and parts[2] not in plates[parts[1]]:
+            problems.append(f"{where}'{parts[1]}' has no field {parts[2]} (it has: "
+                            f"{', '.join(plates[parts[1]])})")
         elif parts[0] == "components" and parts[1] not in components:
             problems.append(f"{where}no distributed component '{parts[1]}' in the base case "
                             f"(components: {', '.join(components) or 'none'})")
