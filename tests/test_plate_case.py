@@ -206,3 +206,45 @@ def test_modal_analysis_of_an_unheld_plate_says_which_motion(edges, motion):
         with pytest.raises(BuildError) as info:
             sdsm.modes(model, transport=transport)
         assert motion in str(info.value) and "components.panel.edges" in str(info.value)
+
+
+# -- studies and plots --------------------------------------------------------------------
+
+def test_study_metrics_reduce_plate_fields(tmp_path):
+    """plates.<id>.<field> reduces over time and the whole grid; a plate the base case lacks,
+    or a field a membrane lacks, is named when the study is planned."""
+    from sdsm.batch.metrics import metric_value
+    from sdsm.batch.study import Metric, StudyError, load_study, plan_study
+
+    text = plate_case(extra="    loads: [{type: uniform, pressure: 100.0}]", trials=(3, 3))
+    doc = case_from_text(text, name="case.yaml")
+    path = sdsm.write(sdsm.run(sdsm.build(doc)), doc, tmp_path / "r.h5")
+    with h5py.File(path, "r") as f:
+        Mx = f["plates/panel/Mx"][()]
+        got = metric_value(f, Metric(name="m", quantity="plates.panel.Mx", reduce="max_abs"))
+    assert got == np.abs(Mx).max() > 0.0
+    (tmp_path / "base.yaml").write_text(text, encoding="utf-8")
+    (tmp_path / "s.yaml").write_text(
+        "base: base.yaml\nparameters:\n  - {path: components.panel.thickness, values: [0.004]}\n"
+        "metrics:\n  - {name: a, quantity: plates.skin.Mx, reduce: max}\n", encoding="utf-8")
+    with pytest.raises(StudyError) as info:
+        plan_study(load_study(tmp_path / "s.yaml"))
+    assert "no plate or membrane 'skin' in the base case (plates: panel)" in info.value.errors[0]
+
+
+def test_plot_draws_plate_modes_and_fields(tmp_path):
+    from sdsm.batch.plot import plot_file
+    from sdsm.output.hdf5 import write_modes
+
+    text = plate_case(extra="    loads: [{type: point, x: 0.4, y: 0.3, force: tap}]",
+                      trials=(3, 3), initial="rest", modes=1,
+                      solver="{end_time: 0.02, output_step: 0.002, method: generalized_alpha}")
+    doc = case_from_text(text, name="case.yaml")
+    model = sdsm.build(doc)
+    run = sdsm.write(sdsm.run(model), doc, tmp_path / "run.h5")
+    modes = sdsm.modes(model)
+    mpath = write_modes(modes, doc, tmp_path / "modes.h5",
+                        mode_shapes=sdsm.mode_shapes(model, modes))
+    names = {p.name for p in plot_file(run) + plot_file(mpath)}
+    assert {"run_panel_fields.png", "modes_panel_mode_shapes.png",
+            "modes_panel_mode_moments.png"} <= names

@@ -283,7 +283,8 @@ def _plate_panel(plt, fig, ax, x, y, values, title: str, units: str, diverging=T
     """One contour map of a plate field over ``(x, y)`` [m], true aspect, with a colour bar."""
     top = float(np.abs(values).max()) or 1.0
     kw = dict(cmap="RdBu_r", vmin=-top, vmax=top) if diverging else dict(cmap="viridis")
-    image = ax.contourf(x, y, np.asarray(values).T, levels=21, **kw)
+    # pcolormesh, not contourf: a tenth of the drawing time for the same picture on the grid
+    image = ax.pcolormesh(x, y, np.asarray(values).T, shading="gouraud", **kw)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
