@@ -120,6 +120,18 @@ def test_attachment_shifts_the_first_frequency_as_perturbation_theory(kind):
     assert abs((omega**2 - base**2) / shift - 1.0) < 1e-3
 
 
+def test_viscous_damping_gives_the_modal_damping_ratio():
+    """Damping c per area on a simply supported plate: every mode has zeta = c / (2 rho h
+    omega) (the damping is proportional to the plate's mass), and the damped frequency
+    omega sqrt(1 - zeta^2)."""
+    c = 40.0
+    modes = sdsm.modes(build(plate_case(extra=f"    damping: {c}", trials=(3, 3))), count=3)
+    omega = simply_supported_plate_frequencies(A, B, D, RHO * H, 3)
+    zeta = c / (2.0 * RHO * H * omega)
+    assert np.abs(modes.damping_ratio / zeta - 1.0).max() < 1e-8
+    assert np.abs(modes.omega / (omega * np.sqrt(1.0 - zeta**2)) - 1.0).max() < 1e-8
+
+
 def test_membrane_case_modes_are_exact(tmp_path):
     text = f"""
 name: m
