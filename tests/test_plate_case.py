@@ -132,6 +132,53 @@ def test_viscous_damping_gives_the_modal_damping_ratio():
     assert np.abs(modes.omega / (omega * np.sqrt(1.0 - zeta**2)) - 1.0).max() < 1e-8
 
 
+MOVING = "{condition: simply_supported, motion: lift}"
+
+
+def moving_case(lift: str, **kw) -> str:
+    return plate_case(edges=MOVING, **kw).replace("laws: {tap:", f"laws: {{lift: {lift}, tap:")
+
+
+def test_support_motion_held_still_translates_the_plate_rigidly():
+    """All four edges at a constant lift: the static plate is the lifted plane (w = lift
+    everywhere, to round-off) and its frequencies are those of the fixed plate."""
+    model = build(moving_case("{type: constant, value: 0.002}", trials=(4, 4)))
+    result = sdsm.run(model)
+    plate, sl = model.plates[0]
+    w = plate.derivative(result.coordinates()[0][-1, sl], np.linspace(0, A, 7),
+                         np.linspace(0, B, 5))
+    assert np.abs(w - 0.002).max() < 1e-12
+    omega = sdsm.modes(model, count=3, transport="frozen").omega
+    assert np.abs(omega / simply_supported_plate_frequencies(A, B, D, RHO * H, 3) - 1).max() < 1e-9
+
+
+def test_support_motion_of_the_edges_against_the_modal_solution():
+    """All edges moving u = U (1 - cos Omega t) (5 Hz) from rest: w - u is the simply
+    supported plate under the inertial pressure -rho h u'', whose modal solution is
+    ``-16 U Omega^2 (cos Omega t - cos omega_mn t) / (pi^2 m n (omega_mn^2 - Omega^2))`` (odd
+    m, n). At the centre the run follows it to 3 % of its amplitude (measured 1.9 % at
+    dt = 0.5 ms, 0.7 % at 0.25 ms: the integrator's period error)."""
+    U, f = 0.001, 5.0
+    model = build(moving_case(f"{{type: raised_cosine, amplitude: {U}, frequency: {f}}}",
+                              trials=(4, 4), initial="rest",
+                              solver="{end_time: 0.2, output_step: 0.0005, "
+                                     "method: generalized_alpha}"))
+    result = sdsm.run(model)
+    plate, sl = model.plates[0]
+    Q = result.coordinates()[0][:, sl]
+    X, Y = plate.directions
+    centre = np.kron(X.evaluate(0.5)[0], Y.evaluate(0.5)[0])
+    t, Om = result.time, 2.0 * np.pi * f
+    u = U * (1.0 - np.cos(Om * t))
+    m = np.arange(1, 60, 2)[:, None, None]
+    n = np.arange(1, 60, 2)[None, :, None]
+    omega = np.pi**2 * np.sqrt(D / (RHO * H)) * ((m / A) ** 2 + (n / B) ** 2)
+    v = np.sum(-16.0 * U * Om**2 * (np.cos(Om * t) - np.cos(omega * t))
+               / (np.pi**2 * m * n * (omega**2 - Om**2))
+               * np.sin(m * np.pi / 2) * np.sin(n * np.pi / 2), axis=(0, 1))
+    assert np.abs(Q @ centre - u - v).max() < 3e-2 * np.abs(v).max()
+
+
 def test_membrane_case_modes_are_exact(tmp_path):
     text = f"""
 name: m
@@ -193,6 +240,10 @@ BAD = [
     ("trials_y: 6", "trials_y: 6\n    loads: [{type: uniform, pressure: gust}]",
      "components.panel.loads[0].pressure: unknown law 'gust'"),
     ("modes:", "output: {grid: {panel: [1, 5]}}\nmodes:", "output.grid.panel[0]: must be >= 2"),
+    ("y0: simply_supported", "y0: {condition: free, motion: tap}",
+     "components.panel.edges.y0: a free edge has no support to move"),
+    ("y0: simply_supported", "y0: {condition: clamped, motion: sway}",
+     "components.panel.edges.y0.motion: unknown law 'sway'"),
 ]
 
 

@@ -163,25 +163,42 @@ def _with_plates(case, dofs, rows, laws):
     """Plates and membranes (constant matrices, no points shared with other components): their
     coefficients ``c_ij`` appended to the coordinates after every other component's, their
     boundary conditions appended to the matching conditions (so the elimination makes every
-    one hold), and their contributions. Returns ``(dofs, rows, parts, plates)``, ``plates``
-    the ``(Plate, slice)`` pairs."""
+    one hold), and their contributions. Returns ``(dofs, rows, parts, plates, motions)``,
+    ``plates`` the ``(Plate, slice)`` pairs, ``motions`` the laws of the edges' support
+    motions: the prescribed motions after the excitations', a moving edge's rows carrying
+    ``(column, b)`` (:meth:`~sdsm.components.plate.Plate.condition_system`) as their source."""
     comps = [(i, c) for i, c in enumerate(case.components)
              if isinstance(c, (PlateComponent, MembraneComponent))]
     if not comps:
-        return dofs, rows, [], ()
+        return dofs, rows, [], (), ()
     labels, slices, parts, plates = list(dofs.labels), dict(dofs.slices), [], []
+    motions, specs = [], {}
     for i, comp in comps:
         plate = make_plate(comp)
         start = len(labels)
         labels += plate.labels
         slices[plate.id] = slice(start, len(labels))
         own = tuple(range(start, len(labels)))
-        for row in plate.conditions():
-            rows.append(({start + j: v for j, v in enumerate(row) if v != 0.0}, None,
+        A, rhs = plate.condition_system()
+        # edge -> column of its support motion among the prescribed motions; edges given the
+        # same motion share one (their rows meet at the corners and must agree there)
+        moving = {}
+        for name in EDGE_NAMES:
+            edge = getattr(comp.edges, name, None)
+            if getattr(edge, "motion", None) is not None:
+                if edge.motion not in specs:
+                    specs[edge.motion] = len(motions)
+                    motions.append(signal(edge.motion, laws))
+                moving[name] = specs[edge.motion]
+        for r, row in enumerate(A):
+            source = next(((col, rhs[e][r]) for e, col in moving.items() if rhs[e][r] != 0.0),
+                          None)
+            rows.append(({start + j: v for j, v in enumerate(row) if v != 0.0}, source,
                          ("components", i, "edges")))
         parts += _plate_parts(comp, plate, own, laws)
         plates.append((plate, slices[plate.id]))
-    return replace(dofs, labels=tuple(labels), slices=slices), rows, parts, tuple(plates)
+    return (replace(dofs, labels=tuple(labels), slices=slices), rows, parts, tuple(plates),
+            tuple(motions))
 
 
 def _breakpoints(laws: dict, t_span) -> tuple[float, ...]:
@@ -259,7 +276,7 @@ def _prepare(case, base_dir):
     check_forces_targets(case, dofs)
     check_results_targets(case, dofs)
     rows, prescribed_idx = conditions(case, dofs, dirs)
-    dofs, rows, plate_parts, plates = _with_plates(case, dofs, list(rows), laws)
+    dofs, rows, plate_parts, plates, motions = _with_plates(case, dofs, list(rows), laws)
     check_sheaves(case, distributed, t_span)
     check_guides(case, distributed, t_span)
     nominal = nominal_motions(case, distributed, dofs, t_span)
@@ -267,14 +284,16 @@ def _prepare(case, base_dir):
 
     n_q = len(dofs.labels)
     A = np.zeros((len(rows), n_q))
-    B = np.zeros((len(rows), len(prescribed_idx)))
+    B = np.zeros((len(rows), len(prescribed_idx) + len(motions)))
     for r, (coeffs, k, _) in enumerate(rows):
         for j, value in coeffs.items():
             A[r, j] += value
-        if k is not None:
+        if isinstance(k, tuple):  # a plate edge's support motion: (column among them, b)
+            B[r, len(prescribed_idx) + k[0]] = k[1]
+        elif k is not None:
             B[r, k] = 1.0
     prescribed = tuple(_prescribed_law(case.excitations[i], laws, base_dir, t_span,
-                                       ("excitations", i)) for i in prescribed_idx)
+                                       ("excitations", i)) for i in prescribed_idx) + motions
     return (case, t_span, laws, distributed, dofs, rows, prescribed_idx, prescribed, nominal,
             parts, A, B, plates)
 

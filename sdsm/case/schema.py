@@ -415,6 +415,9 @@ class PlateEdge(_Model):
         "free", description="`simply_supported` (w = 0, M_n = 0), `clamped` (w = 0, w_n = 0) or "
         "`free` (M_n = 0, V_n = 0; with a beam: the beam carries the edge shear).")
     beam: EdgeBeam | None = Field(None, description="Edge beam along the edge (free edges only).")
+    motion: Signal | None = Field(
+        None, description="Support motion: the prescribed transverse displacement of the whole "
+        "edge [m] over time (simply supported or clamped edges; w = motion on the edge).")
 
     @model_validator(mode="after")
     def _beam_on_free_edge(self):
@@ -423,6 +426,10 @@ class PlateEdge(_Model):
                 "edge_beam", "an edge beam on a {condition} edge would be ignored (the edge "
                 "does not move): give condition: free, or leave the beam out",
                 {"condition": self.condition.replace("_", " ")})
+        if self.motion is not None and self.condition == "free":
+            raise PydanticCustomError(
+                "edge_motion", "a free edge has no support to move: give condition: "
+                "simply_supported or clamped with the motion, or leave the motion out", {})
         return self
 
 
@@ -992,6 +999,11 @@ def reference_errors(case: Case):
             for k, load in enumerate(comp.loads):
                 key = "force" if isinstance(load, PlatePointLoad) else "pressure"
                 yield from law_errors(getattr(load, key), base + ("loads", k, key))
+            if isinstance(comp, PlateComponent):
+                for name in ("x0", "xa", "y0", "yb"):
+                    edge = getattr(comp.edges, name)
+                    if isinstance(edge, PlateEdge) and edge.motion is not None:
+                        yield from law_errors(edge.motion, base + ("edges", name, "motion"))
         if isinstance(comp, (Spring, Damper)):
             for k, ref in enumerate(comp.ends):
                 if ref != "ground" and (msg := point_error(ref)):

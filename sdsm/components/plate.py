@@ -401,11 +401,41 @@ class Plate:
     def conditions(self) -> np.ndarray:
         """The boundary conditions as rows ``A c = 0``, each scaled to unit norm (they mix
         derivatives of different orders); none for the assumed modes, which meet theirs."""
+        return self.condition_system()[0]
+
+    def condition_system(self) -> tuple[np.ndarray, dict]:
+        """``(A, {edge: b_e})``: the rows of :meth:`conditions` and, for every simply
+        supported, clamped or fixed edge, the right-hand side ``b_e`` of a unit motion of that
+        edge, ``A c = sum_e b_e u_e(t)`` (support motion ``w = u_e`` on edge ``e``): the rows
+        ``int_edge X_k w dt = 0`` become ``= u_e int_edge X_k dt``; the other conditions
+        (``w_nn = 0``, ``w_n = 0``) stay homogeneous for a rigid translation of the edge."""
         if self.discretization == "assumed_modes":
-            return np.zeros((0, self.size))
-        rows = [r for name in EDGE_NAMES for r in self._rows(name)]
-        rows = [r / np.linalg.norm(r) for r in rows if np.linalg.norm(r) > 0.0]
-        return np.array(rows).reshape(len(rows), self.size)
+            return np.zeros((0, self.size)), {}
+        rows, rhs = [], {}
+        for name in EDGE_NAMES:
+            edge_rows = self._rows(name)
+            start = len(rows)
+            rows += edge_rows
+            if self.edges[name].kind in ("simply_supported", "clamped", "fixed"):
+                b = np.zeros(len(edge_rows))
+                b[: len(self._edge_integral(name))] = self._edge_integral(name)
+                rhs[name] = (start, b)
+        norms = np.array([np.linalg.norm(r) for r in rows])
+        keep = norms > 0.0
+        A = np.array([r / n for r, n in zip(rows, norms) if n > 0.0]).reshape(-1, self.size)
+        out = {}
+        for name, (start, b) in rhs.items():
+            full = np.zeros(len(rows))
+            full[start:start + b.size] = b
+            out[name] = (full / np.where(keep, norms, 1.0))[keep]
+        return A, out
+
+    def _edge_integral(self, name: str) -> np.ndarray:
+        """``int_edge X_k dt`` for the tangential functions ``X_k`` of edge ``name``."""
+        normal, _, _, lt = self._edge(name)
+        along = self.directions[1 - normal]
+        s, w = np.polynomial.legendre.leggauss(2 * along.basis.size + 40)
+        return lt * 0.5 * (w @ along.evaluate(0.5 * (s + 1.0)))
 
     @cached_property
     def reduction(self) -> np.ndarray:
