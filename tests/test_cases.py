@@ -306,8 +306,9 @@ def test_plate_edge_beam_step_load_follows_the_modal_solution():
 def test_door_panel_antisymmetric_modes_are_the_levy_solution():
     """Both vertical edges carry the same beam, so the modes antisymmetric about x = a/2 have
     w = w_xx = 0 there: those of the half panel simply supported at x = a/2, a Levy plate
-    (SS on y = 0, b and at x = a/2, the beam at x = 0). Its first five frequencies are among
-    the panel's first twelve to 1e-8 (measured 5e-11)."""
+    (SS on y = 0, b and at x = a/2, the beam with its torsion at x = 0). Its first five
+    frequencies are among the panel's first twelve to 1e-6 (measured 3e-7 with 6 x 10 sines:
+    the stiff torsion, GJ / (D a) = 75, slows the convergence; 5e-11 without it)."""
     from sdsm.reference.plates import levy_frequencies
 
     doc, model = loaded("door_panel")
@@ -315,7 +316,8 @@ def test_door_panel_antisymmetric_modes_are_the_levy_solution():
     D, rho_h = _plate_properties(door)
     beam = door.edges.x0.beam
     half = levy_frequencies(door.length_y, door.length_x / 2, D, rho_h, door.poisson_ratio, 5,
-                            beam.bending_stiffness, beam.linear_density)
+                            beam.bending_stiffness, beam.linear_density,
+                            beam_GJ=beam.torsional_stiffness)
     omega = sdsm.modes(model, count=12, transport="frozen").omega
     for value in half:
-        assert np.abs(omega / value - 1.0).min() < 1e-8
+        assert np.abs(omega / value - 1.0).min() < 1e-6

@@ -114,6 +114,21 @@ def test_edge_beam_against_levy(beam, ratio):
     assert err < 1e-6
 
 
+@pytest.mark.parametrize("edge, GJ", [("yb", 0.3), ("y0", 100.0)])
+def test_edge_beam_with_torsion_against_levy(edge, GJ):
+    """A beam with torsional stiffness GJ / (D a) on y = b (or, mirrored, on y = 0: the
+    outward normal flips the sign of its twist term): first six frequencies to 1e-6
+    (measured 2e-9 and 4e-10 with 4 x 12)."""
+    ref = levy_frequencies(1.0, 0.8, 1.0, 1.0, NU, 6, 1.0, 0.1, beam_GJ=GJ)
+    spec = {name: Edge("simply_supported") for name in EDGE_NAMES}
+    spec[edge] = Edge("beam", 1.0, 0.1, GJ)
+    p = Plate(a=1.0, b=0.8, edges=spec, nx=4, ny=12, stiffness=1.0, mass_per_area=1.0,
+              poisson=NU)
+    assert np.abs(p.modes(6)[0] / ref - 1.0).max() < 1e-6
+    # and the torsion matters: without it the frequencies differ by more than 1e-3
+    assert np.abs(levy_frequencies(1.0, 0.8, 1.0, 1.0, NU, 6, 1.0, 0.1) / ref - 1.0).max() > 1e-3
+
+
 def test_free_plate_has_three_rigid_body_modes_and_free_membrane_one():
     w = plate(("free",) * 4, 4, 4).modes(4)[0]
     assert np.all(w[:3] < 1e-6 * w[3]) and w[3] > 1.0

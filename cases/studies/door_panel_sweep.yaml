@@ -1,7 +1,7 @@
 # yaml-language-server: $schema=../../schemas/study.schema.json
 #
 # The car door panel under its harmonic point load at three forcing frequencies, below, at
-# and above its third and fourth natural frequencies (11.9 and 12.0 Hz): peak deflection,
+# and above its second and third natural frequencies (12.0 and 12.1 Hz): peak deflection,
 # velocity and bending moments over the panel.
 #   sdsm sweep cases/studies/door_panel_sweep.yaml --workers 2 -o outputs/door_panel_sweep
 description: Forcing frequency of the door operator's unbalance on the stiffened door panel.

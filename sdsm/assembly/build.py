@@ -112,7 +112,8 @@ def make_plate(comp) -> Plate:
             edges[name] = PlateEdgeCondition(edge)
         elif edge.beam is not None:
             edges[name] = PlateEdgeCondition("beam", edge.beam.bending_stiffness,
-                                             edge.beam.linear_density)
+                                             edge.beam.linear_density,
+                                             edge.beam.torsional_stiffness)
         else:
             edges[name] = PlateEdgeCondition(edge.condition)
     nu = comp.poisson_ratio

@@ -401,11 +401,14 @@ PlateCondition = Literal["simply_supported", "clamped", "free"]
 
 
 class EdgeBeam(_Model):
-    """An Euler-Bernoulli beam along a free plate edge (no torsional stiffness: the edge moment
-    stays zero)."""
+    """An Euler-Bernoulli beam along a free plate edge, bending with the edge and (with a
+    torsional stiffness) resisting its twist ``w_tn``; no rotary inertia."""
 
     bending_stiffness: Positive = Field(description="Bending stiffness EI of the beam [N m^2].")
     linear_density: NonNegative = Field(description="Mass per length of the beam [kg/m].")
+    torsional_stiffness: NonNegative = Field(
+        0.0, description="Torsional stiffness GJ of the beam [N m^2] (0: the edge moment "
+        "vanishes; else the plate's edge moment balances GJ times the edge's rate of twist).")
 
 
 class PlateEdge(_Model):

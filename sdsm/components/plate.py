@@ -41,8 +41,9 @@ of ``X`` (``(C_e - P C_e)'' = N_e + sines``):
 - simply supported: ``w = 0`` and ``M_n = -D (w_nn + nu w_tt) = 0``, i.e. ``w_nn = 0``;
 - clamped: ``w = 0`` and ``w_n = 0``;
 - free: ``M_n = 0`` and the effective shear force ``V_n = -D (w_nnn + (2 - nu) w_ntt) = 0``;
-- beam (an Euler-Bernoulli edge beam of bending stiffness ``EI`` and mass per length ``m_b``,
-  no torsional stiffness): ``M_n = 0``; its equation ``D (w_nnn + (2 - nu) w_ntt) = EI
+- beam (an Euler-Bernoulli edge beam of bending stiffness ``EI``, mass per length ``m_b`` and
+  torsional stiffness ``GJ``, no rotary inertia): ``D (w_nn + nu w_tt) = GJ w_ttn`` (``M_n = 0``
+  without torsion), a relation among the coordinates; its equation ``D (w_nnn + (2 - nu) w_ntt) = EI
   w_tttt + m_b w_tt`` is the natural condition of the energies below (it involves the
   acceleration, so it is not a relation among the coordinates).
 
@@ -54,7 +55,7 @@ Energies (Lagrange's equations give ``M z'' + K z = 0``):
 
     T = 1/2 int rho_h w_t^2 dA + 1/2 int_beam m_b w_t^2 ds,
     U = D/2 int [w_xx^2 + w_yy^2 + 2 nu w_xx w_yy + 2 (1 - nu) w_xy^2] dA
-        + 1/2 int_beam EI w_tt^2 ds                          (plate, D = E h^3 / 12 (1 - nu^2)),
+        + 1/2 int_beam (EI w_tt^2 + GJ w_tn^2) ds            (plate, D = E h^3 / 12 (1 - nu^2)),
     U = T/2 int (w_x^2 + w_y^2) dA                           (membrane).
 
 Every term is a product of an x-integral and a y-integral, so ``M`` and ``K`` are sums of
@@ -181,12 +182,14 @@ def lidstone_basis(n: int, terms: int = 3) -> LidstoneBasis:
 
 @dataclass(frozen=True)
 class Edge:
-    """One edge's condition; ``beam``: bending stiffness ``EI`` [N m^2] and mass per length
-    ``linear_density`` [kg/m] of the attached Euler-Bernoulli beam."""
+    """One edge's condition; ``beam``: bending stiffness ``EI`` [N m^2], mass per length
+    ``linear_density`` [kg/m] and torsional stiffness ``GJ`` [N m^2] of the attached
+    Euler-Bernoulli beam."""
 
     kind: str
     bending_stiffness: float = 0.0
     linear_density: float = 0.0
+    torsional_stiffness: float = 0.0
 
 
 class Direction:
@@ -349,7 +352,17 @@ class Plate:
         for name, edge in self.edges.items():
             if edge.kind == "beam" and edge.bending_stiffness:
                 K = K + edge.bending_stiffness * self._edge_energy(name, 2)
+            if edge.kind == "beam" and edge.torsional_stiffness:
+                K = K + edge.torsional_stiffness * self._edge_twist(name)
         return K
+
+    def _edge_twist(self, name: str) -> np.ndarray:
+        """``int_edge w_tn w_tn dt``: the twist energy of an edge beam (``t`` the tangent,
+        ``n`` the normal)."""
+        normal, end, ln, lt = self._edge(name)
+        along = self.directions[1 - normal]
+        across = self.directions[normal].evaluate(end, 1)[0] / ln
+        return self._kron(normal, along.integral(1, 1) / lt, np.outer(across, across))
 
     def _edge_energy(self, name: str, order: int) -> np.ndarray:
         """``int_edge w_t^(order) w_t^(order) dt`` as a matrix (``t`` the tangent)."""
@@ -396,6 +409,11 @@ class Plate:
             return []
         if kind == "free":
             return condition(moment) + condition(shear)
+        # a beam's torsion: D (w_nn + nu w_tt) = GJ w_ttn with n the outward normal, which
+        # is -d/ds at the start edges
+        g = self.edges[name].torsional_stiffness / self.stiffness
+        if g:
+            moment = moment + [(-g * (1.0 if end else -1.0) * G2, 1)]
         return condition(moment)
 
     def conditions(self) -> np.ndarray:

@@ -147,9 +147,12 @@ def _s_functions(mu: float, y, b: float):
 
 
 def _matrix(k: float, alpha: float, b: float, nu: float, D: float, rho_h: float, EI: float,
-            m_b: float) -> np.ndarray:
+            m_b: float, GJ: float = 0.0) -> np.ndarray:
     """The scaled 2 x 2 matrix of the edge conditions at ``y = b`` (module); ``EI < 0``
-    stands for a clamped edge (``Y = Y' = 0``)."""
+    stands for a clamped edge (``Y = Y' = 0``). A beam of torsional stiffness ``GJ`` resists
+    the edge's twist ``w_xy``: its moment ``GJ w_xxy`` balances the plate's, ``D (w_yy + nu
+    w_xx) = GJ w_xxy``, i.e. ``Y'' - nu alpha^2 Y + (GJ / D) alpha^2 Y' = 0`` (the shear
+    condition is unchanged: the twist energy varies only with ``w_y``)."""
     s1 = np.sqrt(k + alpha**2)
     mu = k - alpha**2
     th = np.tanh(s1 * b)
@@ -159,8 +162,9 @@ def _matrix(k: float, alpha: float, b: float, nu: float, D: float, rho_h: float,
     omega2 = D * k**2 / rho_h
     beta = (EI * alpha**4 - m_b * omega2) / D
     a2 = alpha**2
+    g = GJ / D
     return np.array([
-        [(s1**2 - nu * a2) * th, (-mu - nu * a2) * S],
+        [(s1**2 - nu * a2) * th + g * a2 * s1, (-mu - nu * a2) * S + g * a2 * Cs],
         [s1 * (s1**2 - (2.0 - nu) * a2) - beta * th, (-mu - (2.0 - nu) * a2) * Cs - beta * S],
     ])
 
@@ -171,11 +175,12 @@ def _determinant(k, *args) -> float:
 
 def levy_modes(a: float, b: float, D: float, rho_h: float, nu: float, n: int,
                beam_EI: float = 0.0, beam_mass: float = 0.0,
-               clamped: bool = False) -> list[LevyMode]:
+               clamped: bool = False, beam_GJ: float = 0.0) -> list[LevyMode]:
     """First ``n`` modes, by ascending ``omega``, of the plate simply supported on
     ``x = 0, a`` and ``y = 0`` and free on ``y = b`` (``beam_EI = beam_mass = 0``) or carrying
     an edge beam of bending stiffness ``beam_EI`` [N m^2] and mass per length ``beam_mass``
-    [kg/m] there (see the module); ``clamped``: ``y = b`` clamped instead (``Y(b) = Y'(b) =
+    [kg/m] there (see the module), and torsional stiffness ``beam_GJ`` [N m^2]
+    (:func:`_matrix`); ``clamped``: ``y = b`` clamped instead (``Y(b) = Y'(b) =
     0``; its roots lie above the simply supported ones, so the search runs up to the ``n``-th
     ``pi^2 ((m/a)^2 + (2 j / b)^2)``, a generous bound; fewer than ``n`` roots below it would
     raise, so it can never drop a root silently)."""
@@ -187,13 +192,16 @@ def levy_modes(a: float, b: float, D: float, rho_h: float, nu: float, n: int,
     if clamped:
         beam_EI, beam_mass = -1.0, 0.0
     n = int(n)
-    k_cap = np.pi**2 * _pairs_lowest(a, b / 2.0 if clamped else b, n)[-1] * (1.0 + 1e-9)
+    # a beam's torsion stiffens the simply supported plate's modes (they twist the edge),
+    # so the bound is then the clamped one's: those modes neither bend nor twist the beam
+    wide = clamped or beam_GJ > 0.0
+    k_cap = np.pi**2 * _pairs_lowest(a, b / 2.0 if wide else b, n)[-1] * (1.0 + 1e-9)
     found: list[LevyMode] = []
     for m in range(1, 10_000):
         alpha = m * np.pi / a
         if k_cap <= 0.0:
             break
-        args = (alpha, b, nu, D, rho_h, beam_EI, beam_mass)
+        args = (alpha, b, nu, D, rho_h, beam_EI, beam_mass, beam_GJ)
         # s = sign(mu) sqrt(|mu|) from k -> 0+ (s -> -alpha) to k_cap
         s_hi = np.sign(k_cap - alpha**2) * np.sqrt(abs(k_cap - alpha**2))
         h = np.pi / (_SAMPLES_PER_ROOT * b)
@@ -217,9 +225,9 @@ def levy_modes(a: float, b: float, D: float, rho_h: float, nu: float, n: int,
     return found[:n]
 
 
-def _mode(m, k, alpha, b, nu, D, rho_h, EI, m_b) -> LevyMode:
+def _mode(m, k, alpha, b, nu, D, rho_h, EI, m_b, GJ=0.0) -> LevyMode:
     """The mode of root ``k``: ``(A, C)`` span the null space of the edge matrix."""
-    mat = _matrix(k, alpha, b, nu, D, rho_h, EI, m_b)
+    mat = _matrix(k, alpha, b, nu, D, rho_h, EI, m_b, GJ)
     row = mat[int(np.argmax(np.abs(mat).sum(axis=1)))]
     A, C = -row[1], row[0]
     norm = np.hypot(A, C)
@@ -230,10 +238,10 @@ def _mode(m, k, alpha, b, nu, D, rho_h, EI, m_b) -> LevyMode:
 
 def levy_frequencies(a: float, b: float, D: float, rho_h: float, nu: float, n: int,
                      beam_EI: float = 0.0, beam_mass: float = 0.0,
-                     clamped: bool = False) -> np.ndarray:
+                     clamped: bool = False, beam_GJ: float = 0.0) -> np.ndarray:
     """The ``omega`` [rad/s] of :func:`levy_modes`."""
     return np.array([mode.omega for mode in levy_modes(a, b, D, rho_h, nu, n, beam_EI,
-                                                       beam_mass, clamped)])
+                                                       beam_mass, clamped, beam_GJ)])
 
 
 def navier_static(a: float, b: float, D: float, nu: float, x: float, y: float, *,
