@@ -280,7 +280,9 @@ def _plot_mode_shapes(plt, g, name, target: Path) -> Path:
 
 
 def _plate_panel(plt, fig, ax, x, y, values, title: str, units: str, diverging=True):
-    """One contour map of a plate field over ``(x, y)`` [m], true aspect, with a colour bar."""
+    """One colour map of a plate field over ``(x, y)`` [m], true aspect, with a colour bar
+    (the plate figures are laid out by ``subplots_adjust``: constrained layout with a colour
+    bar per panel cost most of their drawing time)."""
     top = float(np.abs(values).max()) or 1.0
     kw = dict(cmap="RdBu_r", vmin=-top, vmax=top) if diverging else dict(cmap="viridis")
     # pcolormesh, not contourf: a tenth of the drawing time for the same picture on the grid
@@ -301,8 +303,7 @@ def _plot_plate_modes(plt, g, freq, name, stem: Path) -> list[Path]:
     count = w.shape[0]
     cols = min(3, count)
     rows = math.ceil(count / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.6 * rows), squeeze=False,
-                             constrained_layout=True)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.6 * rows), squeeze=False)
     for k, ax in enumerate(axes.ravel()):
         if k >= count:
             ax.set_visible(False)
@@ -311,17 +312,18 @@ def _plot_plate_modes(plt, g, freq, name, stem: Path) -> list[Path]:
         _plate_panel(plt, fig, ax, x, y, w[k] / scale, f"mode {k + 1}: {freq[k]:.4g} Hz",
                      "w / max|w| [-]")
     fig.suptitle(f"{name}: mode shapes")
+    fig.subplots_adjust(wspace=0.45, hspace=0.4)
     out = [_save(fig, stem.with_name(stem.name + "_mode_shapes.png"))]
     names = [n for n in ("Mx", "My", "Mxy", "Qx", "Qy") if n in g]
     if names:
-        fig, axes = plt.subplots(2, 3, figsize=(13, 7.5), squeeze=False,
-                                 constrained_layout=True)
+        fig, axes = plt.subplots(2, 3, figsize=(13, 7.5), squeeze=False)
         panels = ["displacement"] + names
         for ax, key in zip(axes.ravel(), panels):
             _plate_panel(plt, fig, ax, x, y, g[key][0], f"mode 1 {key}",
                          f"{key} [{_text(g[key].attrs.get('units', ''))}]")
         for ax in axes.ravel()[len(panels):]:
             ax.set_visible(False)
+        fig.subplots_adjust(wspace=0.45, hspace=0.35)
         fig.suptitle(f"{name}: moments and shear forces of mode 1 ({freq[0]:.4g} Hz; the "
                      "scale of the mass-normalised shape)")
         out.append(_save(fig, stem.with_name(stem.name + "_mode_moments.png")))
@@ -338,8 +340,7 @@ def _plot_plate_fields(plt, g, name, target: Path) -> Path:
     k = int(np.argmax(peak))
     i, j = np.unravel_index(int(np.argmax(np.abs(w[k]))), w.shape[1:])
     names = ["displacement"] + [n for n in ("Mx", "My", "Mxy", "Qx", "Qy") if n in g]
-    fig, axes = plt.subplots(3, 3 if len(names) > 2 else 2, figsize=(13, 11), squeeze=False,
-                             constrained_layout=True)
+    fig, axes = plt.subplots(3, 3 if len(names) > 2 else 2, figsize=(13, 11), squeeze=False)
     t = g["time"][:] if "time" in g else np.arange(w.shape[0])
     for ax, key in zip(axes.ravel(), names):
         _plate_panel(plt, fig, ax, x, y, g[key][k], f"{key} at t = {t[k]:.4g} s",
@@ -352,6 +353,7 @@ def _plot_plate_fields(plt, g, name, target: Path) -> Path:
     ax.grid(True, alpha=0.3)
     for ax in axes.ravel()[len(names) + 1:]:
         ax.set_visible(False)
+    fig.subplots_adjust(wspace=0.45, hspace=0.35)
     fig.suptitle(f"{name}: fields at the largest deflection")
     return _save(fig, target)
 
