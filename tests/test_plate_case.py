@@ -75,6 +75,16 @@ def test_uniform_pressure_and_point_force_give_navier_static_solution(tmp_path):
             fields[name] = {k: g[k][-1] for k in ("displacement", "Mx", "My")}
             assert g["displacement"].dims[1].label == "x" and g["Qy"].dims[2].label == "y"
             assert g["Mx"].attrs["units"] == "N*m/m" and g["Qx"].attrs["units"] == "N/m"
+            # along the edges: simply supported, so w = 0 and the normal moment vanishes; the
+            # twisting moment is the grid's edge row; the reactions push back on the load
+            e = g["edges"]
+            top = np.abs(g["Mx"][-1]).max()
+            for edge, normal in (("x0", "Mx"), ("xa", "Mx"), ("y0", "My"), ("yb", "My")):
+                assert np.abs(e[edge]["displacement"][-1]).max() < 1e-12 * fields[name][
+                    "displacement"].max()
+                assert np.abs(e[edge][normal][-1]).max() < 1e-9 * top
+            assert np.abs(e["xa/Mxy"][-1] - g["Mxy"][-1][-1, :]).max() < 1e-12 * top
+            assert e["y0/Vy"].dims[1].label == "x" and e["y0/Vy"].attrs["units"] == "N/m"
     i, j = 2, 4
     assert (x[i], y[j]) == pytest.approx((0.6, 0.4))
     exact = navier_static(A, B, D, NU, 0.6, 0.4, pressure=2000.0, force=300.0, at=(0.3, 0.5))

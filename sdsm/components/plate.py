@@ -543,12 +543,38 @@ PLATE_FIELDS = ("displacement", "velocity", "Mx", "My", "Mxy", "Qx", "Qy")
 MEMBRANE_FIELDS = ("displacement", "velocity")
 
 
-def plate_fields(plate: Plate, q: np.ndarray, qdot: np.ndarray, x, y) -> dict:
+EDGE_FIELDS = {"x0": ("Mx", "Mxy", "Vx"), "xa": ("Mx", "Mxy", "Vx"),
+               "y0": ("My", "Mxy", "Vy"), "yb": ("My", "Mxy", "Vy")}
+"""The resultants along each edge: normal moment, twisting moment, effective shear."""
+
+
+def edge_fields(plate: Plate, q: np.ndarray, qdot: np.ndarray, x, y) -> dict:
+    """``{edge: {field: (nt, n)}}`` along every edge, on the grid points ``y`` (edges
+    ``x0``, ``xa``) or ``x`` (``y0``, ``yb``): ``displacement``, ``velocity`` and, for a
+    plate, the normal moment (``Mx`` or ``My``), the twisting moment ``Mxy`` and the
+    effective (Kirchhoff) shear ``Vx = -D (w_xxx + (2 - nu) w_xyy)`` or ``Vy`` [N/m], the
+    edge load on a support or an edge beam (:func:`plate_fields` on the edge line)."""
+    out = {}
+    for name in EDGE_NAMES:
+        at_x = name in ("x0", "xa")
+        end = (plate.a if name == "xa" else 0.0) if at_x else (plate.b if name == "yb" else 0.0)
+        f = plate_fields(plate, q, qdot, [end] if at_x else x, y if at_x else [end],
+                         effective=True)
+        line = {k: v[:, 0, :] if at_x else v[:, :, 0] for k, v in f.items()}
+        keep = ("displacement", "velocity") + (() if plate.kind == "membrane"
+                                               else EDGE_FIELDS[name])
+        out[name] = {k: line[k] for k in keep}
+    return out
+
+
+def plate_fields(plate: Plate, q: np.ndarray, qdot: np.ndarray, x, y,
+                 effective: bool = False) -> dict:
     """The grid fields over ``(nt, len(x), len(y))`` of the coefficients ``q``, ``qdot``
     ``(nt, size)``: ``displacement`` ``w``, ``velocity`` ``w_t`` and, for a plate, the bending
     moments ``Mx = -D (w_xx + nu w_yy)``, ``My = -D (w_yy + nu w_xx)``, ``Mxy = -D (1 - nu)
     w_xy`` [N m/m] and the shear forces ``Qx = -D (w_xxx + w_xyy)``, ``Qy = -D (w_yyy +
-    w_xxy)`` [N/m] (:meth:`Plate.resultants`, the same sums, at every time at once)."""
+    w_xxy)`` [N/m] (:meth:`Plate.resultants`, the same sums, at every time at once); with
+    ``effective`` also the effective shears ``Vx``, ``Vy``."""
     X, Y = plate.directions
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
@@ -569,6 +595,9 @@ def plate_fields(plate: Plate, q: np.ndarray, qdot: np.ndarray, x, y) -> dict:
     out.update(Mx=-D * (d[2, 0] + nu * d[0, 2]), My=-D * (d[0, 2] + nu * d[2, 0]),
                Mxy=-D * (1.0 - nu) * d[1, 1], Qx=-D * (d[3, 0] + d[1, 2]),
                Qy=-D * (d[0, 3] + d[2, 1]))
+    if effective:
+        out.update(Vx=-D * (d[3, 0] + (2.0 - nu) * d[1, 2]),
+                   Vy=-D * (d[0, 3] + (2.0 - nu) * d[2, 1]))
     return out
 
 

@@ -481,6 +481,9 @@ def _plate_arrays(part, plate_grids, coords) -> dict:
     """``plates/<id>/<field>`` over ``(nt, nx, ny)`` and ``plates/<id>/q`` of a block."""
     out = {}
     for pid, fields in part.plate_fields(plate_grids, coords).items():
+        for edge, per in fields.pop("edges").items():
+            for name, values in per.items():
+                out[f"plates/{pid}/edges/{edge}/{name}"] = np.asarray(values, dtype=float)
         for name, values in fields.items():
             out[f"plates/{pid}/{name}"] = np.asarray(values, dtype=float)
     return out
@@ -496,6 +499,10 @@ PLATE_INFO: dict[str, tuple[str, str]] = {
     "Qy": ("N/m", "transverse shear force Qy = -D (w_yyy + w_xxy) per unit length"),
     "q": ("m", "coefficients c_ij of the plate (tensor products of the 1-D boundary-induced "
                "terms and sines; names in labels)"),
+    "Vx": ("N/m", "effective (Kirchhoff) shear force Vx = -D (w_xxx + (2 - nu) w_xyy) per unit "
+                  "length: the edge load on the support or edge beam"),
+    "Vy": ("N/m", "effective (Kirchhoff) shear force Vy = -D (w_yyy + (2 - nu) w_xxy) per unit "
+                  "length: the edge load on the support or edge beam"),
 }
 
 
@@ -518,6 +525,14 @@ def _create_plate_groups(f, model, plate_grids) -> dict:
                       "(dimension scale)", series=False)
         sy.make_scale("y")
         scales[plate.id] = (sx, sy)
+        edges = g.create_group("edges", track_order=True)
+        for name in ("x0", "xa", "y0", "yb"):
+            e = edges.create_group(name, track_order=True)
+            along, values = ("y", y) if name in ("x0", "xa") else ("x", x)
+            s = _dataset(e, along, values, "m", f"grid along the edge {name} (dimension scale)",
+                         series=False)
+            s.make_scale(along)
+            scales[(plate.id, name)] = s
     return scales
 
 
@@ -559,6 +574,8 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None,
         group = f.require_group("/".join(parts[:-1]))
         if parts[0] == "plates":
             units, description = PLATE_INFO[name]
+            if parts[2] == "edges":
+                description = f"{description}, along the edge {parts[3]}"
         elif parts[0] == "components":
             units, description = _component_info(name)
         else:
@@ -571,7 +588,10 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None,
             description = f"{parts[1]} {parts[2]}: {description}"
         ds = _dataset(group, name, values, units, description, rows=nt, chunk_rows=block,
                       compress=not reconstructed)
-        if parts[0] == "plates":
+        if parts[0] == "plates" and parts[2] == "edges":
+            ds.dims[1].attach_scale(plate_scales[(parts[1], parts[3])])
+            ds.dims[1].label = "y" if parts[3] in ("x0", "xa") else "x"
+        elif parts[0] == "plates":
             if name == "q":
                 sl = dict((p.id, s) for p, s in model.plates)[parts[1]]
                 ds.attrs["labels"] = list(model.labels[sl])

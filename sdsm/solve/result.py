@@ -110,7 +110,7 @@ class Result:
         """Per plate or membrane id, its grid fields over ``(nt, nx, ny)`` on ``grids[id] =
         (x, y)`` [m] (:func:`sdsm.components.plate.plate_fields`: displacement, velocity and
         for a plate the moments and shear forces), plus its coefficients ``q``."""
-        from sdsm.components.plate import plate_fields
+        from sdsm.components.plate import edge_fields, plate_fields
 
         q, qd, _ = coordinates if coordinates is not None else self.coordinates()
         out = {}
@@ -118,6 +118,7 @@ class Result:
             x, y = grids[plate.id]
             f = plate_fields(plate, q[:, sl], qd[:, sl], x, y)
             f["q"] = q[:, sl]
+            f["edges"] = edge_fields(plate, q[:, sl], qd[:, sl], x, y)
             out[plate.id] = f
         return out
 
