@@ -206,6 +206,27 @@ solver: {{end_time: 0.01, output_step: 0.01, method: generalized_alpha}}
     assert modes.frequency.size == 6
 
 
+def test_membrane_edges_lifted_together_translate_it():
+    text = """
+name: m
+laws: {lift: {type: constant, value: 0.01}}
+components:
+  - {type: membrane, id: skin, length_x: 1.3, length_y: 0.9, tension: 50.0,
+     mass_per_area: 2.0, trials_x: 4, trials_y: 4, edges: {x0: {condition: fixed,
+     motion: lift}, xa: {motion: lift}, y0: {motion: lift}, yb: {motion: lift}}}
+solver: {end_time: 0.01, output_step: 0.01, method: generalized_alpha}
+"""
+    model = build(text)
+    plate, sl = model.plates[0]
+    q = sdsm.run(model).coordinates()[0][-1, sl]
+    w = plate.derivative(q, np.linspace(0.0, 1.3, 5), np.linspace(0.0, 0.9, 4))
+    assert np.abs(w - 0.01).max() < 1e-12
+    with pytest.raises(CaseError) as info:
+        case_from_text(text.replace("yb: {motion: lift}", "yb: {condition: free, motion: lift}"),
+                       name="case.yaml")
+    assert "components.skin.edges.yb: a free edge has no support to move" in str(info.value)
+
+
 def test_mode_file_has_plate_fields_and_labels(tmp_path):
     """sdsm modes: /modes/plates/<id> over (mode, x, y); labels name the half-waves."""
     from sdsm.cli.app import app

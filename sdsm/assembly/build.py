@@ -102,7 +102,9 @@ def make_plate(comp) -> Plate:
     common = dict(a=comp.length_x, b=comp.length_y, nx=comp.trials_x, ny=comp.trials_y,
                   discretization=comp.discretization, id=comp.id)
     if isinstance(comp, MembraneComponent):
-        edges = {name: PlateEdgeCondition(getattr(comp.edges, name)) for name in EDGE_NAMES}
+        kinds = {name: getattr(comp.edges, name) for name in EDGE_NAMES}
+        edges = {name: PlateEdgeCondition(k if isinstance(k, str) else k.condition)
+                 for name, k in kinds.items()}
         return Plate(edges=edges, stiffness=comp.tension, mass_per_area=comp.mass_per_area,
                      kind="membrane", **common)
     edges = {}

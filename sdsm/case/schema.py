@@ -449,13 +449,35 @@ class PlateEdges(_Model):
     yb: PlateEdgeSpec = Field(description="Edge y = b: a condition or {condition, beam}.")
 
 
-class MembraneEdges(_Model):
-    """The four edges of a membrane: ``fixed`` (w = 0) or ``free`` (w_n = 0)."""
+class MembraneEdge(_Model):
+    """A membrane edge given as a mapping: its condition and an optional support motion."""
 
-    x0: Literal["fixed", "free"] = Field(description="Edge x = 0.")
-    xa: Literal["fixed", "free"] = Field(description="Edge x = a.")
-    y0: Literal["fixed", "free"] = Field(description="Edge y = 0.")
-    yb: Literal["fixed", "free"] = Field(description="Edge y = b.")
+    condition: Literal["fixed", "free"] = Field(
+        "fixed", description="`fixed` (w = 0, or w = motion) or `free` (w_n = 0).")
+    motion: Signal | None = Field(
+        None, description="Support motion: the prescribed transverse displacement of the whole "
+        "edge [m] over time (fixed edges only).")
+
+    @model_validator(mode="after")
+    def _motion_on_fixed_edge(self):
+        if self.motion is not None and self.condition == "free":
+            raise PydanticCustomError(
+                "edge_motion", "a free edge has no support to move: give condition: fixed "
+                "with the motion, or leave the motion out", {})
+        return self
+
+
+MembraneEdgeSpec = Union[Literal["fixed", "free"], MembraneEdge]
+
+
+class MembraneEdges(_Model):
+    """The four edges of a membrane: ``fixed`` (w = 0) or ``free`` (w_n = 0), or a mapping
+    ``{condition, motion}``."""
+
+    x0: MembraneEdgeSpec = Field(description="Edge x = 0.")
+    xa: MembraneEdgeSpec = Field(description="Edge x = a.")
+    y0: MembraneEdgeSpec = Field(description="Edge y = 0.")
+    yb: MembraneEdgeSpec = Field(description="Edge y = b.")
 
 
 class PlatePointMass(_Model):
@@ -1002,11 +1024,10 @@ def reference_errors(case: Case):
             for k, load in enumerate(comp.loads):
                 key = "force" if isinstance(load, PlatePointLoad) else "pressure"
                 yield from law_errors(getattr(load, key), base + ("loads", k, key))
-            if isinstance(comp, PlateComponent):
-                for name in ("x0", "xa", "y0", "yb"):
-                    edge = getattr(comp.edges, name)
-                    if isinstance(edge, PlateEdge) and edge.motion is not None:
-                        yield from law_errors(edge.motion, base + ("edges", name, "motion"))
+            for name in ("x0", "xa", "y0", "yb"):
+                edge = getattr(comp.edges, name)
+                if isinstance(edge, (PlateEdge, MembraneEdge)) and edge.motion is not None:
+                    yield from law_errors(edge.motion, base + ("edges", name, "motion"))
         if isinstance(comp, (Spring, Damper)):
             for k, ref in enumerate(comp.ends):
                 if ref != "ground" and (msg := point_error(ref)):
