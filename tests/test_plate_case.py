@@ -162,6 +162,18 @@ def test_support_motion_held_still_translates_the_plate_rigidly():
     assert np.abs(omega / simply_supported_plate_frequencies(A, B, D, RHO * H, 3) - 1).max() < 1e-9
 
 
+def test_support_motion_next_to_a_held_edge_is_refused():
+    edges = {"x0": "simply_supported", "xa": "simply_supported", "y0": MOVING, "yb": "free"}
+    text = plate_case(edges=edges).replace("laws: {tap:", "laws: {lift: {type: constant, value: 0.001}, tap:")
+    with pytest.raises(BuildError) as info:
+        build(text)
+    assert "components.panel.edges.y0.motion: " \
+        "edge y0 moves (its support motion) but the adjacent edge x0 is simply supported and " \
+        "held still" in str(info.value)
+    build(text.replace("x0: simply_supported", "x0: free").replace("xa: simply_supported",
+                                                                   "xa: free"))
+
+
 def test_support_motion_of_the_edges_against_the_modal_solution():
     """All edges moving u = U (1 - cos Omega t) (5 Hz) from rest: w - u is the simply
     supported plate under the inertial pressure -rho h u'', whose modal solution is

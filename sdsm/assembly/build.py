@@ -153,6 +153,29 @@ def _plate_parts(comp, plate: Plate, own: tuple, laws: dict) -> list:
     return parts
 
 
+ADJACENT = {"x0": ("y0", "yb"), "xa": ("y0", "yb"), "y0": ("x0", "xa"), "yb": ("x0", "xa")}
+
+
+def _check_corners(comp, plate: Plate) -> None:
+    """A moving edge translates as a whole, so an adjacent edge that is held must move the
+    same way (they share the corner); a free adjacent edge follows."""
+    def motion(name):
+        return getattr(getattr(comp.edges, name), "motion", None)
+
+    for name in EDGE_NAMES:
+        if motion(name) is None:
+            continue
+        for other in ADJACENT[name]:
+            if plate.edges[other].kind in ("free", "beam") or motion(other) == motion(name):
+                continue
+            raise BuildError(
+                f"edge {name} moves (its support motion) but the adjacent edge {other} is "
+                f"{plate.edges[other].kind.replace('_', ' ')} and "
+                f"{'held still' if motion(other) is None else 'moves otherwise'}: they share a "
+                f"corner; give {other} the same motion, or make it free",
+                key=("components", comp.id, "edges", name, "motion"))
+
+
 def _plate_load(name: str, own: tuple, vec: np.ndarray, law) -> contrib.Contribution:
     """A load ``vec law(t)`` on a plate's coefficients (as :func:`contrib.force`)."""
 
@@ -193,11 +216,12 @@ def _with_plates(case, dofs, rows, laws):
                     specs[edge.motion] = len(motions)
                     motions.append(signal(edge.motion, laws))
                 moving[name] = specs[edge.motion]
+        _check_corners(comp, plate)
         for r, row in enumerate(A):
             source = next(((col, rhs[e][r]) for e, col in moving.items() if rhs[e][r] != 0.0),
                           None)
             rows.append(({start + j: v for j, v in enumerate(row) if v != 0.0}, source,
-                         ("components", i, "edges")))
+                         ("components", comp.id, "edges")))
         parts += _plate_parts(comp, plate, own, laws)
         plates.append((plate, slices[plate.id]))
     return (replace(dofs, labels=tuple(labels), slices=slices), rows, parts, tuple(plates),
