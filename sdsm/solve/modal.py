@@ -36,6 +36,17 @@ Two readings of "the system at ``t``" (``transport``):
     round-off (no spurious real parts; frequencies to ~1e-14, QZ rounds to ~1e-11), as
     Lagrange's theorem has them for ``K > 0``.
 
+    When ``M`` and the symmetric ``K`` are positive definite but ``G`` has a symmetric part
+    (damping), the same factors ``M = Lm Lm^T``, ``K = Lk Lk^T`` scale the state to
+    ``u = [Lm^T z', Lk^T z]``, and the standard eigenproblem of
+
+        u' = [[-Lm^-1 G Lm^-T, -Lm^-1 Lk], [Lk^T Lm^-T, 0]] u
+
+    gives ``lambda`` with ``z = Lk^-T u_2``. The pencil of the companion form carries the
+    conditioning of ``M`` itself (1e12 on a beam's curvature coordinates), and QZ then returns
+    well-separated conjugate pairs of high modes as two spurious real eigenvalues of either
+    sign, on some BLAS builds; the scaled matrix holds only the frequencies.
+
 ``frozen``
     The configuration at ``t`` held still: the lengths fixed, no length rate, no material
     speed, no accelerations (tensions static), no damping. ``G`` then holds only the damping,
@@ -146,6 +157,8 @@ def _full(model: Model, t: float, count: int) -> Modes:
     M, G, K, _ = model.matrices(t)
     M = 0.5 * (M + M.T)
     solved = _conservative(M, G, K)
+    if solved is None:
+        solved = _scaled(M, G, K)
     lam, x = solved if solved is not None else _companion(M, G, K)
     size = np.abs(lam)
     scale = max(size.max(), 1e-300)
@@ -204,6 +217,30 @@ def _conservative(M, G, K):
     w, u = scipy.linalg.eigh(1j * S)  # S u = -i w u: lambda = i w, in +-w pairs
     x = scipy.linalg.solve_triangular(Lk.T, u[n:, n:], lower=False)
     return 1j * w[n:], x
+
+
+def _scaled(M, G, K):
+    """``(lambda, x)`` of the scaled first-order form of the module (``M`` and the symmetric
+    ``K`` positive definite, any ``G``), ordered as :func:`_companion` orders them; None when
+    ``K`` is not symmetric or either factor does not exist."""
+    import scipy.linalg
+
+    k = np.abs(K).max(initial=0.0)
+    if np.abs(K - K.T).max(initial=0.0) > _SYMMETRY * k:
+        return None
+    try:
+        Lm = np.linalg.cholesky(M)
+        Lk = np.linalg.cholesky(0.5 * (K + K.T))
+    except np.linalg.LinAlgError:
+        return None
+    n = M.shape[0]
+    C = scipy.linalg.solve_triangular(Lm, Lk, lower=True)
+    Gt = scipy.linalg.solve_triangular(Lm, scipy.linalg.solve_triangular(
+        Lm, G, lower=True).T, lower=True).T
+    lam, u = scipy.linalg.eig(np.block([[-Gt, -C], [C.T, np.zeros((n, n))]]))
+    keep = np.flatnonzero(lam.imag >= 0.0)
+    keep = keep[np.argsort(np.abs(lam[keep]), kind="stable")]
+    return lam[keep], scipy.linalg.solve_triangular(Lk.T, u[n:, keep], lower=False)
 
 
 def _companion(M, G, K):
