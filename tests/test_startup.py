@@ -85,6 +85,28 @@ def test_garbage_collection_resumes_after_start_up():
     assert proc.returncode == 0 and messages(proc) == ["gc False False"]
 
 
+def test_the_command_looks_for_no_pydantic_plugins():
+    """The ``sdsm`` process sets ``PYDANTIC_DISABLE_PLUGINS`` before its first schema, so no
+    installed distribution's entry points are read (``importlib.metadata.distributions``
+    never called); a value the user set is kept; ``import sdsm`` leaves the environment
+    alone."""
+    prelude = ("import sys, os, atexit, importlib.metadata as md; calls = []; "
+               "scan = md.distributions; md.distributions = lambda *a, **k: "
+               "calls.append(1) or scan(*a, **k); atexit.register(lambda: print('plugins', "
+               "os.environ.get('PYDANTIC_DISABLE_PLUGINS'), len(calls), file=sys.stderr)); ")
+    proc, _ = sdsm_process("validate", CASES[0], prelude=prelude)
+    assert proc.returncode == 0 and messages(proc) == ["plugins __all__ 0"]
+    proc, _ = sdsm_process("validate", CASES[0],
+                           prelude="import os; os.environ['PYDANTIC_DISABLE_PLUGINS'] = 'x'; "
+                           + prelude)
+    assert proc.returncode == 0 and messages(proc)[0].startswith("plugins x ")
+    proc = subprocess.run(
+        [sys.executable, "-c", prelude + "import sdsm; sdsm.load_case(sys.argv[1])", CASES[0]],
+        capture_output=True, text=True, cwd=ROOT, timeout=120,
+        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
+    assert proc.returncode == 0 and proc.stderr.strip() == "plugins None 1", proc.stderr
+
+
 @pytest.mark.parametrize("argv, allowed", [
     (["validate", str(CASES[0])], True),
     (["schema", "-o", "{tmp}/case.schema.json"], False),

@@ -573,6 +573,7 @@ _register_export(app)
 def main() -> None:
     """Console entry point (``sdsm``)."""
     process.start()  # no garbage collection during start-up (see sdsm.cli.process)
+    process.no_pydantic_plugins()  # before the first schema (typer's options, the case models)
     from sdsm.solve import stop
 
     stop.install()  # SIGTERM: a clean stop with a checkpoint inside a run, else exit 143

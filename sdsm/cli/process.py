@@ -16,6 +16,15 @@ allowed after ``--help``, ``--version``, command-line usage errors and ``validat
 calls :func:`forbid_quick_exit` before any other command, so commands that write files end the
 normal way, and so does a process with another thread alive or a failed flush.
 
+**No pydantic plugins.** :func:`no_pydantic_plugins` sets ``PYDANTIC_DISABLE_PLUGINS`` (unless
+the user has set it) before anything builds a pydantic schema. Otherwise pydantic's first
+schema reads the entry points of every installed distribution to look for plugins
+(``importlib.metadata``), a cost that grows with the environment, not with the case. The case
+models and typer's option adapters use no plugin, and a plugin (an observability hook, say)
+must not change what a case file means. It is set only in the ``sdsm`` process (the console
+entry point, :func:`sdsm.cli.app.main`), never by ``import sdsm``: a program using the API keeps
+its plugins; processes the command starts (a study's workers) inherit the setting.
+
 **A closed pipe** (``sdsm ... | head -1``): the reader has what it wanted, so the command stops
 quietly with exit status 141 (128 + SIGPIPE, what the shell reports for other tools stopped
 by a closed pipe, so ``set -o pipefail`` sees the same as for them): :func:`pipe_closed`
@@ -33,6 +42,12 @@ import threading
 
 _state = {"quick_exit": True}
 EXIT_PIPE = 141
+
+
+def no_pydantic_plugins() -> None:
+    """No pydantic plugin discovery in this process (see the module docstring); a value the
+    user has set is kept."""
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 
 
 def early_signals() -> None:
