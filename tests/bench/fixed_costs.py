@@ -13,8 +13,9 @@ markdown table:
   entry point :func:`sdsm.cli.main`, on this worktree), target 0.5 s. A study's row is the
   whole study: every one of its cases is validated.
 - ``load + build``: median of 5 calls of ``sdsm.load_case`` + ``sdsm.build`` in one process
-  whose imports are done, target 0.1 s; the ``first`` column is the first of those calls, which
-  also imports what building needs (scipy) and builds the case schema's validators. For a study
+  whose imports are done, target 0.1 s, and the median CPU time of those calls; the ``first``
+  column is the first of those calls, which also builds the case schema's validators (building
+  itself imports no scipy, see :func:`sdsm.assembly.constraints.pivoted_qr`). For a study
   it is its case 0 (the base case with the study's first overrides), one case of a sweep.
 
 and the rows ``sdsm --help`` (target 0.2 s), ``python -c pass`` and ``python -c 'import
@@ -64,12 +65,13 @@ if is_study_file(path):
 else:
     def load():
         return load_case(path)
-walls = []
+walls, cpus = [], []
 for _ in range(repeats):
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     build(load())
     walls.append(time.perf_counter() - start)
-print(json.dumps([walls[0], statistics.median(walls)]))
+    cpus.append(time.process_time() - cpu)
+print(json.dumps([walls[0], statistics.median(walls), statistics.median(cpus)]))
 """
 
 
@@ -114,23 +116,24 @@ def main(argv=None) -> int:
               f"{', '.join(f'{x:.1f}' for x in os.getloadavg())} at the start; "
               f"medians of {args.repeats} runs [s]\n")
         print("| file | `sdsm validate` (< 0.5 s) | its CPU time | load + build (< 0.1 s) | "
-              "first load + build |")
-        print("|---|---|---|---|---|")
+              "its CPU time | first load + build |")
+        print("|---|---|---|---|---|---|")
         worst = {"validate": 0.0, "load_build": 0.0}
         for path in shipped(args.only):
             rel = path.relative_to(ROOT)
             wall, cpu = median_wall(sdsm + ["validate", str(rel)])
-            first, median = json.loads(run([sys.executable, "-c", LOAD_BUILD, str(rel),
-                                            str(args.repeats)]).stdout)
+            first, median, median_cpu = json.loads(run([sys.executable, "-c", LOAD_BUILD,
+                                                        str(rel), str(args.repeats)]).stdout)
             worst["validate"] = max(worst["validate"], wall)
             worst["load_build"] = max(worst["load_build"], median)
             print(f"| {rel} | {wall:.3f}{mark(wall, 'validate')} | {cpu:.3f} | "
-                  f"{median:.4f}{mark(median, 'load_build')} | {first:.3f} |", flush=True)
+                  f"{median:.4f}{mark(median, 'load_build')} | {median_cpu:.4f} | {first:.3f} |",
+                  flush=True)
         helped, cpu = median_wall(sdsm + ["--help"])
-        print(f"| `sdsm --help` (< 0.2 s) | {helped:.3f}{mark(helped, 'help')} | {cpu:.3f} | | |")
+        print(f"| `sdsm --help` (< 0.2 s) | {helped:.3f}{mark(helped, 'help')} | {cpu:.3f} | | | |")
         for floor in ("pass", "import numpy"):
             wall, cpu = median_wall([sys.executable, "-c", floor])
-            print(f"| `python -c '{floor}'` (floor) | {wall:.3f} | {cpu:.3f} | | |")
+            print(f"| `python -c '{floor}'` (floor) | {wall:.3f} | {cpu:.3f} | | | |")
         print(f"\nload average {', '.join(f'{x:.1f}' for x in os.getloadavg())} at the end")
     met = (worst["validate"] < TARGETS["validate"] and worst["load_build"] < TARGETS["load_build"]
            and helped < TARGETS["help"])
