@@ -200,6 +200,30 @@ def test_a_non_float_falls_back_to_one_call_per_time():
 
 
 # --------------------------------------------------------------------------- a study's cases
+def test_overrides_copy_only_their_key_paths():
+    """A study's case copies the containers along its overrides' key paths and shares the rest
+    with the base data, which stays as it was (a deep copy of the whole case per case cost
+    more than the rest of applying the overrides)."""
+    import copy
+
+    from sdsm.case.overrides import apply_overrides_tracked
+    from sdsm.case.yamlio import parse_value
+
+    data = parse_value((ROOT / "cases" / "hanging_short.yaml").read_text(encoding="utf-8"))
+    before = copy.deepcopy(data)
+    out, applied = apply_overrides_tracked(data, ["components.car.mass=1500.0",
+                                                  "solver.end_time=0.5", "modes.count=2"])
+    assert data == before
+    car = next(i for i, c in enumerate(data["components"]) if c["id"] == "car")
+    assert out["components"][car]["mass"] == 1500.0 and out["solver"]["end_time"] == 0.5
+    assert [path for path, _ in applied] == [("components", car, "mass"), ("solver", "end_time"),
+                                             ("modes", "count")]
+    assert out["components"] is not data["components"] and out["solver"] is not data["solver"]
+    others = [i for i in range(len(data["components"])) if i != car]
+    assert others and all(out["components"][i] is data["components"][i] for i in others)
+    assert out["interfaces"] is data["interfaces"] and out["output"] is data["output"]
+
+
 def test_case_variants_give_what_case_from_text_gives(monkeypatch):
     """The same documents and the same errors, from one parse of the text, and no YAML written
     until a document's text is asked for."""

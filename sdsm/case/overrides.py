@@ -38,16 +38,21 @@ def apply_overrides(data: dict, overrides: Sequence[str]) -> dict:
         ``--set <text>: <what is wrong>`` for a text without ``=``, a missing parent, an unknown
         list id or an index out of range (naming the known ids), or an invalid YAML value.
     """
-    return apply_overrides_tracked(data, overrides)[0]
+    return apply_overrides_tracked(copy.deepcopy(data), overrides)[0]
 
 
 def apply_overrides_tracked(
     data: dict, overrides: Sequence[str]
 ) -> tuple[dict, tuple[tuple[KeyPath, str], ...]]:
-    """Like :func:`apply_overrides`, also returning ``(index key path, text)`` per override."""
+    """Like :func:`apply_overrides`, also returning ``(index key path, text)`` per override.
+
+    Neither is ``data`` changed nor is the result a deep copy: the mappings and lists along each
+    override's key path are copied as it descends, the rest is shared with ``data`` (for the
+    loader, whose validation only reads the data: a study's cases are its base data under a few
+    overrides each, and a deep copy of the whole case was the larger part of applying them)."""
     if isinstance(overrides, str):
         overrides = (overrides,)
-    out = copy.deepcopy(data)
+    out = dict(data)
     applied = []
     for text in overrides:
         applied.append((_apply_one(out, text), text))
@@ -95,7 +100,10 @@ def _apply_one(data: dict, text: str) -> KeyPath:
         if last:
             node[key] = value
             return tuple(path)
-        node = node[key]
+        child = node[key]
+        if isinstance(child, (dict, list)):  # a copy to change, so that data stays as it was
+            child = node[key] = dict(child) if isinstance(child, dict) else list(child)
+        node = child
     raise AssertionError("unreachable")
 
 
