@@ -334,6 +334,12 @@ lap("build, static solve, SolveDynamic")
 in CPU time; their wall times apart)."""
 
 
+FLOOR = "import numpy, pydantic, yaml, typer, h5py"
+"""The libraries every ``sdsm run`` imports before any of sdsm's own work (scipy besides, for
+the run's LAPACK calls): a process importing them and doing nothing else shows how much of
+Exudyn's whole script is left for sdsm."""
+
+
 def harness(pairs: int) -> None:
     import resource
 
@@ -388,10 +394,14 @@ def harness(pairs: int) -> None:
                 name, wall, cpu = line.split("\t")
                 print(f"| {name} | {float(wall):.3f} | {float(cpu):.3f} |" if cpu else
                       f"| {name} | {float(wall):.3f} | |")
-        for cmd in ([sys.executable, "-c", "pass"], [sys.executable, "-c", "import numpy"]):
-            walls = [once(cmd)[0] for _ in range(pairs)]
-            print(f"\nfloor `python {' '.join(cmd[1:])}`: {statistics.median(walls):.3f} s",
-                  end="")
+        exudyn_cpu = statistics.median(e[1] for e in rows["exudyn"])
+        print("\nfloors (no work; CPU time as a fraction of Exudyn's whole script):\n")
+        print("| process | wall [s] | CPU [s] | CPU / Exudyn's |\n|---|---|---|---|")
+        for code in ("pass", "import numpy", FLOOR):
+            walls, cpus = zip(*(once([sys.executable, "-c", code])[:2] for _ in range(pairs)))
+            cpu = statistics.median(cpus)
+            print(f"| `python -c '{code}'` | {statistics.median(walls):.3f} | {cpu:.3f} | "
+                  f"{cpu / exudyn_cpu:.2f} |")
         print(f"\nload average {', '.join(f'{x:.1f}' for x in os.getloadavg())} at the end")
 
 
