@@ -124,7 +124,7 @@ def test_pivoted_qr_matches_lapack(seed):
     import scipy.linalg
 
     rng = np.random.default_rng(seed)
-    for _ in range(20):
+    for _ in range(60):
         n_c = int(rng.integers(1, 25))
         n_q = int(rng.integers(n_c, 70))
         graded = rng.standard_normal((n_q, n_c)) * np.logspace(0, -6, n_c)[rng.permutation(n_c)]
