@@ -19,7 +19,6 @@ import pytest
 
 import sdsm
 from sdsm.assembly.build import check_build
-from sdsm.assembly.constraints import eliminate, pivoted_qr
 from sdsm.components.distributed import Distributed
 from sdsm.errors import BuildError
 from sdsm.solve.timeline import COEFFICIENT_SAMPLES, check_configuration, output_times
@@ -29,13 +28,13 @@ CASES = sorted((ROOT / "cases").glob("*.yaml"))
 STUDIES = [ROOT / "cases" / "studies" / "hanging_sweep.yaml"]  # 4 cases (the other has 200)
 HEAVY = ("scipy.signal", "h5py", "matplotlib", "dask")
 REPORT = ("import atexit, json, sys; atexit.register(lambda: print(json.dumps(sorted("
-          "m for m in sys.modules if m.split('.')[0] in ('numpy', 'scipy', 'h5py', "
-          "'matplotlib', 'dask'))), file=sys.stderr)); ")
+          "m for m in sys.modules if m.split('.')[0] in ('scipy', 'h5py', 'matplotlib', "
+          "'dask'))), file=sys.stderr)); ")
 
 
 def imported(code: str, *args) -> tuple[subprocess.CompletedProcess, set[str]]:
-    """Run ``code`` in a fresh interpreter; ``(process, the numpy, scipy, h5py, matplotlib and
-    dask modules loaded when it ended)``."""
+    """Run ``code`` in a fresh interpreter; ``(process, the scipy, h5py, matplotlib and dask
+    modules loaded when it ended)``."""
     proc = subprocess.run([sys.executable, "-c", REPORT + code, *map(str, args)],
                           capture_output=True, text=True, cwd=ROOT, timeout=300,
                           env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
@@ -57,15 +56,14 @@ def test_validate_command_imports_no_heavy_library():
 
 
 def test_load_validate_and_build_import_no_heavy_library():
-    """The Python API: loading, validating and building every shipped case needs numpy, not
-    scipy (the elimination's pivoted QR is numpy's, :func:`sdsm.assembly.constraints.pivoted_qr`),
-    nor signal processing, HDF5, plotting or dask."""
+    """The Python API: loading, validating and building every shipped case needs scipy's
+    linear algebra at most (building), never signal processing, HDF5, plotting or dask."""
     proc, modules = imported(
         "import sdsm\nfor p in sys.argv[1:]:\n    doc = sdsm.load_case(p)\n"
         "    sdsm.validate(doc)\n    sdsm.build(doc)\n", *CASES)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    assert "numpy.linalg" in modules  # the reports work: building does use numpy.linalg
-    assert heavy(modules) == [] and "scipy" not in modules, sorted(modules)
+    assert heavy(modules) == [], sorted(modules)
+    assert "scipy.linalg" in modules  # the reports work: building does import scipy.linalg
 
 
 @pytest.mark.parametrize("method", ["DOP853", "generalized_alpha"])
@@ -79,69 +77,6 @@ def test_short_run_imports_no_signal_processing(method):
         "assert result.time[-1] == 0.2, result.time[-1]\n", ROOT / "cases" / "hanging_short.yaml")
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert heavy(modules) == [], sorted(modules)
-
-
-# --------------------------------------------------------------------------- elimination
-def _scipy_reduction(A, tol=1e-10):
-    """``T`` as the elimination computed it with ``scipy.linalg.qr(A.T, pivoting=True)``."""
-    import scipy.linalg
-
-    q, r, _ = scipy.linalg.qr(A.T, pivoting=True)
-    diag = np.abs(np.diag(r))
-    return q[:, int(np.sum(diag > tol * max(diag[0], 1.0))):]
-
-
-def test_elimination_without_scipy_is_scipys_for_every_shipped_case(monkeypatch):
-    """numpy's pivoted QR takes the same independent conditions as LAPACK's ``dgeqp3``: the
-    same null-space basis ``T`` (so the same coordinates ``z``) to 1e-14 for every shipped
-    case."""
-    from sdsm.assembly import build as build_module
-
-    seen = []
-
-    def recorded(A, B, row_names=(), tol=1e-10):
-        red = eliminate(A, B, row_names, tol)
-        seen.append((A, red))
-        return red
-
-    monkeypatch.setattr(build_module, "eliminate", recorded)
-    for path in CASES:
-        sdsm.build(sdsm.load_case(path))
-    assert len(seen) == len(CASES)
-    for A, red in seen:
-        T = _scipy_reduction(A)
-        assert red.T.shape == T.shape and np.abs(red.T - T).max() < 1e-14
-
-
-@pytest.mark.parametrize("seed", range(3))
-def test_pivoted_qr_matches_lapack(seed):
-    """Against ``scipy.linalg.qr(pivoting=True)`` on random matrices: dense ones of all shapes
-    and graded columns (distinct norms: the pivots are LAPACK's, ``Q`` equal to 1e-13) and
-    sparse condition-like ones with redundant rows (the same rank and the same null space:
-    where a pivot entry is zero but for rounding, LAPACK's reflector sign follows the
-    rounding, so the basis of the null space may differ by an orthogonal map, never its
-    span)."""
-    import scipy.linalg
-
-    rng = np.random.default_rng(seed)
-    for _ in range(60):
-        n_c = int(rng.integers(1, 25))
-        n_q = int(rng.integers(n_c, 70))
-        graded = rng.standard_normal((n_q, n_c)) * np.logspace(0, -6, n_c)[rng.permutation(n_c)]
-        q, r, _ = scipy.linalg.qr(graded, pivoting=True)
-        Q, diag = pivoted_qr(graded)
-        assert np.abs(diag - np.abs(np.diag(r))).max() < 1e-13 * diag[0]
-        assert np.abs(Q - q).max() < 1e-13
-        A = np.zeros((n_c, n_q))
-        for row in A:
-            cols = rng.choice(n_q, size=int(rng.integers(1, 4)), replace=False)
-            row[cols] = rng.choice([-1.0, 1.0, 0.5, 2.0], size=cols.size)
-        A[rng.integers(n_c)] = A[rng.integers(n_c)]  # a redundant condition, perhaps
-        T = eliminate(A, np.zeros((n_c, 0))).T
-        T_scipy = _scipy_reduction(A)
-        assert T.shape == T_scipy.shape
-        assert np.abs(A @ T).max() < 1e-13 and np.abs(T.T @ T - np.eye(T.shape[1])).max() < 1e-13
-        assert np.abs(T @ T.T - T_scipy @ T_scipy.T).max() < 1e-13
 
 
 # --------------------------------------------------------------------------- coefficient check

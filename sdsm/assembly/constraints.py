@@ -18,7 +18,6 @@ onto ``T`` (virtual displacements ``dQ = T dz``) gives the reduced ODE on ``z``:
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -74,66 +73,16 @@ def eliminate(A: np.ndarray, B: np.ndarray, row_names=(), tol: float = 1e-10) ->
     >>> np.round(np.abs(red.T.ravel()), 12).tolist()
     [0.0, 0.0, 1.0]
     """
+    import scipy.linalg  # here, not at import: `sdsm validate` checks without it
+
     n_q = A.shape[1]
     if A.shape[0] == 0:
         return Reduction(np.eye(n_q), np.zeros((n_q, B.shape[1])))
-    q, diag = pivoted_qr(A.T)
+    q, r, _ = scipy.linalg.qr(A.T, pivoting=True)
+    diag = np.abs(np.diag(r))
     rank = int(np.sum(diag > tol * max(diag[0], 1.0))) if diag.size else 0
     T = q[:, rank:]
     return Reduction(T, _particular(A, B, row_names, tol, T.shape[1]))
-
-
-def pivoted_qr(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(Q, |diag R|)`` of the Householder QR decomposition with column pivoting
-    ``X P = Q R`` (Businger and Golub 1965), in numpy.
-
-    The steps are those of LAPACK's ``dgeqp3`` (what ``scipy.linalg.qr(X, pivoting=True)``
-    calls) for fewer than 128 columns, its unblocked ``dlaqp2``: at step ``i`` the remaining
-    column of largest partial norm (the first of equal ones) is swapped in, the reflector
-    ``H_i = I - tau v v^T`` is ``dlarfg``'s (``beta = -sign(alpha) ||x||``, ``v_0 = 1``) and the
-    partial norms are downdated, ``nu_j <- nu_j sqrt(1 - (r_ij / nu_j)^2)``, or computed afresh
-    once ``nu_j^2`` has fallen below ``sqrt(eps)`` times its value when last computed, where
-    the downdate would lose its accuracy to cancellation (Drmac and Bujanovic 2008, LAPACK's
-    test). So the same conditions are taken as independent and ``Q = H_1 ... H_k`` is scipy's
-    to rounding; building needs no scipy.
-
-    ``Q`` is ``(m, m)`` orthogonal; ``|diag R|`` has ``min(m, n)`` entries, non-increasing up
-    to rounding, which give the rank.
-    """
-    R = np.array(X, dtype=float)
-    m, n = R.shape
-    k = min(m, n)
-    norms = np.sqrt(np.einsum("ij,ij->j", R, R))
-    fresh = norms.copy()  # each norm where it was last computed, for the cancellation test
-    tol = math.sqrt(np.finfo(float).eps)
-    diag, reflectors = np.empty(k), []
-    for i in range(k):
-        p = i + int(np.argmax(norms[i:]))
-        if p != i:
-            R[:, [i, p]] = R[:, [p, i]]
-            norms[p], fresh[p] = norms[i], fresh[i]
-        alpha, x = R[i, i], R[i + 1:, i]
-        xnorm = math.sqrt(float(x @ x))
-        if xnorm == 0.0:
-            diag[i] = abs(alpha)
-            continue
-        beta = -math.copysign(math.hypot(alpha, xnorm), alpha)
-        v = np.concatenate(([1.0], x / (alpha - beta)))
-        tau = (beta - alpha) / beta
-        diag[i] = abs(beta)
-        reflectors.append((i, v, tau))
-        rest = R[i:, i + 1:]
-        rest -= np.outer(tau * v, v @ rest)
-        j = i + 1 + np.flatnonzero(norms[i + 1:])
-        drop = np.maximum(0.0, 1.0 - (np.abs(R[i, j]) / norms[j]) ** 2)
-        stale = drop * (norms[j] / fresh[j]) ** 2 <= tol
-        norms[j] *= np.sqrt(drop)
-        j = j[stale]
-        norms[j] = fresh[j] = np.sqrt(np.einsum("ij,ij->j", R[i + 1:, j], R[i + 1:, j]))
-    Q = np.eye(m)
-    for i, v, tau in reversed(reflectors):
-        Q[i:, i:] -= np.outer(tau * v, v @ Q[i:, i:])
-    return Q, diag
 
 
 def check_conditions(A: np.ndarray, B: np.ndarray, row_names=(), tol: float = 1e-10) -> np.ndarray:
