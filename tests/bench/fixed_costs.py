@@ -14,8 +14,8 @@ markdown table:
   whole study: every one of its cases is validated.
 - ``load + build``: median of 5 calls of ``sdsm.load_case`` + ``sdsm.build`` in one process
   whose imports are done, target 0.1 s, and the median CPU time of those calls; the ``first``
-  column is the first of those calls, which also builds the case schema's validators (building
-  itself imports no scipy, see :func:`sdsm.assembly.constraints.pivoted_qr`). For a study
+  column is the first of those calls, which also builds the case schema's validators and
+  imports ``scipy.linalg`` (the elimination's pivoted QR). For a study
   it is its case 0 (the base case with the study's first overrides), one case of a sweep.
 
 and the rows ``sdsm --help`` (target 0.2 s), ``python -c pass`` and ``python -c 'import
