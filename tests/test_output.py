@@ -164,9 +164,20 @@ def test_cli_file_time_axis_and_storage(demo_run):
         for path, ds in all_datasets(f).items():
             if ds.shape[:1] == time.shape and not ds.is_scale:
                 assert ds.dims[0][0] == time, path
-                assert ds.compression == "gzip" and ds.compression_opts == 4, path
-                assert ds.chunks is not None, path
+                # the storage rule (hdf5.storage): a few kilobytes contiguous, more chunked
+                # whole blocks of rows, gzip 4 + shuffle where that halves the values
+                small = ds.size * 8 <= hdf5.CONTIGUOUS_BYTES
+                assert (ds.chunks is None) == small, path
+                if ds.compression is not None:
+                    assert ds.compression == "gzip" and ds.compression_opts == 4, path
+                    assert ds.shuffle and ds.chunks[1:] == ds.shape[1:], path
+        # 201 x 51 values: chunked; the grid positions of this rope of fixed length repeat
+        # every row and are compressed, the displacement (round-off noise in its low bits)
+        # is not
         rope = f["components/rope"]
+        assert rope["x"].compression == "gzip" and rope["displacement"].compression is None
+        assert rope["displacement"].chunks == (201, 51)
+        assert f["components/rope/length"].chunks is None
         assert rope.attrs["type"] == "string" and rope.attrs["direction"] == "lateral"
         assert rope.attrs["trials"] == 8 and rope.attrs["grid_points"] == 51
         assert rope["displacement"].shape == (201, 51)

@@ -77,11 +77,11 @@ def test_coordinates_file_stores_no_grid_field_but_q_and_qdot(files):
                      "components/rope/length"):
             np.testing.assert_array_equal(f[name][:], g[name][:])
         assert _values(f["components"]) < 0.5 * _values(g["components"])
-        # the rule of README Performance: a coordinates file's series are chunked, not
-        # compressed; a fields file's are gzip-compressed
-        assert f["components/rope/q"].chunks and f["components/rope/q"].compression is None
-        assert f["components/rope/tension_max"].compression is None
-        assert g["components/rope/q"].compression == "gzip"
+        # one storage rule for both (README, Output storage): a dataset stored by both files
+        # is compressed in both or in neither
+        for name in ("components/rope/q", "components/rope/tension_max",
+                     "components/rope/length", "bodies/car/lateral/acceleration"):
+            assert f[name].compression == g[name].compression, name
 
 
 def _values(group) -> int:

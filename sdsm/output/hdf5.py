@@ -42,6 +42,7 @@ import numpy as np
 from sdsm.assembly.coordinates import common_unit, coordinate_units, rate_unit
 from sdsm.digest import RowDigest, array_sha256, seal
 from sdsm.errors import OutputError
+from sdsm.post.blas import one_blas_thread
 from sdsm.output.atomic import (Artefact, atomic_path, check_target, file_mode, hdf5_file,
                                 hdf5_with, raise_write_error, temporary)
 from sdsm.solve import stop
@@ -55,6 +56,13 @@ of the grid fields (:mod:`sdsm.output.fields` reconstructs them)."""
 
 COMPRESSION = "gzip"
 COMPRESSION_LEVEL = 4
+DEFLATE_RATIO = 0.5
+"""A time series is gzip-compressed when its first chunk compresses to at most this share of
+its size (:func:`storage`)."""
+TRIAL_VALUES = 32768
+"""How many values of a series' first chunk :func:`deflate_pays` compresses to decide."""
+CONTIGUOUS_BYTES = 65536
+"""A time series of at most this many bytes is stored contiguous, without filters."""
 
 # name -> (units, description) of the fields of a distributed component. ``x`` and the
 # per-time kinematics are added by the writer; the rest come from ``Distributed.fields``.
@@ -264,8 +272,7 @@ def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=Non
             if result is not None:
                 digests, engineering = _write_run(f, result, doc.case)
                 _poll(f)
-                digests.update(_write_engineering(f, engineering,
-                                                  doc.case.output.store != COORDINATES))
+                digests.update(_write_engineering(f, engineering))
                 _poll(f)
             if modes is not None:
                 _write_modes_group(f, modes, mode_shapes)
@@ -288,17 +295,17 @@ def _poll(f) -> None:
     stop.poll()
 
 
-def _write_engineering(f, engineering, compress: bool = True) -> dict:
+def _write_engineering(f, engineering) -> dict:
     """Traction, rope safety, fatigue tables and ride quality (:mod:`sdsm.post.evaluate`);
     returns the digests of the datasets written."""
     digests: dict = {}
     for group in engineering.groups:
-        _write_group(f, group, digests, compress)
+        _write_group(f, group, digests)
         _poll(f)
     return digests
 
 
-def _write_group(parent, group, digests: dict, compress: bool = True) -> None:
+def _write_group(parent, group, digests: dict) -> None:
     """Write the tree ``group`` (:class:`sdsm.post.tree.Group`) below ``parent``, creating
     the groups that do not exist yet and adding to those that do; ``digests`` gets the
     digest of every dataset (by path from the root)."""
@@ -308,7 +315,7 @@ def _write_group(parent, group, digests: dict, compress: bool = True) -> None:
     scales = {}
     for array in group.arrays:
         ds = _dataset(g, array.name, array.values, array.units, array.description,
-                      series=array.series, compress=compress)
+                      series=array.series)
         if array.scale is not None:
             ds.make_scale(array.scale)
             scales[array.scale] = ds
@@ -319,7 +326,7 @@ def _write_group(parent, group, digests: dict, compress: bool = True) -> None:
     for key, value in group.attrs:
         g.attrs[key] = value
     for sub in group.groups:
-        _write_group(g, sub, digests, compress)
+        _write_group(g, sub, digests)
 
 
 def _add_dimension_scales(f) -> None:
@@ -390,37 +397,75 @@ def _write_run(f, result, case) -> tuple[dict, object]:
     wanted = None if output.fields is None else set(output.fields)
     width = sum(6 * g.size for g in grids.values()) + 3 * len(model.labels) + 1
     block = max(1, BLOCK_VALUES // width)
-    created, digests, reconstructed = {}, {}, {}
+    reconstructed: dict = {}
     evaluation = Evaluation(case, time, grids)
-    for start in range(0, nt, block):
-        stop = min(nt, start + block)
-        part = replace(result, time=result.time[start:stop], z=result.z[start:stop],
-                       zdot=result.zdot[start:stop])
-        arrays = _block_arrays(part, grids, wanted, output.store)
-        evaluation.update(start, arrays)
-        if output.store == COORDINATES:  # the grid fields are reconstructed when read
-            if not reconstructed:
-                reconstructed = {c.id: grid_field_names(arrays, c.id) for c, _ in
-                                 model.components}
-            arrays = {p: v for p, v in arrays.items()
-                      if p.split("/")[-1] not in reconstructed.get(p.split("/")[1], ())
-                      or p.startswith("bodies/")}
-        if not created:
-            created = _create_run_datasets(f, model, grids, arrays, nt, block,
-                                           reconstructed if output.store == COORDINATES
-                                           else None)
-            digests = {path: RowDigest(ds.dtype, ds.shape) for path, ds in created.items()}
-        for path, values in arrays.items():
-            created[path][start:stop] = values
-            digests[path].update(values)
+    sinks: dict[str, _Rows] = {}
+    with one_blas_thread(nt * width, BLOCK_VALUES):
+        for start in range(0, nt, block):
+            stop = min(nt, start + block)
+            part = replace(result, time=result.time[start:stop], z=result.z[start:stop],
+                           zdot=result.zdot[start:stop])
+            arrays = _block_arrays(part, grids, wanted, output.store)
+            evaluation.update(start, arrays)
+            if output.store == COORDINATES:  # the grid fields are reconstructed when read
+                if not reconstructed:
+                    reconstructed = {c.id: grid_field_names(arrays, c.id) for c, _ in
+                                     model.components}
+                arrays = {p: v for p, v in arrays.items()
+                          if p.split("/")[-1] not in reconstructed.get(p.split("/")[1], ())
+                          or p.startswith("bodies/")}
+            if not sinks:
+                # a chunk holds as many blocks as fit BLOCK_VALUES stored values: the
+                # blocks are sized by all that is computed (the grid fields), of which a
+                # coordinates file stores a tenth or less
+                stored = sum(int(np.prod(np.shape(v)[1:], dtype=np.int64)) for v in
+                             arrays.values())
+                rows = block * max(1, BLOCK_VALUES // (max(1, stored) * block))
+                created = _create_run_datasets(f, model, grids, arrays, nt, rows,
+                                               reconstructed if output.store == COORDINATES
+                                               else None)
+                sinks = {path: _Rows(ds, rows) for path, ds in created.items()}
+            for path, values in arrays.items():
+                sinks[path].add(values)
             _poll(f)
+        for sink in sinks.values():
+            sink.flush()
+    created = {path: sink.ds for path, sink in sinks.items()}
+    digests = {path: sink.digest.hexdigest() for path, sink in sinks.items()}
     created.update(_write_inputs(f, result))
     for ds in created.values():
         ds.dims[0].attach_scale(ts)
         ds.dims[0].label = "time"
-    out = {path: digest.hexdigest() for path, digest in digests.items()}
-    out["time"] = array_sha256(time)
-    return out, evaluation.results()
+    digests["time"] = array_sha256(time)
+    return digests, evaluation.results()
+
+
+class _Rows:
+    """The rows of one time series as the blocks come, written a whole chunk (``rows`` rows)
+    at a time, and the digest of what is written (:class:`sdsm.digest.RowDigest`)."""
+
+    def __init__(self, ds, rows: int):
+        self.ds, self.rows = ds, rows
+        self.parts: list[np.ndarray] = []
+        self.held = self.start = 0
+        self.digest = RowDigest(ds.dtype, ds.shape)
+
+    def add(self, values) -> None:
+        """Hold the rows ``values``; write when a chunk is full."""
+        self.parts.append(values)
+        self.held += len(values)
+        if self.held >= self.rows:
+            self.flush()
+
+    def flush(self) -> None:
+        """Write the rows held."""
+        if not self.parts:
+            return
+        rows = self.parts[0] if len(self.parts) == 1 else np.concatenate(self.parts)
+        self.ds[self.start:self.start + len(rows)] = rows
+        self.digest.update(rows)
+        self.start += len(rows)
+        self.parts, self.held = [], 0
 
 
 def _write_inputs(f, result) -> dict:
@@ -511,8 +556,7 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None)
                     f"lateral force the guide rope at point '{name[len(GUIDE_FORCE):]}' exerts "
                     "on the conveyance (through the rigid join or the shoe)")
             description = f"{parts[1]} {parts[2]}: {description}"
-        ds = _dataset(group, name, values, units, description, rows=nt, chunk_rows=block,
-                      compress=not reconstructed)
+        ds = _dataset(group, name, values, units, description, rows=nt, chunk_rows=block)
         if parts[0] == "components":
             xi = grids[parts[1]]
             if name in ("q", "qdot"):
@@ -781,26 +825,13 @@ def _write_crossings(g, crossings, tracked, band, excitations=()) -> None:
 
 
 def _dataset(group, name: str, data: np.ndarray, units: str, description: str, *,
-             series: bool = True, rows: int | None = None, chunk_rows: int | None = None,
-             compress: bool = True):
+             series: bool = True, rows: int | None = None, chunk_rows: int | None = None):
     """A dataset with ``units`` and ``description``; with ``rows`` it is created with that many
-    rows (the first ``len(data)`` filled) for the writer to fill block by block. A time series
-    is chunked, and compressed unless ``compress`` is false (the series of a ``coordinates``
-    file: measured, deflate costs several times the write of the raw values and saves about a
-    quarter of them, see README Performance)."""
+    rows for the writer to fill chunk by chunk (``data``: the first rows, which choose its
+    storage). A time series is stored as :func:`storage` says."""
     data = np.asarray(data)
     shape = data.shape if rows is None else (rows,) + data.shape[1:]
-    options: dict[str, Any] = {}
-    if series and len(shape) >= 1 and all(n > 0 for n in shape):
-        options = dict(chunks=True)
-        if compress:
-            options.update(compression=COMPRESSION, compression_opts=COMPRESSION_LEVEL,
-                           shuffle=True)
-        if chunk_rows is not None:
-            # one chunk per block of output times: every block write fills whole chunks (h5py's
-            # guess, one grid column per chunk, made each block touch every chunk: partial
-            # chunks recompressed again and again and a large chunk cache)
-            options["chunks"] = (max(1, min(rows, chunk_rows)),) + shape[1:]
+    options = storage(data, shape, chunk_rows) if series else {}
     if rows is None:
         ds = group.create_dataset(name, data=data, **options)
     else:
@@ -808,6 +839,50 @@ def _dataset(group, name: str, data: np.ndarray, units: str, description: str, *
     ds.attrs["units"] = units
     ds.attrs["description"] = description
     return ds
+
+
+def storage(sample: np.ndarray, shape: tuple, chunk_rows: int | None = None) -> dict:
+    """The h5py storage options of a time series of ``shape``, from ``sample``, its first
+    rows (the rule of README "Output storage and write time"):
+
+    * a series of at most :data:`CONTIGUOUS_BYTES` is stored contiguous (a chunk index and a
+      filter pipeline cost more to create and to read than they save on a few kilobytes);
+    * a longer one is chunked, ``chunk_rows`` rows a chunk (the writer fills one whole chunk
+      at a time, so no chunk is read back or compressed twice), and gzip-compressed (level
+      :data:`COMPRESSION_LEVEL`, with shuffle) only when that at least halves the sample
+      (:func:`deflate_pays`): a displacement or velocity in double precision compresses by
+      a fifth at about ten times the cost of writing its raw bytes, a series that is constant
+      or smooth in time (the grid positions of a rope of fixed length, its tension) by 10 to
+      100 times.
+
+    gzip and shuffle are filters every HDF5 and netCDF-4 reader decodes, so the file reads
+    the same everywhere whichever is chosen."""
+    if not len(shape) or any(n == 0 for n in shape):
+        return {}
+    if int(np.prod(shape, dtype=np.int64)) * 8 <= CONTIGUOUS_BYTES:
+        return {}
+    if chunk_rows is None:
+        chunk_rows = BLOCK_VALUES // max(1, int(np.prod(shape[1:], dtype=np.int64)))
+    rows = max(1, min(shape[0], chunk_rows))
+    options: dict[str, Any] = dict(chunks=(rows,) + tuple(shape[1:]))
+    if deflate_pays(sample):
+        options.update(compression=COMPRESSION, compression_opts=COMPRESSION_LEVEL,
+                       shuffle=True)
+    return options
+
+
+def deflate_pays(sample: np.ndarray) -> bool:
+    """Whether HDF5's shuffle and deflate (level :data:`COMPRESSION_LEVEL`) shrink the first
+    :data:`TRIAL_VALUES` values of ``sample`` to at most :data:`DEFLATE_RATIO` of their size
+    (the same bytes the filters would produce: shuffle puts byte ``k`` of every element into
+    the ``k``-th of ``itemsize`` planes, then zlib deflates them)."""
+    import zlib
+
+    flat = np.ascontiguousarray(np.asarray(sample).reshape(-1)[:TRIAL_VALUES])
+    if flat.dtype.kind not in "fiu" or not flat.size:
+        return False
+    planes = flat.view(np.uint8).reshape(-1, flat.itemsize).T.tobytes()
+    return len(zlib.compress(planes, COMPRESSION_LEVEL)) <= DEFLATE_RATIO * len(planes)
 
 
 def _attr_value(value):
