@@ -64,7 +64,8 @@ def _update(h, values: np.ndarray, strings: bool) -> None:
             raw = item if isinstance(item, bytes) else str(item).encode("utf-8")
             h.update(len(raw).to_bytes(8, "little") + raw)
         return
-    h.update(np.ascontiguousarray(values, dtype=values.dtype.newbyteorder("<")).tobytes())
+    # the array's own buffer (contiguous, little-endian): no copy of the values
+    h.update(np.ascontiguousarray(values, dtype=values.dtype.newbyteorder("<")))
 
 
 def _is_strings(dtype: np.dtype) -> bool:

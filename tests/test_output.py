@@ -165,11 +165,12 @@ def test_cli_file_time_axis_and_storage(demo_run):
             if ds.shape[:1] == time.shape and not ds.is_scale:
                 assert ds.dims[0][0] == time, path
                 # the storage rule (hdf5.storage): a few kilobytes contiguous, more chunked
-                # whole blocks of rows, gzip 4 + shuffle where that halves the values
+                # whole blocks of rows, gzip + shuffle where that halves the values
                 small = ds.size * 8 <= hdf5.CONTIGUOUS_BYTES
                 assert (ds.chunks is None) == small, path
                 if ds.compression is not None:
-                    assert ds.compression == "gzip" and ds.compression_opts == 4, path
+                    assert ds.compression == "gzip", path
+                    assert ds.compression_opts == hdf5.COMPRESSION_LEVEL, path
                     assert ds.shuffle and ds.chunks[1:] == ds.shape[1:], path
         # 201 x 51 values: chunked; the grid positions of this rope of fixed length repeat
         # every row and are compressed, the displacement (round-off noise in its low bits)

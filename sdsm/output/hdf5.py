@@ -40,11 +40,12 @@ from typing import Any
 import numpy as np
 
 from sdsm.assembly.coordinates import common_unit, coordinate_units, rate_unit
-from sdsm.digest import RowDigest, array_sha256, seal
+from sdsm.digest import array_sha256, seal
 from sdsm.errors import OutputError
 from sdsm.post.blas import one_blas_thread
 from sdsm.output.atomic import (Artefact, atomic_path, check_target, file_mode, hdf5_file,
                                 hdf5_with, raise_write_error, temporary)
+from sdsm.output.chunks import ChunkWriter, Series
 from sdsm.solve import stop
 
 DEFAULT_DIRECTORY = "outputs"
@@ -55,7 +56,7 @@ COORDINATES = "coordinates"
 of the grid fields (:mod:`sdsm.output.fields` reconstructs them)."""
 
 COMPRESSION = "gzip"
-COMPRESSION_LEVEL = 4
+COMPRESSION_LEVEL = 1
 DEFLATE_RATIO = 0.5
 """A time series is gzip-compressed when its first chunk compresses to at most this share of
 its size (:func:`storage`)."""
@@ -399,8 +400,8 @@ def _write_run(f, result, case) -> tuple[dict, object]:
     block = max(1, BLOCK_VALUES // width)
     reconstructed: dict = {}
     evaluation = Evaluation(case, time, grids)
-    sinks: dict[str, _Rows] = {}
-    with one_blas_thread(nt * width, BLOCK_VALUES):
+    sinks: dict[str, Series] = {}
+    with one_blas_thread(nt * width, BLOCK_VALUES), ChunkWriter() as writer:
         for start in range(0, nt, block):
             stop = min(nt, start + block)
             part = replace(result, time=result.time[start:stop], z=result.z[start:stop],
@@ -424,7 +425,8 @@ def _write_run(f, result, case) -> tuple[dict, object]:
                 created = _create_run_datasets(f, model, grids, arrays, nt, rows,
                                                reconstructed if output.store == COORDINATES
                                                else None)
-                sinks = {path: _Rows(ds, rows) for path, ds in created.items()}
+                sinks = {path: Series(ds, writer, COMPRESSION_LEVEL if ds.compression
+                                      else None) for path, ds in created.items()}
             for path, values in arrays.items():
                 sinks[path].add(values)
             _poll(f)
@@ -438,34 +440,6 @@ def _write_run(f, result, case) -> tuple[dict, object]:
         ds.dims[0].label = "time"
     digests["time"] = array_sha256(time)
     return digests, evaluation.results()
-
-
-class _Rows:
-    """The rows of one time series as the blocks come, written a whole chunk (``rows`` rows)
-    at a time, and the digest of what is written (:class:`sdsm.digest.RowDigest`)."""
-
-    def __init__(self, ds, rows: int):
-        self.ds, self.rows = ds, rows
-        self.parts: list[np.ndarray] = []
-        self.held = self.start = 0
-        self.digest = RowDigest(ds.dtype, ds.shape)
-
-    def add(self, values) -> None:
-        """Hold the rows ``values``; write when a chunk is full."""
-        self.parts.append(values)
-        self.held += len(values)
-        if self.held >= self.rows:
-            self.flush()
-
-    def flush(self) -> None:
-        """Write the rows held."""
-        if not self.parts:
-            return
-        rows = self.parts[0] if len(self.parts) == 1 else np.concatenate(self.parts)
-        self.ds[self.start:self.start + len(rows)] = rows
-        self.digest.update(rows)
-        self.start += len(rows)
-        self.parts, self.held = [], 0
 
 
 def _write_inputs(f, result) -> dict:
