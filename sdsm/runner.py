@@ -47,7 +47,8 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
              progress: Optional[Callable[[float], None]] = None, modes_at: Optional[float] = None,
              extra_attrs: Optional[dict] = None, handle_signals: bool = True,
              strict: bool = False, warn: Optional[Callable[[str], None]] = None,
-             force: bool = False, model=None, integrate: Optional[Callable] = None):
+             force: bool = False, model=None, integrate: Optional[Callable] = None,
+             summary=None):
     """Build, integrate and write the case ``doc``; returns ``(path written, result)``.
 
     Parameters
@@ -82,6 +83,10 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
         in place of :func:`sdsm.solve.integrate.run` (a study's stacked group integrates its
         cases together and hands each one's result or error to this function, so it is written
         the same way).
+    summary : SummaryPass, optional
+        Given the blocks the result is written from (:func:`sdsm.output.hdf5.write_result`),
+        so the run summary (:class:`sdsm.post.summary.SummaryPass`) costs no second
+        recovery of the fields.
     """
     from sdsm.assembly.build import build
     from sdsm.solve import integrate as integration  # .run looked up at call time (tests)
@@ -117,7 +122,7 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
                 frozen = modes(model, at=modes_at) if modes_at is not None else None
                 _stop.poll()
                 written = write_result(result, doc, target, modes=frozen,
-                                       extra_attrs=extra_attrs, force=force)
+                                       extra_attrs=extra_attrs, force=force, summary=summary)
         except _stop.Terminated as exc:
             ckpt = finished(result)
             _save_now(ckpt, ckpt_path, doc, force)

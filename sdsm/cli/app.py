@@ -149,15 +149,17 @@ def run(
     with guard(debug_flag(ctx, debug), every=True):
         import sdsm.api as api
         from sdsm.case.locate import located
+        from sdsm.post.summary import SummaryPass, run_summary
 
         doc = api.load_case(case, overrides or ())
+        blocks = SummaryPass(doc.case)  # fed the blocks the result is written from
         settings = doc.case.solver
         with located(doc), _progress(settings.start_time, settings.end_time,
                                      enabled=not quiet and sys.stderr.isatty(),
                                      log=log_progress) as progress:
             written, result = api.run_case(
                 doc, output, resume=resume, progress=progress, strict=strict, force=force,
-                warn=lambda text: err(f"warning: {one_line(text)}"))
+                warn=lambda text: err(f"warning: {one_line(text)}"), summary=blocks)
         stats = result.stats
         shown = output if output is not None else relative(written)
         typer.echo(
@@ -171,9 +173,7 @@ def run(
 
         for line in file_summary_lines(written):
             typer.echo(f"  {line}")
-        from sdsm.post.summary import run_summary
-
-        summary = run_summary(result, doc.case)
+        summary = blocks.summary() if blocks.complete else run_summary(result, doc.case)
         for line in summary.lines:
             typer.echo(f"  {summary_text(line)}")
         if strict and summary.failures:

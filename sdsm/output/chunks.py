@@ -48,7 +48,7 @@ class Series:
         self.start = 0  # first row of the chunk being filled
         self.held = 0
         self.buffer: np.ndarray | None = None
-        self.last: tuple[bytes, bytes] | None = None  # (shuffled, compressed) of the last chunk
+        self.last: tuple[np.ndarray, bytes] | None = None  # the last chunk, compressed
 
     def add(self, values) -> None:
         """Append the rows ``values`` (the dataset's shape after the first axis)."""
@@ -88,22 +88,30 @@ class Series:
             return
         if self.level is None:
             data = values
+        elif self.last is not None and _same_bits(values, self.last[0]):
+            data = self.last[1]
         else:
             # HDF5's shuffle: byte k of every element into the k-th of itemsize planes
             planes = values.reshape(-1).view(np.uint8).reshape(-1, values.itemsize).T.tobytes()
-            if self.last is not None and self.last[0] == planes:
-                data = self.last[1]
-            else:
-                data = zlib.compress(planes, self.level)
-                self.last = (planes, data)
+            data = zlib.compress(planes, self.level)
+            self.last = (values, data)
         self.ds.id.write_direct_chunk((start,) + (0,) * (values.ndim - 1), data)
+
+
+def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two arrays of one shape and dtype hold the same bytes (``-0.0`` is not ``0.0``,
+    a NaN equals itself)."""
+    kind = {1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}.get(a.itemsize)
+    if kind is None:
+        return a.tobytes() == b.tobytes()
+    return bool(np.array_equal(a.view(kind), b.view(kind)))
 
 
 class ChunkWriter:
     """The thread that stores the chunks of :class:`Series` in the order they are put; a
     context manager (the thread runs inside the ``with`` block)."""
 
-    def __init__(self, depth: int = 32):
+    def __init__(self, depth: int = 16):
         self._queue: queue.Queue = queue.Queue(maxsize=max(1, depth))
         self._error: BaseException | None = None
         self._abort = False

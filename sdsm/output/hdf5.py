@@ -188,7 +188,8 @@ def resolve_output(doc, path: str | os.PathLike | None = None, *, force: bool = 
 
 # --------------------------------------------------------------------------- writing
 def write_result(result, doc, path: str | os.PathLike | None = None, *, modes=None,
-                 extra_attrs=None, force: bool = False, mode_shapes=None) -> Path:
+                 extra_attrs=None, force: bool = False, mode_shapes=None,
+                 summary=None) -> Path:
     """Write ``result`` (a :class:`~sdsm.solve.result.Result`) of the case ``doc`` to HDF5.
 
     Parameters
@@ -213,6 +214,10 @@ def write_result(result, doc, path: str | os.PathLike | None = None, *, modes=No
     force : bool
         Also replace a regular file at ``path`` that is not an sdsm result (never a symlink,
         directory or special file).
+    summary : SummaryPass, optional
+        Also given every block of recovered coordinates, fields and body motions
+        (:class:`sdsm.post.summary.SummaryPass`), so the run summary of ``sdsm run`` needs no
+        second recovery.
 
     Returns
     -------
@@ -226,7 +231,7 @@ def write_result(result, doc, path: str | os.PathLike | None = None, *, modes=No
         path); nothing is left behind.
     """
     return _write_file(doc, path, result=result, modes=modes, extra_attrs=extra_attrs,
-                       force=force, mode_shapes=mode_shapes)
+                       force=force, mode_shapes=mode_shapes, summary=summary)
 
 
 def write_modes(modes, doc, path: str | os.PathLike | None = None, *,
@@ -258,7 +263,7 @@ def write_frequency_map(times, omega, doc, path: str | os.PathLike | None = None
 
 
 def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=None,
-                force=False, mode_shapes=None) -> Path:
+                force=False, mode_shapes=None, summary=None) -> Path:
     target = resolve_output(doc, path, force=force)
     shown = os.fspath(path) if path is not None else os.fspath(target_path(doc)[0])
     try:
@@ -271,7 +276,7 @@ def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=Non
                 f.attrs[key] = _attr_value(value)
             digests = {}
             if result is not None:
-                digests, engineering = _write_run(f, result, doc.case)
+                digests, engineering = _write_run(f, result, doc.case, summary)
                 _poll(f)
                 digests.update(_write_engineering(f, engineering))
                 _poll(f)
@@ -377,14 +382,15 @@ CHUNK_CACHE = 64 * 1024
 is read back and a large cache only holds memory."""
 
 
-def _write_run(f, result, case) -> tuple[dict, object]:
+def _write_run(f, result, case, summary=None) -> tuple[dict, object]:
     """The run's datasets; ``case.output`` chooses the grid of each component and which grid
     fields are written. Fields are computed and written in blocks of output times, so memory
     stays bounded however long the run; every block also goes to the engineering evaluation
-    (:class:`sdsm.post.evaluate.Evaluation`). Returns the digests of the time series
+    (:class:`sdsm.post.evaluate.Evaluation`) and to ``summary``. Returns the digests of the time series
     (:mod:`sdsm.digest`), taken from the blocks as they are written, and the engineering
     results to write."""
     from sdsm.post.evaluate import Evaluation
+    from sdsm.post.summary import summary_grids
 
     output = case.output
     model = result.model
@@ -393,21 +399,25 @@ def _write_run(f, result, case) -> tuple[dict, object]:
     ts = _dataset(f, "time", time, "s", "output times (dimension scale of axis 0 of every time "
                                       "series)")
     ts.make_scale("time")
-    grids = {comp.id: np.linspace(0.0, 1.0, int(output.grid.get(comp.id, output.grid_points)))
-             for comp, _ in model.components}
+    grids = summary_grids(case, model)
     wanted = None if output.fields is None else set(output.fields)
     width = sum(6 * g.size for g in grids.values()) + 3 * len(model.labels) + 1
     block = max(1, BLOCK_VALUES // width)
     reconstructed: dict = {}
     evaluation = Evaluation(case, time, grids)
+    if summary is not None:
+        summary.begin(model, time, grids)
     sinks: dict[str, Series] = {}
     with one_blas_thread(nt * width, BLOCK_VALUES), ChunkWriter() as writer:
         for start in range(0, nt, block):
             stop = min(nt, start + block)
             part = replace(result, time=result.time[start:stop], z=result.z[start:stop],
                            zdot=result.zdot[start:stop])
-            arrays = _block_arrays(part, grids, wanted, output.store)
+            recovered = _recover(part, grids)
+            arrays = _block_arrays(part, grids, wanted, output.store, recovered)
             evaluation.update(start, arrays)
+            if summary is not None:
+                summary.update(start, *recovered)
             if output.store == COORDINATES:  # the grid fields are reconstructed when read
                 if not reconstructed:
                     reconstructed = {c.id: grid_field_names(arrays, c.id) for c, _ in
@@ -455,12 +465,20 @@ def _write_inputs(f, result) -> dict:
     return out
 
 
-def _block_arrays(part, grids, wanted, store: str = "fields") -> dict:
-    """``{dataset path: array for the block's times}`` of every time series, and with ``store``
-    ``coordinates`` also every component's coordinate rates ``qdot`` (the grid fields are
-    computed in both cases: the engineering evaluation reads them)."""
+def _recover(part, grids) -> tuple:
+    """``(coordinates, fields, bodies)`` of the block ``part`` (a
+    :class:`~sdsm.solve.result.Result` of its times), the fields on ``grids``; what the
+    writer and the run summary take (:meth:`~sdsm.post.summary.SummaryPass.update`)."""
     coords = part.coordinates()
-    fields = part.fields(grids, coords)
+    return coords, part.fields(grids, coords), part.bodies(coords)
+
+
+def _block_arrays(part, grids, wanted, store: str, recovered) -> dict:
+    """``{dataset path: array for the block's times}`` of every time series from what
+    :func:`_recover` gives, and with ``store`` ``coordinates`` also every component's
+    coordinate rates ``qdot`` (the grid fields are computed in both cases: the engineering
+    evaluation reads them)."""
+    coords, fields, bodies = recovered
     out = {}
     for comp, sl in part.model.components:
         data = dict(fields[comp.id])
@@ -479,7 +497,7 @@ def _block_arrays(part, grids, wanted, store: str = "fields") -> dict:
             out[base + "q"] = q
         if store == COORDINATES:
             out[base + "qdot"] = np.asarray(coords[1][:, sl], dtype=float)
-    for name, per in part.bodies(coords).items():
+    for name, per in bodies.items():
         for direction, values in per.items():
             for key, arr in values.items():
                 out[f"bodies/{name}/{direction}/{key}"] = np.asarray(arr, dtype=float)

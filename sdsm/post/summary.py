@@ -2,10 +2,11 @@
 when it happened and, where a limit exists, whether it is met (what ``sdsm run`` prints;
 ``--strict`` turns a failed check into exit code 6, :class:`sdsm.errors.EngineeringFailure`).
 
-:func:`run_summary` computes it from the :class:`~sdsm.solve.result.Result` in memory, on the
-same output grids and through the same field and body recovery as the result file
-(:mod:`sdsm.output.hdf5`), in blocks of output times so memory stays bounded; it returns data
-(:class:`RunSummary`) and prints nothing. The lines, in order:
+:class:`SummaryPass` accumulates it from blocks of output times, on the same output grids and
+through the same field and body recovery as the result file (:mod:`sdsm.output.hdf5`, whose
+writer feeds it the blocks it writes), so memory stays bounded; :func:`run_summary` computes it
+from a :class:`~sdsm.solve.result.Result` in memory. Both return data (:class:`RunSummary`)
+and print nothing. The lines, in order:
 
 * ``peak rope sway relative to the building`` [m], per lateral rope (string, beam):
   ``max over t and the grid of |w(xi, t) - u_b(xi, t)|``. ``w`` is the rope's lateral
@@ -43,6 +44,8 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
+
+from sdsm.post.blas import one_blas_thread
 
 BLOCK_VALUES = 500_000
 """About how many values (time samples x grid points) one block holds in memory."""
@@ -175,119 +178,182 @@ class _Peak:
             self.value, self.k, self.j = x, start + int(i), int(j)
 
 
-def run_summary(result, case) -> RunSummary:
-    """The :class:`RunSummary` of ``result``, a run of ``case`` (its ``output`` chooses the
-    grids as for the result file)."""
-    from sdsm.case.results import rope_limit
-    from sdsm.case.schema import DISTRIBUTED
-    from sdsm.post.safety import safety_factor
-
-    model = result.model
-    by_id = {c.id: c for c in case.components}
-    time = np.asarray(result.time, dtype=float)
-    nt = time.size
-    if nt == 0:
-        return RunSummary()
+def summary_grids(case, model) -> dict:
+    """The output grid of every distributed component of ``model``, ``{id: xi}``: ``case.output``
+    ``grid`` or ``grid_points`` (the grids of the result file)."""
     output = case.output
-    grids = {comp.id: np.linspace(0.0, 1.0, int(output.grid.get(comp.id, output.grid_points)))
-             for comp, _ in model.components}
-    ropes = [c.id for c in case.components if isinstance(c, DISTRIBUTED)
-             and not (c.type == "beam" and c.tension is None) and c.id in grids]
-    lateral = [comp.id for comp, _ in model.components if comp.direction == "lateral"]
-    car = car_id(case, {name for name, _, _ in model.bodies})
+    return {comp.id: np.linspace(0.0, 1.0, int(output.grid.get(comp.id, output.grid_points)))
+            for comp, _ in model.components}
 
-    sway = {r: _Peak(np.argmax) for r in lateral}
-    lengths = {r: np.empty(nt) for r in grids}
-    rates = {r: np.empty(nt) for r in grids}
-    ends = {r: {"start": np.empty(nt), "end": np.empty(nt)} for r in ropes}
-    lowest = {r: _Peak(np.argmin) for r in ropes}
-    highest = {r: np.empty(nt) for r in ropes}
-    acc = {}
-    width = sum(6 * g.size for g in grids.values()) + 3 * len(model.labels) + 1
-    block = max(1, BLOCK_VALUES // width)
-    for start in range(0, nt, block):
-        stop = min(nt, start + block)
-        part = replace(result, time=result.time[start:stop], z=result.z[start:stop],
-                       zdot=result.zdot[start:stop])
-        coords = part.coordinates()
-        fields = part.fields(grids, coords)
-        for rope in grids:
-            lengths[rope][start:stop] = np.broadcast_to(fields[rope]["length"], (stop - start,))
-            rates[rope][start:stop] = np.broadcast_to(fields[rope]["length_rate"],
-                                                      (stop - start,))
-        for rope in lateral:
+
+class SummaryPass:
+    """The :class:`RunSummary` of a run of ``case`` accumulated from blocks of output times
+    (:meth:`update`), each given as the result file's writer recovers it: the coordinates,
+    the fields on the grids and the body motions. :meth:`begin` gives the model, the output
+    times and the grids first. The writer does both for the blocks it writes
+    (:func:`sdsm.output.hdf5.write_result`, ``summary``), so a run that is written is
+    summarized without recovering its fields again; :func:`run_summary` feeds it blocks of
+    its own."""
+
+    def __init__(self, case):
+        self.case = case
+        self.time = np.empty(0)
+        self.rows = 0
+        self.begun = False
+
+    def begin(self, model, time, grids) -> None:
+        """Start the pass over the run of ``model`` at the output ``time`` [s], with the
+        grids ``{component id: xi}`` the blocks' fields are on (:func:`summary_grids`)."""
+        from sdsm.case.schema import DISTRIBUTED
+
+        case = self.case
+        self.model = model
+        self.time = np.asarray(time, dtype=float)
+        self.grids = dict(grids)
+        self.rows = 0
+        self.begun = True
+        nt = self.time.size
+        self.ropes = [c.id for c in case.components if isinstance(c, DISTRIBUTED)
+                      and not (c.type == "beam" and c.tension is None) and c.id in grids]
+        self.lateral = [comp.id for comp, _ in model.components if comp.direction == "lateral"]
+        self.car = car_id(case, {name for name, _, _ in model.bodies})
+        self.sway = {r: _Peak(np.argmax) for r in self.lateral}
+        self.lengths = {r: np.empty(nt) for r in grids}
+        self.rates = {r: np.empty(nt) for r in grids}
+        self.ends = {r: {"start": np.empty(nt), "end": np.empty(nt)} for r in self.ropes}
+        self.lowest = {r: _Peak(np.argmin) for r in self.ropes}
+        self.highest = {r: np.empty(nt) for r in self.ropes}
+        self.acc: dict[str, np.ndarray] = {}
+
+    @property
+    def complete(self) -> bool:
+        """Whether every output time of the run has been given."""
+        return self.begun and self.rows == self.time.size
+
+    def update(self, start: int, coords, fields, bodies) -> None:
+        """Rows ``start:start + rows`` of the run: ``coords`` ``(Q, Q', Q'')`` of every
+        component (:meth:`~sdsm.solve.result.Result.coordinates`), ``fields`` per component
+        on its grid (:meth:`~sdsm.solve.result.Result.fields`) and ``bodies`` the body motions
+        (:meth:`~sdsm.solve.result.Result.bodies`) of those rows."""
+        stop = start + coords[0].shape[0]
+        rows = stop - start
+        self.rows += rows
+        for rope in self.grids:
+            self.lengths[rope][start:stop] = np.broadcast_to(fields[rope]["length"], (rows,))
+            self.rates[rope][start:stop] = np.broadcast_to(fields[rope]["length_rate"], (rows,))
+        for rope in self.lateral:
             w = np.asarray(fields[rope]["displacement"], dtype=float)
-            u = _building_at_ends(case, model, rope, coords[0])
+            u = _building_at_ends(self.case, self.model, rope, coords[0])
             if u is not None:
-                xi = grids[rope][None, :]
+                xi = self.grids[rope][None, :]
                 w = w - ((1.0 - xi) * u[0][:, None] + xi * u[1][:, None])
-            sway[rope].update(start, np.abs(w))
-        for rope in ropes:
+            self.sway[rope].update(start, np.abs(w))
+        for rope in self.ropes:
             p = np.asarray(fields[rope]["tension"], dtype=float)
-            ends[rope]["start"][start:stop] = p[:, 0]
-            ends[rope]["end"][start:stop] = p[:, -1]
-            lowest[rope].update(start, p)
-            highest[rope][start:stop] = p.max(axis=1)
-        if car is not None:
-            per = part.bodies(coords)[car]
+            self.ends[rope]["start"][start:stop] = p[:, 0]
+            self.ends[rope]["end"][start:stop] = p[:, -1]
+            self.lowest[rope].update(start, p)
+            self.highest[rope][start:stop] = p.max(axis=1)
+        if self.car is not None:
+            nt = self.time.size
+            per = bodies[self.car]
             if "lateral" in per:
-                acc.setdefault("lateral", np.empty(nt))[start:stop] = per["lateral"]["acceleration"]
+                self.acc.setdefault("lateral", np.empty(nt))[start:stop] = \
+                    per["lateral"]["acceleration"]
             if "axial" in per:
-                acc.setdefault("axial", np.empty(nt))[start:stop] = (
+                self.acc.setdefault("axial", np.empty(nt))[start:stop] = (
                     per["axial"]["nominal_acceleration"] + per["axial"]["acceleration"])
 
-    lines = []
-    for rope in lateral:
-        peak = sway[rope]
-        xi = float(grids[rope][peak.j])
-        lines.append(SummaryLine(SWAY, peak.value, "m", float(time[peak.k]), rope,
-                                 f"x = {xi * lengths[rope][peak.k]:.4g} m (xi = {xi:g})"))
-    for direction in ("lateral", "axial"):
-        if direction in acc:
-            a = np.abs(acc[direction])
-            k = int(np.argmax(a))
-            lines.append(SummaryLine(f"peak car acceleration, {direction}", float(a[k]),
-                                     "m/s^2", float(time[k]), car))
-    for rope in ropes:
-        for end in ("start", "end"):
-            p = ends[rope][end]
-            k, m = int(np.argmin(p)), int(np.argmax(p))
-            where = f"xi = {0 if end == 'start' else 1} ({end})"
-            lines.append(SummaryLine("min end tension", float(p[k]), "N", float(time[k]),
-                                     rope, where))
-            lines.append(SummaryLine("max end tension", float(p[m]), "N", float(time[m]),
-                                     rope, where))
-        low = lowest[rope]
-        lines.append(SummaryLine("min tension along the rope", low.value, "N",
-                                 float(time[low.k]), rope, f"xi = {grids[rope][low.j]:g}",
-                                 limit=0.0, bound=">=", check="compression"))
-        comp = by_id[rope]
-        n = 1 if comp.rope_set is None else comp.rope_set.count
-        if comp.rope_set is not None:
-            k = int(np.argmax(highest[rope]))
-            lines.append(SummaryLine("max tension per rope", float(highest[rope][k]) / n, "N",
-                                     float(time[k]), rope, f"{n} ropes"))
-        limit = rope_limit(case, comp)
-        if limit is not None:
-            sf = safety_factor(highest[rope] / n, limit.per_rope)
-            k = int(np.argmin(sf))
-            required = limit.required_factor
-            name = "min safety factor per rope" if comp.rope_set is not None \
-                else "min safety factor"
-            lines.append(SummaryLine(name, float(sf[k]), "1", float(time[k]),
-                                     rope, limit=None if required is None else float(required),
-                                     bound="" if required is None else ">=",
-                                     check="" if required is None else "safety"))
-    if case.results.traction:
-        from sdsm.post.traction_results import traction_group
+    def summary(self) -> RunSummary:
+        """The summary of the run (module docstring), once every output time was given
+        (:attr:`complete`)."""
+        from sdsm.case.results import rope_limit
+        from sdsm.post.safety import safety_factor
 
-        for spec in case.results.traction:
-            g = traction_group(case, spec, time, ends, rates, lengths).attr_dict()
-            lines.append(SummaryLine("min traction margin", float(g["worst_margin"]), "1",
-                                     float(g["worst_time"]), spec.sheave, limit=0.0,
-                                     bound=">=", check="traction"))
-    return RunSummary(tuple(lines))
+        if not self.begun or self.time.size == 0:
+            return RunSummary()
+        if not self.complete:
+            raise ValueError(f"the summary has {self.rows} of the run's {self.time.size} "
+                             "output times")
+        case, time, grids = self.case, self.time, self.grids
+        by_id = {c.id: c for c in case.components}
+        lines = []
+        for rope in self.lateral:
+            peak = self.sway[rope]
+            xi = float(grids[rope][peak.j])
+            lines.append(SummaryLine(SWAY, peak.value, "m", float(time[peak.k]), rope,
+                                     f"x = {xi * self.lengths[rope][peak.k]:.4g} m "
+                                     f"(xi = {xi:g})"))
+        for direction in ("lateral", "axial"):
+            if direction in self.acc:
+                a = np.abs(self.acc[direction])
+                k = int(np.argmax(a))
+                lines.append(SummaryLine(f"peak car acceleration, {direction}", float(a[k]),
+                                         "m/s^2", float(time[k]), self.car))
+        for rope in self.ropes:
+            for end in ("start", "end"):
+                p = self.ends[rope][end]
+                k, m = int(np.argmin(p)), int(np.argmax(p))
+                where = f"xi = {0 if end == 'start' else 1} ({end})"
+                lines.append(SummaryLine("min end tension", float(p[k]), "N", float(time[k]),
+                                         rope, where))
+                lines.append(SummaryLine("max end tension", float(p[m]), "N", float(time[m]),
+                                         rope, where))
+            low = self.lowest[rope]
+            lines.append(SummaryLine("min tension along the rope", low.value, "N",
+                                     float(time[low.k]), rope, f"xi = {grids[rope][low.j]:g}",
+                                     limit=0.0, bound=">=", check="compression"))
+            comp = by_id[rope]
+            highest = self.highest[rope]
+            n = 1 if comp.rope_set is None else comp.rope_set.count
+            if comp.rope_set is not None:
+                k = int(np.argmax(highest))
+                lines.append(SummaryLine("max tension per rope", float(highest[k]) / n, "N",
+                                         float(time[k]), rope, f"{n} ropes"))
+            limit = rope_limit(case, comp)
+            if limit is not None:
+                sf = safety_factor(highest / n, limit.per_rope)
+                k = int(np.argmin(sf))
+                required = limit.required_factor
+                name = "min safety factor per rope" if comp.rope_set is not None \
+                    else "min safety factor"
+                lines.append(SummaryLine(name, float(sf[k]), "1", float(time[k]), rope,
+                                         limit=None if required is None else float(required),
+                                         bound="" if required is None else ">=",
+                                         check="" if required is None else "safety"))
+        if case.results.traction:
+            from sdsm.post.traction_results import traction_group
+
+            for spec in case.results.traction:
+                g = traction_group(case, spec, time, self.ends, self.rates,
+                                   self.lengths).attr_dict()
+                lines.append(SummaryLine("min traction margin", float(g["worst_margin"]), "1",
+                                         float(g["worst_time"]), spec.sheave, limit=0.0,
+                                         bound=">=", check="traction"))
+        return RunSummary(tuple(lines))
 
 
-__all__ = ["BLOCK_VALUES", "RunSummary", "SummaryLine", "car_id", "end_anchors",
-           "run_summary"]
+def run_summary(result, case) -> RunSummary:
+    """The :class:`RunSummary` of ``result``, a run of ``case`` (its ``output`` chooses the
+    grids as for the result file), recovered in blocks of output times (:class:`SummaryPass`;
+    :func:`sdsm.output.hdf5.write_result` gives the same summary from the blocks it writes)."""
+    model = result.model
+    grids = summary_grids(case, model)
+    nt = np.asarray(result.time).size
+    summary = SummaryPass(case)
+    summary.begin(model, result.time, grids)
+    width = sum(6 * g.size for g in grids.values()) + 3 * len(model.labels) + 1
+    block = max(1, BLOCK_VALUES // width)
+    with one_blas_thread(nt * width, BLOCK_VALUES):
+        for start in range(0, nt, block):
+            stop = min(nt, start + block)
+            part = replace(result, time=result.time[start:stop], z=result.z[start:stop],
+                           zdot=result.zdot[start:stop])
+            coords = part.coordinates()
+            bodies = part.bodies(coords) if summary.car is not None else {}
+            summary.update(start, coords, part.fields(grids, coords), bodies)
+    return summary.summary()
+
+
+__all__ = ["BLOCK_VALUES", "RunSummary", "SummaryLine", "SummaryPass", "car_id", "end_anchors",
+           "run_summary", "summary_grids"]

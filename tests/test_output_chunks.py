@@ -1,0 +1,109 @@
+"""The chunk writer of result files (sdsm.output.chunks): chunks filtered and stored by a
+second thread read back bit for bit through HDF5's own filters, with the digest of the values;
+a failure in the thread reaches the caller; and the run summary fed by the write equals the
+one recovered on its own (sdsm.post.summary)."""
+from __future__ import annotations
+
+import threading
+
+import h5py
+import numpy as np
+import pytest
+
+import sdsm
+from helpers import hanging_rope
+from sdsm.digest import array_sha256, dataset_sha256
+from sdsm.output.chunks import ChunkWriter, Series
+from sdsm.post.summary import SummaryPass, run_summary
+
+
+def _series(rng, nt: int, cols: int) -> dict:
+    """Series of ``nt`` rows: a pattern constant in time with one changed stretch and a
+    stretch of negative zeros (equal to zeros as numbers, not as bits), and noise."""
+    const = np.tile(np.linspace(-3.0, 120.0, cols), (nt, 1))
+    const[23:29] += 1.0
+    const[40:48] = 0.0
+    const[48:56] = -0.0
+    return {"const": const, "noise": rng.standard_normal((nt, cols)),
+            "short": rng.standard_normal(nt // 10)}
+
+
+def test_chunks_read_back_exactly_through_hdf5_filters(tmp_path):
+    rng = np.random.default_rng(7)
+    nt, cols, rows = 101, 5, 8  # 12 whole chunks and a partial one of 5 rows
+    data = _series(rng, nt, cols)
+    path = tmp_path / "c.h5"
+    with h5py.File(path, "w") as f:
+        made = {
+            "const": f.create_dataset("const", (nt, cols), float, chunks=(rows, cols),
+                                      compression="gzip", compression_opts=1, shuffle=True),
+            "noise": f.create_dataset("noise", (nt, cols), float, chunks=(rows, cols)),
+            "short": f.create_dataset("short", (nt // 10,), float),  # contiguous
+        }
+        with ChunkWriter(depth=2) as writer:
+            sinks = {name: Series(ds, writer, 1 if ds.compression else None)
+                     for name, ds in made.items()}
+            for start, stop in ((0, 3), (3, 19), (19, 20), (20, 77), (77, nt)):
+                for name in ("const", "noise"):
+                    sinks[name].add(data[name][start:stop])
+            sinks["short"].add(data["short"][:4])
+            sinks["short"].add(data["short"][4:])
+            for sink in sinks.values():
+                sink.flush()
+        digests = {name: sink.digest.hexdigest() for name, sink in sinks.items()}
+    with h5py.File(path, "r") as f:
+        for name, values in data.items():
+            back = f[name][()]
+            # bit for bit: the negative zeros stay negative
+            assert back.tobytes() == values.tobytes(), name
+            assert digests[name] == array_sha256(values) == dataset_sha256(f[name]), name
+        # the constant series is stored compressed (repeated chunks: one compressed form)
+        assert f["const"].id.get_storage_size() < 0.5 * data["const"].nbytes
+        assert f["noise"].id.get_storage_size() == 13 * rows * cols * 8
+
+
+class _Failing:
+    """A dataset whose chunk writes fail (a full disk seen by HDF5, say)."""
+
+    chunks, shape, dtype, compression = (4,), (40,), np.dtype(float), None
+
+    class id:
+        @staticmethod
+        def write_direct_chunk(offsets, data):
+            raise OSError(28, "No space left on device")
+
+
+def test_a_failure_in_the_thread_is_raised_in_the_caller():
+    writer = ChunkWriter(depth=1)
+    with pytest.raises(OSError, match="No space left"):
+        with writer:
+            sink = Series(_Failing(), writer)
+            for k in range(10):  # more chunks than the queue holds: no dead lock
+                sink.add(np.full(4, float(k)))
+            sink.flush()
+    assert not writer._thread.is_alive()
+
+
+def test_an_exception_in_the_caller_ends_the_thread():
+    writer = ChunkWriter(depth=4)
+    with pytest.raises(KeyboardInterrupt):
+        with writer:
+            sink = Series(_Failing(), writer)
+            sink.add(np.zeros(8))
+            raise KeyboardInterrupt
+    assert not writer._thread.is_alive()
+    assert not any(t.name == "sdsm-chunks" for t in threading.enumerate())
+
+
+@pytest.mark.parametrize("store", ["fields", "coordinates"])
+def test_summary_fed_by_the_write_equals_the_recovered_one(tmp_path, store):
+    doc = hanging_rope(4, extra="initial: {type: coordinates, internal: {rope: [0.05]}}")
+    doc = sdsm.case_from_text(doc.text, overrides=[
+        "solver.method=generalized_alpha", "solver.output_step=0.001", "solver.end_time=2",
+        f"output={{store: {store}, grid_points: 301}}"])  # about 2000 rows: several blocks
+    result = sdsm.run(sdsm.build(doc))
+    blocks = SummaryPass(doc.case)
+    sdsm.write(result, doc, tmp_path / "r.h5", summary=blocks)
+    assert blocks.complete
+    alone = run_summary(result, doc.case)
+    assert blocks.summary() == alone and len(alone.lines) >= 5
