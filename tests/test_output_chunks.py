@@ -4,6 +4,7 @@ a failure in the thread reaches the caller; and the run summary fed by the write
 one recovered on its own (sdsm.post.summary)."""
 from __future__ import annotations
 
+import contextlib
 import threading
 
 import h5py
@@ -107,3 +108,26 @@ def test_summary_fed_by_the_write_equals_the_recovered_one(tmp_path, store):
     assert blocks.complete
     alone = run_summary(result, doc.case)
     assert blocks.summary() == alone and len(alone.lines) >= 5
+
+
+def test_retained_heap_spares_the_page_faults_of_each_block():
+    """Allocating and freeing a block's arrays again and again: with the heap retained the
+    pages are faulted in once, not for every block (sdsm.post.heap)."""
+    import resource
+
+    from sdsm.post.heap import _libc, retained_heap
+
+    def faults(context) -> int:
+        before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+        with context:
+            for _ in range(20):
+                block = [np.ones(80_000) for _ in range(6)]  # 6 arrays of 640 kB
+                del block
+        return resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before
+
+    kept = faults(retained_heap(2, 1))
+    free = faults(contextlib.nullcontext())  # after it: glibc's default thresholds again
+    if _libc():  # glibc: each block faulted its 940 pages in again without it
+        assert free > 10 * 940 and kept < 0.2 * free, (free, kept)
+    else:  # another C library: nothing to change
+        assert kept > 0.5 * free

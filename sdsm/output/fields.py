@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sdsm.post.heap import retained_heap
+
 BLOCK_VALUES = 2_000_000
 """About how many field values a block of reconstruction holds."""
 
@@ -99,8 +101,9 @@ def _read_field(f, component, name, columns, model) -> np.ndarray:
         xi = xi[sorted(columns)]
     nt = f["time"].shape[0]
     out = np.empty((nt, xi.size))
-    for start, stop in _blocks(nt, max(xi.size, g["q"].shape[1])):
-        out[start:stop] = _rows(f, component, name, start, stop, xi, model)
+    with retained_heap(nt * xi.size, BLOCK_VALUES):
+        for start, stop in _blocks(nt, max(xi.size, g["q"].shape[1])):
+            out[start:stop] = _rows(f, component, name, start, stop, xi, model)
     return out
 
 

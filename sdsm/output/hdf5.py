@@ -18,7 +18,8 @@ authoritative description; ``tests/test_output.py`` checks written files against
 
 Every dataset has the string attributes ``units`` and ``description``, and ``sha256`` (the
 digest of its values, :func:`sdsm.digest.seal`, verified by ``sdsm check``); the time series
-are chunked and gzip-compressed. The file is written to a temporary file in the target directory
+are stored as :func:`storage` says (chunked, gzip-compressed where that halves them), a whole
+chunk at a time by a second thread (:mod:`sdsm.output.chunks`). The file is written to a temporary file in the target directory
 and renamed onto the target only when complete, so a failed or interrupted write never leaves
 a partial result under the target name; only a regular file that is an sdsm result is replaced
 (:data:`RESULT`; anything else only with ``force``, a symlink or special file never, see
@@ -43,6 +44,7 @@ from sdsm.assembly.coordinates import common_unit, coordinate_units, rate_unit
 from sdsm.digest import array_sha256, seal
 from sdsm.errors import OutputError
 from sdsm.post.blas import one_blas_thread
+from sdsm.post.heap import retained_heap
 from sdsm.output.atomic import (Artefact, atomic_path, check_target, file_mode, hdf5_file,
                                 hdf5_with, raise_write_error, temporary)
 from sdsm.output.chunks import ChunkWriter, Series
@@ -408,7 +410,8 @@ def _write_run(f, result, case, summary=None) -> tuple[dict, object]:
     if summary is not None:
         summary.begin(model, time, grids)
     sinks: dict[str, Series] = {}
-    with one_blas_thread(nt * width, BLOCK_VALUES), ChunkWriter() as writer:
+    with one_blas_thread(nt * width, BLOCK_VALUES), retained_heap(nt * width, BLOCK_VALUES), \
+            ChunkWriter() as writer:
         for start in range(0, nt, block):
             stop = min(nt, start + block)
             part = replace(result, time=result.time[start:stop], z=result.z[start:stop],

@@ -46,6 +46,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from sdsm.post.blas import one_blas_thread
+from sdsm.post.heap import retained_heap
 
 BLOCK_VALUES = 500_000
 """About how many values (time samples x grid points) one block holds in memory."""
@@ -344,7 +345,7 @@ def run_summary(result, case) -> RunSummary:
     summary.begin(model, result.time, grids)
     width = sum(6 * g.size for g in grids.values()) + 3 * len(model.labels) + 1
     block = max(1, BLOCK_VALUES // width)
-    with one_blas_thread(nt * width, BLOCK_VALUES):
+    with one_blas_thread(nt * width, BLOCK_VALUES), retained_heap(nt * width, BLOCK_VALUES):
         for start in range(0, nt, block):
             stop = min(nt, start + block)
             part = replace(result, time=result.time[start:stop], z=result.z[start:stop],
