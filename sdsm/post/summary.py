@@ -218,13 +218,20 @@ class SummaryPass:
                       and not (c.type == "beam" and c.tension is None) and c.id in grids]
         self.lateral = [comp.id for comp, _ in model.components if comp.direction == "lateral"]
         self.car = car_id(case, {name for name, _, _ in model.bodies})
+        # running extremes (value, time index, grid index); whole histories only for the
+        # traction checks, which combine the end tensions of several ropes at each time
         self.sway = {r: _Peak(np.argmax) for r in self.lateral}
-        self.lengths = {r: np.empty(nt) for r in grids}
-        self.rates = {r: np.empty(nt) for r in grids}
-        self.ends = {r: {"start": np.empty(nt), "end": np.empty(nt)} for r in self.ropes}
+        self.sway_length: dict[str, float] = {}
+        self.end_peaks = {r: {(end, pick): _Peak(pick) for end in ("start", "end")
+                              for pick in (np.argmin, np.argmax)} for r in self.ropes}
         self.lowest = {r: _Peak(np.argmin) for r in self.ropes}
-        self.highest = {r: np.empty(nt) for r in self.ropes}
-        self.acc: dict[str, np.ndarray] = {}
+        self.highest = {r: _Peak(np.argmax) for r in self.ropes}
+        self.acc: dict[str, _Peak] = {}
+        traction = bool(case.results.traction)
+        self.lengths = {r: np.empty(nt) for r in grids} if traction else {}
+        self.rates = {r: np.empty(nt) for r in grids} if traction else {}
+        self.ends = ({r: {"start": np.empty(nt), "end": np.empty(nt)} for r in self.ropes}
+                     if traction else {})
 
     @property
     def complete(self) -> bool:
@@ -239,7 +246,7 @@ class SummaryPass:
         stop = start + coords[0].shape[0]
         rows = stop - start
         self.rows += rows
-        for rope in self.grids:
+        for rope in self.lengths:
             self.lengths[rope][start:stop] = np.broadcast_to(fields[rope]["length"], (rows,))
             self.rates[rope][start:stop] = np.broadcast_to(fields[rope]["length_rate"], (rows,))
         for rope in self.lateral:
@@ -248,22 +255,28 @@ class SummaryPass:
             if u is not None:
                 xi = self.grids[rope][None, :]
                 w = w - ((1.0 - xi) * u[0][:, None] + xi * u[1][:, None])
-            self.sway[rope].update(start, np.abs(w))
+            peak = self.sway[rope]
+            peak.update(start, np.abs(w))
+            if start <= peak.k < stop:  # a new peak in this block: the length then
+                length = np.broadcast_to(fields[rope]["length"], (rows,))
+                self.sway_length[rope] = float(length[peak.k - start])
         for rope in self.ropes:
             p = np.asarray(fields[rope]["tension"], dtype=float)
-            self.ends[rope]["start"][start:stop] = p[:, 0]
-            self.ends[rope]["end"][start:stop] = p[:, -1]
+            for (end, _), peak in self.end_peaks[rope].items():
+                peak.update(start, p[:, 0 if end == "start" else -1])
+            if self.ends:
+                self.ends[rope]["start"][start:stop] = p[:, 0]
+                self.ends[rope]["end"][start:stop] = p[:, -1]
             self.lowest[rope].update(start, p)
-            self.highest[rope][start:stop] = p.max(axis=1)
+            self.highest[rope].update(start, p.max(axis=1))
         if self.car is not None:
-            nt = self.time.size
             per = bodies[self.car]
             if "lateral" in per:
-                self.acc.setdefault("lateral", np.empty(nt))[start:stop] = \
-                    per["lateral"]["acceleration"]
+                self.acc.setdefault("lateral", _Peak(np.argmax)).update(
+                    start, np.abs(per["lateral"]["acceleration"]))
             if "axial" in per:
-                self.acc.setdefault("axial", np.empty(nt))[start:stop] = (
-                    per["axial"]["nominal_acceleration"] + per["axial"]["acceleration"])
+                self.acc.setdefault("axial", _Peak(np.argmax)).update(start, np.abs(
+                    per["axial"]["nominal_acceleration"] + per["axial"]["acceleration"]))
 
     def summary(self) -> RunSummary:
         """The summary of the run (module docstring), once every output time was given
@@ -283,23 +296,22 @@ class SummaryPass:
             peak = self.sway[rope]
             xi = float(grids[rope][peak.j])
             lines.append(SummaryLine(SWAY, peak.value, "m", float(time[peak.k]), rope,
-                                     f"x = {xi * self.lengths[rope][peak.k]:.4g} m "
+                                     f"x = {xi * self.sway_length[rope]:.4g} m "
                                      f"(xi = {xi:g})"))
         for direction in ("lateral", "axial"):
             if direction in self.acc:
-                a = np.abs(self.acc[direction])
-                k = int(np.argmax(a))
-                lines.append(SummaryLine(f"peak car acceleration, {direction}", float(a[k]),
-                                         "m/s^2", float(time[k]), self.car))
+                peak = self.acc[direction]
+                lines.append(SummaryLine(f"peak car acceleration, {direction}", peak.value,
+                                         "m/s^2", float(time[peak.k]), self.car))
         for rope in self.ropes:
             for end in ("start", "end"):
-                p = self.ends[rope][end]
-                k, m = int(np.argmin(p)), int(np.argmax(p))
+                low = self.end_peaks[rope][end, np.argmin]
+                high = self.end_peaks[rope][end, np.argmax]
                 where = f"xi = {0 if end == 'start' else 1} ({end})"
-                lines.append(SummaryLine("min end tension", float(p[k]), "N", float(time[k]),
-                                         rope, where))
-                lines.append(SummaryLine("max end tension", float(p[m]), "N", float(time[m]),
-                                         rope, where))
+                lines.append(SummaryLine("min end tension", low.value, "N",
+                                         float(time[low.k]), rope, where))
+                lines.append(SummaryLine("max end tension", high.value, "N",
+                                         float(time[high.k]), rope, where))
             low = self.lowest[rope]
             lines.append(SummaryLine("min tension along the rope", low.value, "N",
                                      float(time[low.k]), rope, f"xi = {grids[rope][low.j]:g}",
@@ -308,17 +320,18 @@ class SummaryPass:
             highest = self.highest[rope]
             n = 1 if comp.rope_set is None else comp.rope_set.count
             if comp.rope_set is not None:
-                k = int(np.argmax(highest))
-                lines.append(SummaryLine("max tension per rope", float(highest[k]) / n, "N",
-                                         float(time[k]), rope, f"{n} ropes"))
+                lines.append(SummaryLine("max tension per rope", highest.value / n, "N",
+                                         float(time[highest.k]), rope, f"{n} ropes"))
             limit = rope_limit(case, comp)
             if limit is not None:
-                sf = safety_factor(highest / n, limit.per_rope)
-                k = int(np.argmin(sf))
+                # the smallest factor is that of the largest tension (inf, at the first
+                # time, when the rope is never in tension)
+                sf = float(safety_factor(np.array([highest.value / n]), limit.per_rope)[0])
+                k = highest.k if np.isfinite(sf) else 0
                 required = limit.required_factor
                 name = "min safety factor per rope" if comp.rope_set is not None \
                     else "min safety factor"
-                lines.append(SummaryLine(name, float(sf[k]), "1", float(time[k]), rope,
+                lines.append(SummaryLine(name, sf, "1", float(time[k]), rope,
                                          limit=None if required is None else float(required),
                                          bound="" if required is None else ">=",
                                          check="" if required is None else "safety"))
