@@ -19,13 +19,13 @@ authoritative description; ``tests/test_output.py`` checks written files against
 Every dataset has the string attributes ``units`` and ``description``, and ``sha256`` (the
 digest of its values, :func:`sdsm.digest.seal`, verified by ``sdsm check``); the time series
 are stored as :func:`storage` says (chunked, gzip-compressed where that halves them), a whole
-chunk at a time by a second thread (:mod:`sdsm.output.chunks`). The file is written to a temporary file in the target directory
-and renamed onto the target only when complete, so a failed or interrupted write never leaves
-a partial result under the target name; only a regular file that is an sdsm result is replaced
-(:data:`RESULT`; anything else only with ``force``, a symlink or special file never, see
-:mod:`sdsm.output.atomic`). Between blocks of rows the writer looks for a stop request
-(:func:`sdsm.solve.stop.poll`) and for a failed write (a full disk), so either ends the write
-within a block.
+chunk at a time by a second thread (:mod:`sdsm.output.chunks`). The file is written to a
+temporary file in the target directory and renamed onto the target only when complete, so a
+failed or interrupted write never leaves a partial result under the target name; only a
+regular file that is an sdsm result is replaced (:data:`RESULT`; anything else only with
+``force``, a symlink or special file never, see :mod:`sdsm.output.atomic`). Between blocks
+of rows the writer looks for a stop request (:func:`sdsm.solve.stop.poll`) and for a failed
+write (a full disk), so either ends the write within a block.
 """
 from __future__ import annotations
 
@@ -388,9 +388,9 @@ def _write_run(f, result, case, summary=None) -> tuple[dict, object]:
     """The run's datasets; ``case.output`` chooses the grid of each component and which grid
     fields are written. Fields are computed and written in blocks of output times, so memory
     stays bounded however long the run; every block also goes to the engineering evaluation
-    (:class:`sdsm.post.evaluate.Evaluation`) and to ``summary``. Returns the digests of the time series
-    (:mod:`sdsm.digest`), taken from the blocks as they are written, and the engineering
-    results to write."""
+    (:class:`sdsm.post.evaluate.Evaluation`) and to ``summary``. Returns the digests of the
+    time series (:mod:`sdsm.digest`), taken from the blocks as they are written, and the
+    engineering results to write."""
     from sdsm.post.evaluate import Evaluation
     from sdsm.post.summary import summary_grids
 

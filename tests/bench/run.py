@@ -395,9 +395,12 @@ run_wall = time.perf_counter() - t
 run_rss = peak_mb()
 nt = result.time.size
 if {write}:
+    from sdsm.post.summary import SummaryPass
     path = os.path.join(tempfile.mkdtemp(), "mem.h5")
     t = time.perf_counter()
-    sdsm.write(result, doc, path)
+    blocks = SummaryPass(doc.case)  # the run summary, fed by the write as `sdsm run` does
+    sdsm.write(result, doc, path, summary=blocks)
+    blocks.summary()
     write_wall = time.perf_counter() - t
     size = os.path.getsize(path) / 2**20
     os.remove(path)
@@ -411,7 +414,8 @@ print(nt, model.n, run_wall, run_rss, write_wall, rss, size)
 def bench_f(quick):
     print("(f) memory and write time: run with 10^6 output samples (hanging rope, 4 trials, "
           "generalized-alpha), in a fresh process per output.store: peak RSS after the run and "
-          "after the HDF5 write, write time against integration time")
+          "after the HDF5 write (with the run summary it feeds, as sdsm run), write time "
+          "against integration time")
     end = 100.0 if quick else 1000.0
     for store in ("fields", "coordinates"):
         script = MEMORY_SCRIPT.format(tests=str(ROOT / "tests"), end=end, write=True,
