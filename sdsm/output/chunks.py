@@ -41,10 +41,14 @@ class Series:
 
     def __init__(self, ds, writer: "ChunkWriter", level: int | None = None):
         self.ds, self.writer, self.level = ds, writer, level
+        # the dataset's properties read once: each read takes h5py's lock, which the thread
+        # holds while it writes
+        self.dtype = np.dtype(ds.dtype)
+        self.contiguous = ds.chunks is None
         # a contiguous (small) series is one chunk: all its rows, written at once
         self.chunk_shape = tuple(ds.chunks) if ds.chunks is not None else tuple(ds.shape)
         self.rows = self.chunk_shape[0]
-        self.digest = RowDigest(ds.dtype, ds.shape)
+        self.digest = RowDigest(self.dtype, ds.shape)
         self.start = 0  # first row of the chunk being filled
         self.held = 0
         self.buffer: np.ndarray | None = None
@@ -52,7 +56,7 @@ class Series:
 
     def add(self, values) -> None:
         """Append the rows ``values`` (the dataset's shape after the first axis)."""
-        values = np.asarray(values, dtype=self.ds.dtype)
+        values = np.asarray(values, dtype=self.dtype)
         n, at = values.shape[0], 0
         while at < n:
             if self.held == 0 and n - at >= self.rows:  # a whole chunk as given
@@ -60,7 +64,7 @@ class Series:
                 at += self.rows
                 continue
             if self.buffer is None:
-                self.buffer = np.empty(self.chunk_shape, dtype=self.ds.dtype)
+                self.buffer = np.empty(self.chunk_shape, dtype=self.dtype)
             take = min(self.rows - self.held, n - at)
             self.buffer[self.held:self.held + take] = values[at:at + take]
             self.held += take
@@ -83,7 +87,7 @@ class Series:
     def store(self, start: int, values: np.ndarray, valid: int) -> None:
         """Digest and write one chunk (in the writer's thread)."""
         self.digest.update(values[:valid])
-        if self.ds.chunks is None:
+        if self.contiguous:
             self.ds[...] = values
             return
         if self.level is None:
