@@ -4,7 +4,6 @@ a failure in the thread reaches the caller; and the run summary fed by the write
 one recovered on its own (sdsm.post.summary)."""
 from __future__ import annotations
 
-import contextlib
 import threading
 
 import h5py
@@ -110,24 +109,38 @@ def test_summary_fed_by_the_write_equals_the_recovered_one(tmp_path, store):
     assert blocks.summary() == alone and len(alone.lines) >= 5
 
 
+HEAP_PROBE = """
+import resource, numpy as np
+from sdsm.post.heap import _libc, retained_heap
+
+def faults():
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    for _ in range(20):
+        block = [np.ones(80_000) for _ in range(6)]  # 6 arrays of 640 kB
+        del block
+    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before
+
+free = faults()
+with retained_heap(2, 1):
+    kept = faults()
+print(bool(_libc()), free, kept)
+"""
+
+
 def test_retained_heap_spares_the_page_faults_of_each_block():
     """Allocating and freeing a block's arrays again and again: with the heap retained the
-    pages are faulted in once, not for every block (sdsm.post.heap)."""
-    import resource
+    pages are faulted in once, not for every block (sdsm.post.heap). In a fresh process: the
+    thresholds stay raised once set."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
 
-    from sdsm.post.heap import _libc, retained_heap
-
-    def faults(context) -> int:
-        before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
-        with context:
-            for _ in range(20):
-                block = [np.ones(80_000) for _ in range(6)]  # 6 arrays of 640 kB
-                del block
-        return resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before
-
-    kept = faults(retained_heap(2, 1))
-    free = faults(contextlib.nullcontext())  # after it: glibc's default thresholds again
-    if _libc():  # glibc: each block faulted its 940 pages in again without it
+    root = str(Path(__file__).resolve().parents[1])
+    out = subprocess.run([sys.executable, "-c", HEAP_PROBE], capture_output=True, text=True,
+                         check=True, env=dict(os.environ, PYTHONPATH=root)).stdout.split()
+    glibc, free, kept = out[0] == "True", int(out[1]), int(out[2])
+    if glibc:  # each block faulted its 940 pages in again without it
         assert free > 10 * 940 and kept < 0.2 * free, (free, kept)
-    else:  # another C library: nothing to change
-        assert kept > 0.5 * free
+    else:  # another C library: nothing changes
+        assert kept > 0.5 * free, (free, kept)

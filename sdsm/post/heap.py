@@ -6,10 +6,13 @@ back to the operating system when it is freed (it maps such blocks separately or
 top of the heap), so the next block's arrays fault every page in again, zero-filled by the
 kernel: measured on the hanging rope of benchmark (f), 880 page faults per block, which made
 the field recovery twice as slow as its arithmetic (``python tests/bench/storage.py`` prints
-the write). :func:`retained_heap` raises glibc's thresholds for the duration of such work, so
-freed blocks are reused from the heap, and gives the memory back (``malloc_trim``) at the end.
-The peak memory is that of the work either way. Without glibc (another C library, another
-system) it does nothing.
+the write). :func:`retained_heap` raises glibc's thresholds, so freed blocks are reused from
+the heap, and gives the free memory back (``malloc_trim``) at the end. The thresholds stay
+raised for the rest of the process: glibc cannot go back to its own adaptive thresholds once
+they are set, and fixed defaults would make the same churn of every later block (the next
+case of a study) worse than before; the values are about those glibc's adaptation reaches by
+itself in a process that frees large arrays. The peak memory is that of the work either way.
+Without glibc (another C library, another system) it does nothing.
 """
 from __future__ import annotations
 
@@ -17,8 +20,6 @@ import contextlib
 
 M_TRIM_THRESHOLD = -1
 M_MMAP_THRESHOLD = -3
-DEFAULT_THRESHOLD = 128 * 1024
-"""glibc's default trim and map thresholds [bytes] (restored afterwards)."""
 KEPT_BYTES = 64 * 1024 * 1024
 """Free memory at the top of the heap that is kept [bytes], and allocations up to a quarter
 of it are taken from the heap instead of being mapped separately."""
@@ -57,8 +58,6 @@ def retained_heap(values: int, block: int):
     try:
         yield
     finally:
-        lib.mallopt(M_MMAP_THRESHOLD, DEFAULT_THRESHOLD)
-        lib.mallopt(M_TRIM_THRESHOLD, DEFAULT_THRESHOLD)
         lib.malloc_trim(0)
 
 
