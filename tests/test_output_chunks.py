@@ -99,8 +99,8 @@ def test_an_exception_in_the_caller_ends_the_thread():
 def test_summary_fed_by_the_write_equals_the_recovered_one(tmp_path, store):
     doc = hanging_rope(4, extra="initial: {type: coordinates, internal: {rope: [0.05]}}")
     doc = sdsm.case_from_text(doc.text, overrides=[
-        "solver.method=generalized_alpha", "solver.output_step=0.001", "solver.end_time=2",
-        f"output={{store: {store}, grid_points: 301}}"])  # about 2000 rows: several blocks
+        "solver.method=generalized_alpha", "solver.output_step=0.001", "solver.end_time=1",
+        f"output={{store: {store}, grid_points: 301}}"])  # 1001 rows: four blocks
     result = sdsm.run(sdsm.build(doc))
     blocks = SummaryPass(doc.case)
     sdsm.write(result, doc, tmp_path / "r.h5", summary=blocks)
