@@ -5,8 +5,9 @@
 ``generalized_alpha`` and its batched variant) to the end of its segment, as ``solve_ivp``
 does internally: it asks for a stop before every step, checks the state after it, takes the
 integrator's values at the output times the step passed and reports progress. :func:`run`
-(segment by segment, from a checkpoint when resumed) and :class:`sdsm.Simulation` (one control
-step at a time) both use it.
+(segment by segment, from a checkpoint when resumed), :class:`sdsm.Simulation` (one control
+step at a time) and :func:`run_group` (a study's cases of one structure, by the stacked
+implementation of the contract, with a case axis) all use it.
 """
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ import scipy.linalg
 
 from sdsm.assembly.model import Model
 from sdsm.case.schema import CoordinatesInitial, QuasiStaticInitial, RestInitial
-from sdsm.case.methods import FIXED_STEP, METHODS
+from sdsm.case.methods import METHODS
 from sdsm.errors import BuildError, CaseError, Interrupted, PhysicsError, SdsmError
 from sdsm.solve import stop as _stop
 from sdsm.solve.checkpoint import Checkpoint
@@ -255,13 +256,18 @@ def _marked(message: str, t: float, state=None) -> PhysicsError:
     return exc
 
 
-def advance(integrator, times, loop: _Loop, method, progress, stop,
+def advance(integrator, times, loop, method, progress, stop,
             max_steps: int | None = None) -> None:
     """Step ``integrator`` (the contract of :mod:`sdsm.solve.integrators`) to the end of its
     segment, filling ``loop.y`` at the output times it passes (from index ``loop.k``).
     ``stop()`` is asked before every step; ``loop.counts["steps"]`` reaching ``max_steps``
-    (the run's, over all segments) is a physics error."""
+    (the run's, over all segments) is a physics error.
+
+    A stacked integrator (contract item 7) comes with a :class:`Group` as ``loop``: the cases
+    it stepped are filled together, and a case that failed inside a step or whose state is not
+    finite is dropped with its error (:meth:`Group.settle`) while the others go on."""
     counts, y, end = loop.counts, loop.y, loop.end
+    group = isinstance(loop, Group)
     taken = counts["steps"]
     try:
         while integrator.status == "running":
@@ -272,100 +278,170 @@ def advance(integrator, times, loop: _Loop, method, progress, stop,
             except (OverflowError, FloatingPointError, ZeroDivisionError, ValueError) as exc:
                 raise _marked(f"numerical failure at t = {integrator.t:.6g} s ({method}): "
                               f"{type(exc).__name__}: {exc}", integrator.t) from None
-            if max_steps is not None and taken + integrator.nsteps >= max_steps \
-                    and integrator.status == "running":
+            if max_steps is not None and integrator.status == "running" and (
+                    np.max(taken + integrator.nsteps) if group
+                    else taken + integrator.nsteps) >= max_steps:
                 raise _marked(f"solver.max_steps: {max_steps} integrator steps "
                               f"taken at t = {integrator.t:.6g} s of {times[-1]:g} s ({method}: "
                               "a stiff model under an explicit method, or a very long run); "
                               "raise solver.max_steps, or choose an implicit method",
                               integrator.t)
-            if integrator.status == "failed":
-                raise _marked(f"integrator {method} failed at t = {integrator.t:.6g} s: "
-                              f"{message}", integrator.t)
-            state = integrator.y
-            if not np.all(np.isfinite(state)):
-                raise _marked(f"state became non-finite at t = {integrator.t:.6g} s "
-                              f"({method})", integrator.t, state)
+            if group:
+                loop.settle(integrator, message, method)
+            else:
+                if integrator.status == "failed":
+                    raise _marked(f"integrator {method} failed at t = {integrator.t:.6g} s: "
+                                  f"{message}", integrator.t)
+                state = integrator.y
+                if not np.all(np.isfinite(state)):
+                    raise _marked(f"state became non-finite at t = {integrator.t:.6g} s "
+                                  f"({method})", integrator.t, state)
             k1 = min(end, int(np.searchsorted(times, integrator.t, side="right")))
-            if integrator.status == "finished" and integrator.t_bound >= times[end - 1]:
+            if integrator.status == "finished" and integrator.t_bound >= times[end - 1] \
+                    and not group:  # a group's steps end on its output times
                 k1 = end
             if k1 > loop.k:
-                y[loop.k:k1] = integrator.values(times[loop.k:k1]).T
+                values = integrator.values(times[loop.k:k1])
+                if group:
+                    loop.fill(integrator.stepped, values, k1)
+                else:
+                    y[loop.k:k1] = values.T
                 loop.k = k1
             if progress is not None:
                 progress(integrator.t)
     finally:
-        counts["steps"] = taken + int(integrator.nsteps)
+        counts["steps"] = taken + _count(integrator.nsteps)
         for name in ("nfev", "njev", "nlu"):
-            counts[name] += int(getattr(integrator, name))
+            counts[name] = counts[name] + _count(getattr(integrator, name))
+
+
+def _count(value):
+    """A counter of the contract as an ``int`` (an array of them for a stacked integrator)."""
+    return np.array(value, dtype=int) if np.ndim(value) else int(value)
+
+
+class Group:
+    """The loop state of a stacked group for :func:`advance`: one :class:`_Loop` per case
+    (``loops``), the output index ``k`` the cases still running share, their counters (arrays
+    over the cases) and every case's error (``errors[i]``, None while it runs or when it
+    finished)."""
+
+    def __init__(self, loops, k: int):
+        self.loops, self.k = list(loops), int(k)
+        self.end = max(loop.end for loop in self.loops)
+        self.y = None  # the rows are the cases' own (fill)
+        self.counts = {name: np.array([loop.counts[name] for loop in self.loops], dtype=int)
+                       for name in ("nfev", "njev", "nlu", "steps")}
+        self.errors: list = [None] * len(self.loops)
+
+    def settle(self, integrator, failed, method) -> None:
+        """After a step: record the cases that failed inside it (``failed``, ``{case:
+        PhysicsError}``) and drop those whose state is not finite, each with the error its own
+        run would raise."""
+        for case, exc in (failed or {}).items():
+            self.errors[case] = exc
+        state = integrator.y
+        bad = ~np.all(np.isfinite(state), axis=1)
+        if np.any(bad):
+            cases = integrator.stepped[bad]
+            for row, case in zip(state[bad], cases):
+                self.errors[int(case)] = _marked(
+                    f"state became non-finite at t = {integrator.t:.6g} s ({method})",
+                    integrator.t, row)
+            integrator.drop(cases)
+
+    def fill(self, cases, values, k1: int) -> None:
+        """Output rows ``k .. k1 - 1`` of ``cases`` from ``values`` (one ``(2 n, m)`` block
+        each)."""
+        for case, block in zip(cases, values):
+            loop = self.loops[case]
+            loop.y[self.k:k1] = block.T
+            loop.k = k1
 
 
 def run_group(models, *, stop: Callable[[], bool] | None = None,
-              progress: Callable[[float], None] | None = None) -> list:
-    """Integrate ``models`` (each with its case's settings: fixed-step ``generalized_alpha``
-    and one :func:`sdsm.solve.stacked.signature`) together, one stacked solve per step
-    (:mod:`sdsm.solve.stacked`); returns per model what :func:`run` gives: its
+              progress: Callable[[float], None] | None = None, resume_from=None) -> list:
+    """Integrate ``models`` (each with its case's settings, of a method with a stacked
+    implementation, :data:`sdsm.solve.integrators.STACKED`, and of one
+    :func:`sdsm.solve.stacked.signature`) together by the stacked integrator (contract item 7)
+    in the loop of every run (:func:`advance`); returns per model what :func:`run` gives: its
     :class:`Result`, or the exception :func:`run` would raise (a :class:`PhysicsError` with
     its ``partial``, :class:`Interrupted` with the partial result and a checkpoint, or the
     error of a model that cannot start). One case's failure never stops the others.
 
-    Every result's statistics are those of its own run (steps, evaluations, message) plus
-    ``stacked``: the group size; ``wall_time`` is the group's integration time shared out
-    equally. ``stop()`` (default :func:`sdsm.solve.stop.requested`) is asked between output
-    intervals; a stop interrupts every case still running at the same output.
+    ``resume_from``: one :class:`Checkpoint` per model (or None), all at the same output; the
+    group continues from them as each case's :func:`run` would. Every result's statistics are
+    those of its own run (steps, evaluations, message) plus ``stacked``: the group size;
+    ``wall_time`` is the group's integration time shared out equally. ``stop()`` (default
+    :func:`sdsm.solve.stop.requested`) is asked between output intervals; a stop interrupts
+    every case still running at the same output.
     """
-    from sdsm.solve import stacked
+    from sdsm.solve import integrators, stacked
 
     if not models:
         return []
+    resume_from = list(resume_from) if resume_from is not None else [None] * len(models)
     settings = [m.meta.solver for m in models]
     times = output_times(settings[0].start_time, settings[0].end_time, settings[0].output_step)
     first = stacked.signature(models[0], settings[0], times)
     for model, s in zip(models, settings):
         own = output_times(s.start_time, s.end_time, s.output_step)
-        if s.method not in FIXED_STEP or stacked.signature(model, s, own) != first:
+        if not integrators.stackable(s.method) or stacked.signature(model, s, own) != first:
             raise ValueError(f"{model.name}: not of the group's structure (method {s.method}); "
-                             "stacking needs fixed-step generalized_alpha models of one "
-                             "signature")
+                             "stacking needs models of one method with a stacked "
+                             "implementation and one signature")
+    given = {(c.next_index, c.time) if c is not None else None for c in resume_from}
+    if len(given) > 1:
+        raise ValueError(f"the checkpoints of a group must be at one output, got {given}")
     outcomes: list = [None] * len(models)
-    loops, s0, ends, failures, members = {}, [], [], {}, []
-    for i, model in enumerate(models):
+    members, loops, failures, y0 = [], [], [], []
+    for i, (model, ckpt) in enumerate(zip(models, resume_from)):
         try:
             end, failure = _reachable(model, times)
-            loop = _Loop(model, settings[i], times, end, None)
-            loop.y[0] = np.concatenate(initial_state(model))
-            kernel, t0 = model.kernel, float(times[0])
-            kernel.fill(t0)
-            a0 = kernel.solve(t0, kernel.residual(t0, loop.y[0]))
+            loop = _Loop(model, settings[i], times, end, ckpt)
+            if ckpt is None:
+                loop.y[0] = np.concatenate(initial_state(model))
         except SdsmError as exc:
             outcomes[i] = exc  # as run() raises it, before any output
             continue
-        loops[i], failures[i] = loop, failure
         members.append(i)
-        s0.append(np.concatenate([loop.y[0], a0]))
-        ends.append(end)
+        loops.append(loop)
+        failures.append(failure)
+        y0.append(loop.y[0] if ckpt is None else np.asarray(ckpt.state, dtype=float))
     if not members:
         return outcomes
-    group = [models[i] for i in members]
+    k = loops[0].k
+    group = Group(loops, k)
+    # each case up to its last valid output (a finished checkpoint: nothing left to step)
+    bounds = [float(times[max(loop.end, k) - 1]) for loop in loops]
     start = _time.perf_counter()
-    got = stacked.integrate(group, times, np.array(s0), max_step=settings[0].max_step,
-                            rho_inf=first.rho_inf, ends=ends,
-                            stop=stop if stop is not None else _stop.requested,
-                            progress=progress)
+    stopped = False
+    if k < times.size and max(bounds) > times[k - 1]:
+        integrator = integrators.create_group(
+            [models[i] for i in members], settings[members[0]], times[k - 1], np.array(y0),
+            bounds, grid=times[k - 1: group.end])
+        try:
+            advance(integrator, times, group, settings[members[0]].method, progress,
+                    stop if stop is not None else _stop.requested,
+                    settings[members[0]].max_steps)
+        except _Stop:
+            stopped = True
+        except PhysicsError as exc:  # of the whole group (solver.max_steps): each running case
+            for case in integrator.stepped:
+                own = _marked(str(exc), exc.time if exc.time is not None else integrator.t)
+                group.errors[int(case)] = own
+        running = {int(c): row for c, row in zip(integrator.stepped, integrator.state)}
+    else:
+        running = {}
     share = (_time.perf_counter() - start) / len(members)
     for a, i in enumerate(members):
-        model, loop = models[i], loops[i]
-        steps = int(got.steps[a])
-        loop.k = int(got.reached[a])
-        loop.y[:loop.k] = got.y[a, :loop.k]
-        error = got.errors[a]
-        if error is None:
-            loop.counts.update(nfev=1 + steps, njev=0, nlu=steps, steps=steps)
-        loop.start, loop.wall0 = _time.perf_counter(), share
+        model, loop, error = models[i], loops[a], group.errors[a]
+        loop.counts.update({name: int(v[a]) for name, v in group.counts.items()})
+        loop.start, loop.wall0 = _time.perf_counter(), loop.wall0 + share
 
         def result(**kwargs):
             out = loop.result(**kwargs)
-            out.stats["wall_time"], out.stats["stacked"] = share, len(members)
+            out.stats["wall_time"], out.stats["stacked"] = loop.wall(), len(members)
             return out
 
         if error is not None:
@@ -373,14 +449,15 @@ def run_group(models, *, stop: Callable[[], bool] | None = None,
             error.partial = result(status=PhysicsError.exit_code, message=str(error),
                                    outcome="failed")
             outcomes[i] = error
-        elif got.halt is not None and loop.k < loop.end:
-            loop.counts.update(nfev=1 + steps, njev=0, nlu=steps, steps=steps)
-            stopped = loop.interrupted(times[loop.k - 1], got.states[a])
-            stopped.partial.stats["wall_time"] = share
-            stopped.partial.stats["stacked"] = len(members)
-            outcomes[i] = stopped
-        elif failures[i] is not None:
-            failure = failures[i]
+        elif stopped and loop.k < loop.end:
+            interrupted = loop.interrupted(times[loop.k - 1], running[a])
+            interrupted.partial.stats["stacked"] = len(members)
+            outcomes[i] = interrupted
+        elif loop.k < loop.end:
+            raise RuntimeError(f"{model.name}: the integration filled {loop.k} of {loop.end} "
+                               "output times")
+        elif failures[a] is not None:
+            failure = failures[a]
             failure.partial = result(status=PhysicsError.exit_code, message=str(failure),
                                      outcome="failed")
             outcomes[i] = failure

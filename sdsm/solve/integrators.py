@@ -35,11 +35,22 @@ The contract:
 6. Counters: ``nsteps`` accepted steps, ``nfev`` right-hand-side or matrix evaluations,
    ``njev`` Jacobian evaluations, ``nlu`` factorizations; ``h_abs`` the next step size to
    store in a checkpoint (None: the method chooses none).
+7. **Stacked implementations** integrate a group of models of one structure together along a
+   leading case axis (:mod:`sdsm.solve.stacked`): constructed as in 1 from the list of models,
+   ``y0`` of one row per case and ``t_bound`` of one bound per case (``t_bound`` the latest);
+   ``stepped`` are the cases the last step advanced, and ``y``, ``state`` and ``values`` carry
+   a leading axis over them; ``step()`` returns ``{case: PhysicsError}`` for the cases that
+   failed inside the step (they leave the group, the others go on); ``drop(cases)`` takes
+   cases out (the loop drops a case whose state is not finite); a case leaves at its own
+   bound; the counters are arrays over the cases; ``status`` is ``"finished"`` once no case
+   runs.
 
 :data:`REGISTRY` maps each method name to its reference implementation and, where one exists,
-a faster variant of the same contract with the rule that chooses it (:func:`select`). A
-variant is tested against its reference implementation to a stated tolerance
-(``tests/test_integrators.py``).
+a faster variant of the same contract with the rule that chooses it (:func:`select`), and
+its stacked implementation for a study's cases (:func:`create_group`, by the rule of
+:data:`STACKED_RULE`). A variant is tested against its reference implementation to a stated
+tolerance (``tests/test_integrators.py``), a stacked implementation against each case's own
+run (``tests/test_stacked.py``).
 """
 from __future__ import annotations
 
@@ -120,17 +131,36 @@ class Entry:
     rule: Callable | None = None
     """``rule(model, load) -> bool``: True where the variant is used."""
     rule_text: str = ""
+    stacked: Callable | None = None
+    """The stacked implementation (contract item 7), None: the method runs case by case."""
+
+
+STACKED = frozenset({"generalized_alpha"})
+"""The methods with a stacked implementation (:attr:`Entry.stacked`)."""
+STACKED_RULE = ("a study's cases of a method with a stacked implementation are integrated "
+                "together when at least two share their structure (sdsm.solve.stacked."
+                "signature: the same coordinates, kernel layout, output times and steps): the "
+                "cases share every step's interpreter cost, which dominates a step of a small "
+                "model")
+"""The rule that chooses the stacked implementation (:func:`sdsm.batch.tasks.run_group`)."""
+
+
+def stackable(method: str) -> bool:
+    """Whether cases of ``method`` may be integrated in stacked groups (:data:`STACKED`)."""
+    return method in STACKED
 
 
 def _registry() -> dict[str, Entry]:
-    from sdsm.solve import adaptive_alpha, batched, generalized_alpha
+    from sdsm.solve import adaptive_alpha, batched, generalized_alpha, stacked
 
     entries = {name: Entry(name, ScipyMethod) for name, m in METHODS.items()
                if m.family in ("explicit", "implicit")}
     entries["GA"] = Entry("GA", adaptive_alpha.AdaptiveAlpha)
     entries["generalized_alpha"] = Entry(
         "generalized_alpha", generalized_alpha.FixedAlpha, batched.BatchedAlpha,
-        lambda model, load=None: batched.preferred(model, load), batched.RULE)
+        lambda model, load=None: batched.preferred(model, load), batched.RULE,
+        stacked.StackedAlpha)
+    assert {name for name, e in entries.items() if e.stacked is not None} == STACKED
     missing = set(METHODS) - set(entries)
     assert not missing, missing  # every method of the case table has an implementation
     return entries
@@ -170,4 +200,14 @@ def create(model, settings, t0: float, y0, t_bound: float, *, grid=None, span=No
                first_step=first_step, load=load)
 
 
-__all__ = ["Entry", "ScipyMethod", "create", "registry", "select"]
+def create_group(models, settings, t0: float, y0, t_bound, *, grid):
+    """The stacked integrator of ``settings.method`` for ``models`` (contract item 7): ``y0``
+    one row per model, ``t_bound`` one bound per model."""
+    cls = registry()[settings.method].stacked
+    if cls is None:
+        raise ValueError(f"method {settings.method} has no stacked implementation")
+    return cls(models, settings, float(t0), y0, t_bound, grid=grid)
+
+
+__all__ = ["Entry", "STACKED", "STACKED_RULE", "ScipyMethod", "create", "create_group",
+           "registry", "select", "stackable"]

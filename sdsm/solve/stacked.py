@@ -24,20 +24,24 @@ vectorized over time), in one stacked product with the case's flattened constant
 equations and steps are those of the case-by-case integrator, so every case's states agree
 with its own run to round-off (``tests/test_stacked.py``).
 
-A case that fails (a singular step matrix, a non-finite state) leaves the group with its
-error (what its own run would raise, with the number of outputs filled) and the others go on;
-a case may also end early (``ends``: the outputs its configuration stays valid for).
+:class:`StackedAlpha` is the stacked implementation of the integrator contract
+(:mod:`sdsm.solve.integrators`, item 7): its state carries the case axis, and the run's loop
+(:func:`sdsm.solve.integrate.advance`, through :func:`sdsm.solve.integrate.run_group`) drives
+it as it drives every other integrator. A case that fails (a singular step matrix inside a
+step, a non-finite state found by the loop) leaves the group with its own error and the others
+go on; a case may also end early (its bound: the outputs its configuration stays valid for).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
 from sdsm.errors import PhysicsError
 from sdsm.solve import batched
-from sdsm.solve.generalized_alpha import newmark_maps, parameters, step_counts
+from sdsm.solve.generalized_alpha import (
+    newmark_maps, output_grid, parameters, start_state, step_counts,
+)
 
 BLOCK_BYTES = 32 * 2**20
 """Memory bound of one block's stacked step matrices and load columns [bytes]."""
@@ -49,7 +53,7 @@ MAX_BLOCK = 256
 class Signature:
     """What models must share to be integrated together: the kernel's layout (coordinates,
     prescribed motions, positions of every scalar factor and of every residual column) and the
-    steps (output times, sub-steps, spectral radius)."""
+    steps (output times, sub-steps, spectral radius, the step limit)."""
 
     n: int
     n_prescribed: int
@@ -57,6 +61,7 @@ class Signature:
     times: tuple
     counts: tuple
     rho_inf: float
+    max_steps: int
 
 
 def signature(model, settings, times: np.ndarray) -> Signature:
@@ -69,22 +74,8 @@ def signature(model, settings, times: np.ndarray) -> Signature:
     times = np.asarray(times, dtype=float)
     return Signature(model.n, kernel.nl, layout, tuple(times.tolist()),
                      tuple(step_counts(times, settings.max_step).tolist()),
-                     float(getattr(settings, "spectral_radius", 0.9)))
-
-
-@dataclass
-class Outcome:
-    """The group's states: ``y[i, k] = [z, z']`` of case ``i`` at output ``k`` for ``k <
-    reached[i]``; ``steps[i]`` the steps it took; ``errors[i]`` its failure (None: it reached
-    its end); ``halt``: the output ``k`` a stop request came before (None: no stop), with
-    ``states[i] = [d, v, a]`` at output ``k - 1`` of the cases still running then."""
-
-    y: np.ndarray
-    reached: np.ndarray
-    steps: np.ndarray
-    errors: list
-    halt: int | None = None
-    states: dict | None = None
+                     float(getattr(settings, "spectral_radius", 0.9)),
+                     int(getattr(settings, "max_steps", 0)))
 
 
 def block_size(cases: int, n: int, q: int) -> int:
@@ -94,129 +85,173 @@ def block_size(cases: int, n: int, q: int) -> int:
     return int(max(1, min(MAX_BLOCK, BLOCK_BYTES // max(per_step, 1))))
 
 
-def integrate(models, times: np.ndarray, s0: np.ndarray, *, max_step: float | None,
-              rho_inf: float = 0.9, ends=None, label: str = "generalized_alpha",
-              stop: Callable[[], bool] | None = None,
-              progress: Callable[[float], None] | None = None) -> Outcome:
-    """Generalized-alpha steps of every model in ``models`` (equal :func:`signature`) from
-    the states ``s0[i] = [d, v, a]`` at ``times[0]``, case ``i`` up to output ``ends[i] - 1``
-    (default: all). ``stop()`` is asked before each output interval; ``progress(t)`` is called
-    after each."""
-    nc = len(models)
-    kernels = [m.kernel for m in models]
-    n = kernels[0].n
-    times = np.asarray(times, dtype=float)
-    am, af, gamma, beta = parameters(rho_inf)
-    counts = step_counts(times, max_step)
-    ends = np.full(nc, times.size, dtype=int) if ends is None else np.asarray(ends, dtype=int)
-    y = np.empty((nc, times.size, 2 * n))
-    y[:, 0] = s0[:, : 2 * n]
-    reached = np.ones(nc, dtype=int)
-    steps = np.zeros(nc, dtype=int)
-    errors: list = [None] * nc
-    k0 = kernels[0]
-    state_cols = np.flatnonzero(k0.cia < 3 * n)
-    load_cols = np.flatnonzero(k0.cia >= 3 * n)
-    ci_state = k0.cia[state_cols]
-    # per case: the residual operator's state columns (its load columns: Kernel.loads)
-    H_state = np.stack([k.Ha[:, state_cols] for k in kernels])    # (nc, n, qs)
-    ri_state = k0.ria[state_cols]
-    alive = np.flatnonzero(ends > 1)  # cases still stepping, in order
-    S = np.array(s0[alive], dtype=float)
-    # the step times of every output interval, as the case-by-case loop forms them
-    total = int(counts[: times.size - 1].sum())
-    size = block_size(nc, n, state_cols.size)
-    # the steps each case takes: those of its outputs before ``ends[i]`` (beyond them its
-    # configuration is invalid, and its coefficients are not evaluated)
-    last = np.concatenate([[0], np.cumsum(counts)])[np.clip(ends, 1, times.size) - 1]
-    maps = {}
-    k, j_in, done = 1, 0, 0  # the next output, the sub-step within its interval, steps done
-    block = None
-    while k < times.size and alive.size:
-        if j_in == 0:
-            if stop is not None and stop():
-                return Outcome(y, reached, steps, errors, k,
-                               {int(i): S[a].copy() for a, i in enumerate(alive)})
-        if block is None or done >= block[0] + block[1]:
-            block = _block(models, kernels, times, counts, done, min(total, done + size),
-                           af, alive, (am, af, gamma, beta), ri_state, n, last)
-        first, length, ts, hs, A, g, Cs, rows = block
-        b = done - first
-        m = int(counts[k - 1])
-        h = (times[k] - times[k - 1]) / m
-        if h not in maps:
-            maps[h] = newmark_maps(n, h, am, af, gamma, beta)[:2]
-        bar, update = maps[h]
-        here = rows[alive]  # the rows of the block's arrays of the cases alive now
-        with np.errstate(all="ignore"):  # a non-finite case is found and masked below
-            Sb = S @ bar.T
-            w = Cs[here, b] * Sb[:, ci_state]
-            r = np.matmul(H_state[alive], w[:, :, None])[:, :, 0] + g[here, b]
-        try:
+class StackedAlpha:
+    """Method ``generalized_alpha`` for a group of models of one :func:`signature`, integrated
+    together along a leading case axis (module docstring), under the integrator contract
+    (:mod:`sdsm.solve.integrators`, items 1-7): one :meth:`step` is one output interval of
+    every case still running (its sub-steps ``solver.max_step`` apart at most), each sub-step
+    one stacked solve.
+
+    ``t_bound`` is one bound per case (an output time: a case whose configuration stays valid
+    only up to some output ends there, and its coefficients are never evaluated beyond it).
+    ``stepped`` are the cases the last step advanced (the rows of ``y``, ``state`` and
+    :meth:`values`); a case leaves at the next :meth:`step` once it reached its bound, when it
+    fails inside a step (a singular step matrix: :meth:`step` returns its
+    :class:`~sdsm.errors.PhysicsError`), or when the loop drops it (:meth:`drop`: a state that
+    is not finite). Counters are arrays over the cases: each case's own run would count the
+    same (``nfev`` one matrix evaluation a step and one for the initial acceleration, ``nlu``
+    = ``nsteps``).
+    """
+
+    def __init__(self, models, settings, t0: float, y0, t_bound, *, grid=None, span=None,
+                 first_step=None, load=None):
+        if load is not None:
+            raise ValueError("a stacked group integrates without a held load")
+        self.models = list(models)
+        self.kernels = [m.kernel for m in self.models]
+        self.cases = nc = len(self.models)
+        self.n = n = self.kernels[0].n
+        self.constants = parameters(getattr(settings, "spectral_radius", 0.9))
+        self.bounds = np.broadcast_to(np.asarray(t_bound, dtype=float), (nc,)).copy()
+        self.t_bound = float(self.bounds.max())
+        self.grid = output_grid(grid, t0, self.t_bound)
+        self.counts = step_counts(self.grid, settings.max_step)
+        done = np.concatenate([[0], np.cumsum(self.counts)])  # steps done at each output
+        # the steps each case takes: those up to its bound
+        self.last = done[np.searchsorted(self.grid, self.bounds, side="left")]
+        self.nfev = np.zeros(nc, dtype=int)
+        self.nsteps = np.zeros(nc, dtype=int)
+        self.nlu = np.zeros(nc, dtype=int)
+        self.njev = np.zeros(nc, dtype=int)
+        self.h_abs = None
+        self.stepped = np.flatnonzero(self.bounds > t0)
+        y0 = np.asarray(y0, dtype=float)
+        self.S = np.empty((self.stepped.size, 3 * n))
+        for row, i in enumerate(self.stepped):
+            self.S[row], self.nfev[i] = start_state(self.kernels[i], float(t0), y0[i], None)
+        k0 = self.kernels[0]
+        state_cols = np.flatnonzero(k0.cia < 3 * n)
+        self.ci_state, self.ri_state = k0.cia[state_cols], k0.ria[state_cols]
+        # per case: the residual operator's state columns (its load columns: Kernel.loads)
+        self.H_state = np.stack([k.Ha[:, state_cols] for k in self.kernels])
+        self.size = block_size(nc, n, state_cols.size)
+        self.total = int(done[-1])
+        self.j, self.done, self.block, self.maps = 0, 0, None, {}
+        self.status = "running" if self.stepped.size and self.grid.size > 1 else "finished"
+
+    @property
+    def t(self) -> float:
+        return float(self.grid[self.j])
+
+    @property
+    def t_old(self) -> float:
+        return float(self.grid[max(0, self.j - 1)])
+
+    @property
+    def y(self) -> np.ndarray:
+        """``[z, z']`` of the cases :attr:`stepped`, shape ``(len(stepped), 2 n)``."""
+        return self.S[:, : 2 * self.n].copy()
+
+    @property
+    def state(self) -> np.ndarray:
+        """``[d, v, a]`` of the cases :attr:`stepped`, shape ``(len(stepped), 3 n)``."""
+        return self.S.copy()
+
+    def drop(self, cases) -> None:
+        """Take ``cases`` (indices into the group) out: they are not stepped again."""
+        keep = ~np.isin(self.stepped, np.asarray(cases, dtype=int))
+        self.stepped, self.S = self.stepped[keep], self.S[keep]
+        if not self.stepped.size:
+            self.status = "finished"
+
+    def values(self, times) -> np.ndarray:
+        """``[z; z']`` of the cases :attr:`stepped` at the end of the last step (the only output
+        time inside it), shape ``(len(stepped), 2 n, len(times))``."""
+        times = np.atleast_1d(np.asarray(times, dtype=float))
+        if times.size and not np.all(times == self.grid[self.j]):
+            raise ValueError(f"generalized_alpha gives values at its step ends only "
+                             f"(t = {self.t!r}), asked for {times}")
+        return np.repeat(self.S[:, : 2 * self.n, None], times.size, axis=2)
+
+    def step(self) -> dict | None:
+        """The sub-steps of the next output interval of every case still running; returns
+        ``{case: PhysicsError}`` of the cases that failed inside it (None: none)."""
+        j, n = self.j, self.n
+        self.drop(self.stepped[self.bounds[self.stepped] <= self.grid[j]])  # at their bounds
+        if not self.stepped.size:
+            return None
+        am, af, gamma, beta = self.constants
+        m = int(self.counts[j])
+        h = (self.grid[j + 1] - self.grid[j]) / m
+        if h not in self.maps:
+            self.maps[h] = newmark_maps(n, h, am, af, gamma, beta)[:2]
+        bar, update = self.maps[h]
+        failed = {}
+        S, cases = self.S, self.stepped
+        for _ in range(m):
+            if self.block is None or self.done >= self.block[0] + self.block[1]:
+                self.block = self._block(cases, min(self.total, self.done + self.size))
+            first, _, ts, A, g, Cs, rows = self.block
+            b, here = self.done - first, rows[cases]
+            with np.errstate(all="ignore"):  # a non-finite case is found and dropped by the loop
+                Sb = S @ bar.T
+                w = Cs[here, b] * Sb[:, self.ci_state]
+                r = np.matmul(self.H_state[cases], w[:, :, None])[:, :, 0] + g[here, b]
+            try:
+                with np.errstate(all="ignore"):
+                    a_new = np.linalg.solve(A[here, b], r[:, :, None])[:, :, 0]
+            except np.linalg.LinAlgError:
+                a_new, bad = _solve_each(A[here, b], r)
+                at = float(ts[b])
+                for a in bad:
+                    failed[int(cases[a])] = PhysicsError(
+                        f"generalized_alpha: singular iteration matrix at t = {at:.6g} s "
+                        "(Singular matrix)", time=at)
+                self.nfev[cases[bad]] += 1
+                self.nlu[cases[bad]] += 1
+                keep = np.setdiff1d(np.arange(cases.size), bad)
+                cases, S, a_new = cases[keep], S[keep], a_new[keep]
             with np.errstate(all="ignore"):
-                a_new = np.linalg.solve(A[here, b], r[:, :, None])[:, :, 0]
-        except np.linalg.LinAlgError:
-            a_new, bad = _solve_each(A[here, b], r)
-            for a in bad:
-                i = int(alive[a])
-                errors[i] = _failure(f"{label}: singular iteration matrix at t = "
-                                     f"{ts[b]:.6g} s (Singular matrix)", float(ts[b]), k)
-            keep = np.setdiff1d(np.arange(alive.size), bad)
-            alive, S, a_new = alive[keep], S[keep], a_new[keep]
-        with np.errstate(all="ignore"):
-            S = np.concatenate((S, a_new), axis=1) @ update.T
-        steps[alive] += 1
-        done += 1
-        j_in += 1
-        if j_in < m:
-            continue
-        j_in = 0
-        finite = np.all(np.isfinite(S[:, : 2 * n]), axis=1)
-        for a in np.flatnonzero(~finite):
-            i = int(alive[a])
-            errors[i] = _failure(f"state became non-finite at t = {times[k]:.6g} s ({label})",
-                                 float(times[k]), k, S[a, : 2 * n].copy())
-        y[alive[finite], k] = S[finite, : 2 * n]
-        reached[alive[finite]] = k + 1
-        keep = finite & (ends[alive] > k + 1)
-        alive, S = alive[keep], S[keep]
-        if progress is not None:
-            progress(float(times[k]))
-        k += 1
-    return Outcome(y, reached, steps, errors)
+                S = np.concatenate((S, a_new), axis=1) @ update.T
+            self.nsteps[cases] += 1
+            self.nfev[cases] += 1
+            self.nlu[cases] += 1
+            self.done += 1
+        self.S, self.stepped, self.j = S, cases, j + 1
+        if self.j == self.grid.size - 1 or not np.any(self.bounds[cases] > self.t):
+            self.status = "finished"
+        return failed or None
 
-
-def _block(models, kernels, times, counts, done, stop, af, alive, constants, ri_state, n,
-           last):
-    """The step matrices of steps ``done .. stop - 1`` of the cases ``alive``: ``(first,
-    length, ts, hs, A, g, Cs, rows)``, ``A[r, b]`` the step matrix of step ``first + b`` of the
-    case in row ``r`` (``rows[i]``: the row of case ``i``), ``g`` its load columns of the
-    residual, ``Cs`` the coefficients of the residual's state columns. A case's rows past its
-    last step (``last[i]``) are an identity step it never takes."""
-    am, _, gamma, beta = constants
-    ts, hs = _step_times(times, counts, done, stop, af)
-    nb, na = ts.size, alive.size
-    rows = np.full(len(models), -1, dtype=int)
-    rows[alive] = np.arange(na)
-    A = np.empty((na, nb, n, n))
-    g = np.empty((na, nb, n))
-    Cs = np.empty((na, nb, ri_state.size))
-    nl = kernels[0].nl
-    for r, i in enumerate(alive):
-        kernel = kernels[i]
-        use = max(0, min(nb, int(last[i]) - done))
-        if use < nb:
-            A[r, use:], g[r, use:], Cs[r, use:] = np.eye(n), 0.0, 0.0
-            if use == 0:
-                continue
-        C, L = batched.coefficient_table(kernel, ts[:use])
-        # the step weights, per step (the sub-steps of unequal output intervals differ)
-        hu = hs[:use]
-        A[r, :use] = kernel.step_matrices(C, np.full(use, 1.0 - am), (1.0 - af) * hu * gamma,
-                                          (1.0 - af) * hu * hu * beta)
-        g[r, :use] = kernel.loads(C, L)
-        Cs[r, :use] = C[:, ri_state]
-    return done, nb, ts, hs, A, g, Cs, rows
+    def _block(self, cases, stop):
+        """The step matrices of steps ``done .. stop - 1`` of ``cases``: ``(first, length, ts,
+        A, g, Cs, rows)``, ``A[r, b]`` the step matrix of step ``first + b`` of the case in row
+        ``r`` (``rows[i]``: the row of case ``i``), ``g`` its load columns of the residual,
+        ``Cs`` the coefficients of the residual's state columns. A case's rows past its last
+        step (:attr:`last`) are an identity step it never takes."""
+        am, af, gamma, beta = self.constants
+        done, n = self.done, self.n
+        ts, hs = _step_times(self.grid, self.counts, done, stop, af)
+        nb, na = ts.size, cases.size
+        rows = np.full(self.cases, -1, dtype=int)
+        rows[cases] = np.arange(na)
+        A = np.empty((na, nb, n, n))
+        g = np.empty((na, nb, n))
+        Cs = np.empty((na, nb, self.ri_state.size))
+        for r, i in enumerate(cases):
+            kernel = self.kernels[i]
+            use = max(0, min(nb, int(self.last[i]) - done))
+            if use < nb:
+                A[r, use:], g[r, use:], Cs[r, use:] = np.eye(n), 0.0, 0.0
+                if use == 0:
+                    continue
+            C, L = batched.coefficient_table(kernel, ts[:use])
+            # the step weights, per step (the sub-steps of unequal output intervals differ)
+            hu = hs[:use]
+            A[r, :use] = kernel.step_matrices(C, np.full(use, 1.0 - am), (1.0 - af) * hu * gamma,
+                                              (1.0 - af) * hu * hu * beta)
+            g[r, :use] = kernel.loads(C, L)
+            Cs[r, :use] = C[:, self.ri_state]
+        return done, nb, ts, A, g, Cs, rows
 
 
 def _step_times(times, counts, done, stop, af):
@@ -242,14 +277,4 @@ def _solve_each(A, r):
     return out, np.array(bad, dtype=int)
 
 
-def _failure(message: str, t: float, reached: int, state=None) -> PhysicsError:
-    """A case's error at output ``reached`` (``state``: its non-finite ``[z, z']``)."""
-    exc = PhysicsError(message, time=t)
-    exc.reached = reached
-    if state is not None:
-        exc.quantity, exc.state = "state", state
-    return exc
-
-
-__all__ = ["BLOCK_BYTES", "MAX_BLOCK", "Outcome", "Signature", "block_size", "integrate",
-           "signature"]
+__all__ = ["BLOCK_BYTES", "MAX_BLOCK", "Signature", "StackedAlpha", "block_size", "signature"]
