@@ -1,7 +1,10 @@
-"""Stacked generalized-alpha (sdsm.solve.stacked): a group of cases of one structure integrated
-together gives every case's own run to round-off, a failing case leaves the group with its own
-message and partial result, and `sdsm sweep` stacks the generalized_alpha cases of a study and
-writes every case's complete file."""
+"""Stacked generalized-alpha (sdsm.solve.stacked, the stacked implementation of the integrator
+contract driven by the run's loop): a group of cases of one structure integrated together gives
+every case's own run to round-off, a failing case (length reaching zero, non-finite state,
+singular step matrix) leaves the group with its own message and partial result while the others
+finish, a stopped group continues from its checkpoints as a group, and `sdsm sweep` (in process,
+on the pool, on Dask) and `sdsm batch run --chunk` stack the generalized_alpha cases of a study
+and write every case's complete file."""
 from pathlib import Path
 
 import h5py
@@ -108,31 +111,63 @@ def test_length_reaching_zero_in_a_group():
         assert _rel(group[i].z, alone_i.z) < 1e-10
 
 
+def _stopped_at(models, k):
+    """The group's checkpoints of ``models`` stopped before output ``k``."""
+    asked = []
+
+    def stop():
+        asked.append(1)
+        return len(asked) >= k
+
+    return [got.checkpoint for got in run_group(models, stop=stop)]
+
+
 def test_non_finite_case_is_masked():
-    """A case whose state is not finite leaves the group at the first output with the message
-    of a single run; the others are untouched (to round-off: the stacked products block
-    differently once the group is smaller)."""
+    """A case whose state turns non-finite (here: resumed from a checkpoint whose state holds
+    an inf) leaves the group at the next output with the message of a single run, its partial
+    result up to the last finite output; the others finish and equal their uninterrupted
+    runs to 1e-12 relative."""
+    import dataclasses
+
     models = _models("hanging_short.yaml", HANGING[:3])
-    times = output_times(0.0, 1.0, 0.02)
-    s0 = []
-    for model in models:
-        z0, zd0 = initial_state(model)
-        k = model.kernel
-        k.fill(0.0)
-        s0.append(np.concatenate([z0, zd0, k.solve(0.0, k.residual(0.0, np.r_[z0, zd0]))]))
-    s0 = np.array(s0)
-    clean = stacked.integrate(models, times, s0, max_step=None)
-    s0[1, 0] = np.inf
-    got = stacked.integrate(models, times, s0, max_step=None)
-    error = got.errors[1]
+    ckpts = _stopped_at(models, 6)
+    assert {c.next_index for c in ckpts} == {6}
+    state = ckpts[1].state.copy()
+    state[0] = np.inf
+    ckpts[1] = dataclasses.replace(ckpts[1], state=state)
+    group = run_group(models, resume_from=ckpts)
+    error = group[1]
     assert isinstance(error, PhysicsError)
-    assert str(error).startswith("state became non-finite at t = 0.02 s (generalized_alpha)")
-    assert error.reached == 1 and got.reached[1] == 1
-    assert got.errors[0] is None and got.errors[2] is None
+    assert str(error).startswith("state became non-finite at t = 0.12 s (generalized_alpha)")
+    assert error.partial.stats["outcome"] == "failed"
+    assert error.partial.time.size == 6 and np.all(np.isfinite(error.partial.z))
     for i in (0, 2):
-        assert _rel(got.y[i], clean.y[i]) < 1e-11
-        assert np.all(np.isfinite(got.y[i]))
-    assert list(got.reached) == [times.size, 1, times.size]
+        alone = api.run(models[i])
+        assert _rel(group[i].z, alone.z) < 1e-12
+        assert group[i].stats["steps"] == alone.stats["steps"]
+
+
+def test_singular_step_matrix_in_a_group(monkeypatch):
+    """A case whose step matrix is singular fails with its own message and time; the others
+    are those of a group without it, to 1e-12 relative."""
+    models = _models("hanging_short.yaml", HANGING[:3])
+    clean = run_group([models[0], models[2]])
+    kernel = models[1].kernel
+    real = kernel.step_matrices
+
+    def singular(C, wm, wg, wk):  # every step matrix of case 1 from its 0.5 s on: zero
+        A = real(C, wm, wg, wk)
+        A[C.shape[0] // 2:] = 0.0
+        return A
+
+    monkeypatch.setattr(kernel, "step_matrices", singular)
+    group = run_group(models)
+    error = group[1]
+    assert isinstance(error, PhysicsError)
+    assert "generalized_alpha: singular iteration matrix at t = " in str(error)
+    assert 0.0 < error.time < 1.0 and error.partial.time[-1] <= error.time
+    for got, ref in zip((group[0], group[2]), clean):
+        assert _rel(got.z, ref.z) < 1e-12 and got.stats["outcome"] == "completed"
 
 
 def test_stop_interrupts_every_case_with_a_checkpoint():
@@ -251,3 +286,60 @@ def test_pool_workers_take_groups(tmp_path):
     for i in range(4):
         with h5py.File(tmp_path / "out" / "cases" / f"{i}.h5", "r") as f:
             assert int(f.attrs["solver_stacked"]) == 2 and bool(f.attrs["complete"])
+
+
+def test_interrupted_group_continues_as_a_group(tmp_path, monkeypatch):
+    """A sweep whose stacked group is stopped (here: the stop request seen at the 11th output
+    interval) leaves every case a checkpoint and a partial result; the next sweep continues
+    them together from their checkpoints (one group of 4 again) and every file equals the
+    case's own uninterrupted run to 1e-12 relative."""
+    from sdsm.batch.sweep import SweepInterrupted, sweep
+    from sdsm.runner import run_case
+    from sdsm.solve import stop as _stop
+
+    doc = _study(tmp_path)
+    asked = []
+
+    def requested():
+        asked.append(1)
+        return len(asked) > 10
+
+    monkeypatch.setattr(_stop, "requested", requested)
+    with pytest.raises(SweepInterrupted, match="4 cases interrupted"):
+        sweep(doc, tmp_path / "out")
+    cases = tmp_path / "out" / "cases"
+    for i in range(4):
+        assert (cases / f"{i}.h5.ckpt").exists()
+        with h5py.File(cases / f"{i}.h5", "r") as f:
+            assert not bool(f.attrs["complete"]) and f.attrs["outcome"] == "interrupted"
+    monkeypatch.setattr(_stop, "requested", lambda: False)
+    report = sweep(doc, tmp_path / "out")
+    assert report.line() == "4 cases: 4 ran, 0 skipped, 0 failed"
+    from sdsm.batch.manifest import load_manifest
+
+    for spec in load_manifest(tmp_path / "out").specs():
+        assert not Path(spec.output + ".ckpt").exists()
+        with h5py.File(spec.output, "r") as f:
+            assert bool(f.attrs["complete"]) and int(f.attrs["solver_stacked"]) == 4
+            car = f["bodies/car/lateral/displacement"][()]
+        case = api.case_from_text(spec.base_text, name=spec.base_name,
+                                  base_dir=Path(spec.base_dir), overrides=spec.overrides)
+        written, _ = run_case(case, tmp_path / f"alone{spec.index}.h5")
+        with h5py.File(written, "r") as f:
+            assert _rel(car, f["bodies/car/lateral/displacement"][()]) < 1e-12
+
+
+def test_dask_executor_stacks_groups(tmp_path):
+    """`sdsm sweep --executor dask` hands the generalized_alpha cases to its workers as
+    stacked groups (one worker here: one group of 4)."""
+    distributed = pytest.importorskip("distributed")
+    from sdsm.batch.sweep import sweep
+
+    with distributed.LocalCluster(n_workers=1, processes=False, threads_per_worker=1,
+                                  dashboard_address=None) as cluster:
+        report = sweep(_study(tmp_path), tmp_path / "out", executor="dask",
+                       scheduler=cluster.scheduler_address)
+    assert report.line() == "4 cases: 4 ran, 0 skipped, 0 failed"
+    for i in range(4):
+        with h5py.File(tmp_path / "out" / "cases" / f"{i}.h5", "r") as f:
+            assert int(f.attrs["solver_stacked"]) == 4 and bool(f.attrs["complete"])

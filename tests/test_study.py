@@ -231,3 +231,21 @@ def test_study_schema_describes_every_property_and_accepts_the_examples():
         data, _ = parse_yaml((ROOT / "cases" / "studies" / name).read_text(encoding="utf-8"), name)
         validator.validate(data)
     assert not validator.is_valid({"base": "x.yaml", "combine": "cross"})
+
+
+def test_case_text_is_the_python_emitters_text():
+    """The text a study writes for each case (libyaml's emitter, sdsm.batch.study.case_text)
+    is byte for byte the text of sdsm.case.yamlio.dump_yaml, on every shipped case under an
+    override and on the cases of the shipped studies (else a study's case hashes would not be
+    those of the same case text run alone)."""
+    from sdsm.batch.study import case_text
+    from sdsm.case.loader import load_case
+    from sdsm.case.yamlio import dump_yaml
+
+    docs = [load_case(p, overrides=("solver.end_time=0.5",))
+            for p in sorted((ROOT / "cases").glob("*.yaml"))]
+    for study in sorted((ROOT / "cases" / "studies").glob("*.yaml")):
+        docs += [c.doc for c in plan_study(load_study(study), check=False).cases[:3]]
+    assert len(docs) >= 15
+    for doc in docs:
+        assert case_text(doc.data) == dump_yaml(doc.data), doc.overrides

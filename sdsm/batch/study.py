@@ -36,7 +36,7 @@ from pydantic_core import PydanticCustomError
 
 from sdsm.case.loader import MAX_CASE_BYTES, CaseDocument, case_variants
 from sdsm.case.messages import error_of, validation_messages
-from sdsm.case.yamlio import format_key_path, item_id, parse_yaml
+from sdsm.case.yamlio import dump_yaml, format_key_path, item_id, parse_yaml
 from sdsm.errors import CaseError, SdsmError
 from sdsm.laws.files import read_regular
 
@@ -624,6 +624,42 @@ def key_units(case: BaseModel, path: str) -> str:
     return "1" if found.group(1) == "-" else found.group(1)
 
 
+def one_blas_thread():
+    """``threadpool_limits(1, 'blas')``, or nothing without ``threadpoolctl``: a study's
+    parallelism is its worker processes, one per core, and a case's matrices are far too small
+    to gain from threads, whose wake-ups on a busy machine cost more than the products they
+    split (building a case's kernel: 4 ms with one thread, 20-30 ms with two on the 2-core
+    test machine under load)."""
+    import contextlib
+
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # an installation without it runs with the BLAS default
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1, user_api="blas")
+
+
+def case_text(data: Any) -> str:
+    """The YAML text of a case document's ``data``: the text of
+    :func:`sdsm.case.yamlio.dump_yaml` (the same options), emitted by libyaml where it is
+    installed (the same text, ``tests/test_study.py``; a study writes one text per case, and
+    the Python emitter takes about 25 ms for a shipped case, libyaml under 1 ms)."""
+    import yaml
+
+    if not getattr(yaml, "__with_libyaml__", False):
+        return dump_yaml(data)
+    return yaml.dump(data, Dumper=yaml.CSafeDumper, sort_keys=False, allow_unicode=True,
+                     default_flow_style=False, width=100)
+
+
+def with_text(doc: CaseDocument) -> CaseDocument:
+    """``doc`` with its text (a cached property of the document, computed on first use) from
+    :func:`case_text`: a variant's text is the dump of its data after the overrides."""
+    if doc.overrides and "text" not in doc.__dict__:
+        doc.__dict__["text"] = case_text(doc.data)
+    return doc
+
+
 def plan_study(doc: StudyDocument, *, check: bool = True) -> StudyPlan:
     """Expand the study and validate every case (load, build and configuration check).
 
@@ -638,52 +674,61 @@ def plan_study(doc: StudyDocument, *, check: bool = True) -> StudyPlan:
         body, or invalid cases (input errors): one message per case, ``case <index>
         (<overrides>): <message>``; nothing is run.
     """
-    from sdsm.api import build
-    from sdsm.case.budget import check_budget
-    from sdsm.errors import PhysicsError
-    from sdsm.solve.integrate import check_configuration, check_steps, output_times
-
     check_paths(doc)
     problems: list[str] = []
     cases: list[PlannedCase] = []
     rows = list(_rows(doc.study))
     first_model = first_case = None
     variant = case_variants(doc.base_text, name=str(doc.base_path), base_dir=doc.base_path.parent)
-    for index, (paths, row) in enumerate(rows):
-        overrides = tuple(override_text(p, v) for p, v in zip(paths, row))
-        shown = _shown(overrides)
-        problem = None
-        try:
-            case = variant(overrides)
-            check_budget(case.case)
-            if check:
-                model = build(case)
-                s = model.meta.solver
-                try:
-                    check_configuration(model, output_times(s.start_time, s.end_time,
-                                                            s.output_step))
-                except PhysicsError as exc:
-                    problem = " ".join(str(exc).split())
-                check_steps(model, s)
-                if first_model is None:
-                    first_model, first_case = model, case.case
-            modal, at = doc.study.modal_time
-            s = case.case.solver
-            if modal and at is not None and not s.start_time <= at <= s.end_time:
-                raise CaseError(f"first_frequency time {at:g} s is outside the run "
-                                f"[{s.start_time:g}, {s.end_time:g}] s")
-        except SdsmError as exc:
-            messages = getattr(exc, "errors", None) or [str(exc)]
-            for message in messages:
-                problems.append(f"case {index} ({shown}): {' '.join(str(message).split())}")
-            continue
-        cases.append(PlannedCase(index=index, overrides=overrides, values=tuple(row), doc=case,
-                                 problem=problem))
+    with one_blas_thread():
+        for index, (paths, row) in enumerate(rows):
+            planned = _planned(doc, variant, index, paths, row, check)
+            if isinstance(planned, list):
+                problems.extend(planned)
+                continue
+            cases.append(planned[0])
+            if planned[1] is not None and first_model is None:
+                first_model, first_case = planned[1], planned[0].doc.case
     if problems:
         raise _error(problems)
     if first_model is not None:
         _check_metric_targets(doc, first_model, first_case)
     return StudyPlan(study=doc, cases=tuple(cases))
+
+
+def _planned(doc: StudyDocument, variant, index: int, paths, row, check: bool):
+    """``(PlannedCase, model or None)`` of case ``index`` (:func:`plan_study`), or the list of
+    its problems."""
+    from sdsm.api import build
+    from sdsm.case.budget import check_budget
+    from sdsm.errors import PhysicsError
+    from sdsm.solve.integrate import check_configuration, check_steps, output_times
+
+    overrides = tuple(override_text(p, v) for p, v in zip(paths, row))
+    problem = model = None
+    try:
+        case = with_text(variant(overrides))
+        check_budget(case.case)
+        if check:
+            model = build(case)
+            s = model.meta.solver
+            try:
+                check_configuration(model, output_times(s.start_time, s.end_time,
+                                                        s.output_step))
+            except PhysicsError as exc:
+                problem = " ".join(str(exc).split())
+            check_steps(model, s)
+        modal, at = doc.study.modal_time
+        s = case.case.solver
+        if modal and at is not None and not s.start_time <= at <= s.end_time:
+            raise CaseError(f"first_frequency time {at:g} s is outside the run "
+                            f"[{s.start_time:g}, {s.end_time:g}] s")
+    except SdsmError as exc:
+        shown = _shown(overrides)
+        return [f"case {index} ({shown}): {' '.join(str(message).split())}"
+                for message in getattr(exc, "errors", None) or [str(exc)]]
+    return PlannedCase(index=index, overrides=overrides, values=tuple(row), doc=case,
+                       problem=problem), model
 
 
 def _check_metric_targets(doc: StudyDocument, model, case=None) -> None:

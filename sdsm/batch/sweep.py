@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Optional
 
 from sdsm.batch.manifest import Manifest, check_same_study, write_manifest
-from sdsm.batch.study import StudyDocument, plan_study
+from sdsm.batch.study import StudyDocument, one_blas_thread, plan_study
 from sdsm.batch.summary import batch_status, summary_rows, write_summary
 from sdsm.batch.tasks import (DONE, EXIT_INTERNAL, FAILED, INTERRUPTED, RUNNING, SKIPPED,
                               TaskOutcome, TaskSpec, run_group, run_task, stackable, task_state)
@@ -192,21 +192,10 @@ def run_unit(unit: list[TaskSpec], log_progress: bool = False) -> list[TaskOutco
     A unit runs with one BLAS thread (``threadpoolctl``): a study's parallelism is its worker
     processes, one per core, and a case's matrices are far too small to gain from threads,
     whose wake-ups on a busy machine cost more than the products they split."""
-    with _one_blas_thread():
+    with one_blas_thread():
         if len(unit) == 1:
             return [run_task(unit[0], log_progress)]
         return run_group(unit, log_progress)
-
-
-def _one_blas_thread():
-    """``threadpool_limits(1, 'blas')``, or nothing without ``threadpoolctl``."""
-    import contextlib
-
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # an installation without it runs with the BLAS default
-        return contextlib.nullcontext()
-    return threadpool_limits(limits=1, user_api="blas")
 
 
 def run_specs(specs: list[TaskSpec], *, workers: int = 1, executor: str = "process",

@@ -285,17 +285,28 @@ def _locked_run(spec: TaskSpec, start: float, log_progress: bool, owned: bool,
     return TaskOutcome(spec.index, FAILED, message, code, time.perf_counter() - start)
 
 
-def _case(spec: TaskSpec):
-    """The case document of ``spec`` (its text must be the planned one)."""
-    import sdsm.api as api
+def _case(spec: TaskSpec, variants=None):
+    """The case document of ``spec`` (its text must be the planned one); ``variants``: a
+    :func:`sdsm.case.loader.case_variants` of its base text, shared by a group's cases."""
+    from sdsm.batch.study import with_text
 
-    doc = api.case_from_text(spec.base_text, name=spec.base_name, base_dir=Path(spec.base_dir),
-                             overrides=spec.overrides)
+    if variants is None:
+        variants = _variants(spec)
+    doc = with_text(variants(spec.overrides))
+    if doc.sha256 != spec.case_sha256 and doc.overrides:
+        doc = variants(spec.overrides)  # a plan of the Python emitter's text (no libyaml)
     if doc.sha256 != spec.case_sha256:
         raise ManifestError(f"task {spec.index}: the case text differs from the planned one "
                             f"(sha256 {doc.sha256[:12]}, planned {spec.case_sha256[:12]}); "
                             "re-plan the study")
     return doc
+
+
+def _variants(spec: TaskSpec):
+    """The base text of ``spec`` parsed once for all its variants."""
+    from sdsm.case.loader import case_variants
+
+    return case_variants(spec.base_text, name=spec.base_name, base_dir=Path(spec.base_dir))
 
 
 def _run(spec: TaskSpec, start: float, log_progress: bool = False, *, doc=None, model=None,
@@ -323,36 +334,37 @@ def _run(spec: TaskSpec, start: float, log_progress: bool = False, *, doc=None, 
                        float(result.stats.get("wall_time", 0.0)))
 
 
-def stackable(method: str) -> bool:
-    """Whether cases of ``method`` may be integrated in stacked groups (:func:`run_group`)."""
-    return method == "generalized_alpha"
-
-
 def run_group(specs: list[TaskSpec], log_progress: bool = False) -> list[TaskOutcome]:
     """Run the cases of ``specs`` as one unit of work; returns their outcomes (never raises
     for case errors).
 
-    Stacking rule: the cases whose method is fixed-step ``generalized_alpha`` are built, and
-    those of one structural signature (:func:`sdsm.solve.stacked.signature`: the same
-    coordinates, kernel layout, output times and steps) are integrated together when there are
-    at least two of them (:func:`sdsm.solve.integrate.run_group`, one stacked solve per step);
-    every other case (another method, a signature of its own, a case with a checkpoint to
-    continue from, one that fails to build) runs case by case (:func:`run_task`). Either way
-    each case holds its own lock while the group runs and gets its own files, written by
-    :func:`sdsm.runner.run_case` exactly as a single run writes them; its result's statistics
-    record ``stacked`` (the group size). A case failing in the group leaves the group with its
-    error and partial result, the others go on. ``SIGTERM`` stops the group between two output
-    intervals: every unfinished case gets its checkpoint and partial result, and runs again
-    from its checkpoint, case by case.
+    Stacking rule (:data:`sdsm.solve.integrators.STACKED_RULE`): the cases of a method with a
+    stacked implementation (fixed-step ``generalized_alpha``) are built, and those of one
+    structural signature (:func:`sdsm.solve.stacked.signature`: the same coordinates, kernel
+    layout, output times and steps) that start from the same output (from the beginning, or
+    from checkpoints at one output time) are integrated together when there are at least two
+    of them (:func:`sdsm.solve.integrate.run_group`, one stacked solve per step); every other
+    case (another method, a signature of its own, a checkpoint that does not fit, one that
+    fails to build) runs case by case (:func:`run_task`). Either way each case holds its own
+    lock while the group runs and gets its own files, written by :func:`sdsm.runner.run_case`
+    exactly as a single run writes them; its result's statistics record ``stacked`` (the
+    group size). A case failing in the group leaves the group with its error and partial
+    result, the others go on. ``SIGTERM`` stops the group between two output intervals:
+    every unfinished case gets its checkpoint and partial result, and the next run continues
+    them as a group from their checkpoints.
     """
     from sdsm.solve import stop as _stop
 
     outcomes: dict[int, TaskOutcome] = {}
+    variants: dict = {}
     with contextlib.ExitStack() as held, _stop.armed():
         candidates = []
         for spec in specs:
             lock = held.enter_context(task_lock(spec))
-            prepared = _prepared(spec, lock.owned)
+            key = (spec.base_text, spec.base_name, spec.base_dir)
+            if key not in variants:
+                variants[key] = _variants(spec)
+            prepared = _prepared(spec, lock.owned, variants[key])
             if _stop.received():
                 outcomes[spec.index] = _not_started(spec)
             elif prepared is None:
@@ -370,9 +382,10 @@ def run_group(specs: list[TaskSpec], log_progress: bool = False) -> list[TaskOut
                 from sdsm.solve.integrate import run_group as integrate_group
 
                 t0 = time.perf_counter()
-                integrated = integrate_group([m[3] for m in members])
+                integrated = integrate_group([m[3] for m in members],
+                                             resume_from=[m[5] for m in members])
                 share = (time.perf_counter() - t0) / len(members)
-            for (spec, lock, doc, model, _), got in zip(members, integrated):
+            for (spec, lock, doc, model, _, _), got in zip(members, integrated):
                 if got is None and _stop.received():
                     outcomes[spec.index] = _not_started(spec)
                     continue
@@ -387,6 +400,14 @@ def run_group(specs: list[TaskSpec], log_progress: bool = False) -> list[TaskOut
     return [outcomes[spec.index] for spec in specs]
 
 
+def stackable(method: str) -> bool:
+    """Whether cases of ``method`` may be integrated in stacked groups (:func:`run_group`,
+    :func:`sdsm.solve.integrators.stackable`)."""
+    from sdsm.solve.integrators import stackable as has_stacked
+
+    return has_stacked(method)
+
+
 def _not_started(spec: TaskSpec) -> TaskOutcome:
     from sdsm.errors import Interrupted
 
@@ -394,16 +415,16 @@ def _not_started(spec: TaskSpec) -> TaskOutcome:
                        Interrupted.exit_code)
 
 
-def _prepared(spec: TaskSpec, owned: bool):
-    """``(doc, model, signature)`` of a case that may join a stacked group, or None: it runs on
-    its own (not owned, done, another method, a checkpoint to continue from, an error)."""
+def _prepared(spec: TaskSpec, owned: bool, variants=None):
+    """``(doc, model, key, checkpoint)`` of a case that may join a stacked group (``key``: its
+    signature and the output it starts from; ``checkpoint`` the one it continues from, or
+    None), or None: it runs on its own (not owned, done, another method, a checkpoint that
+    does not load, an error)."""
     from sdsm.output import checkpoint as _checkpoint
 
     output = Path(spec.output)
     if not owned or (output.exists()
                      and output_problem(output, spec.case_sha256, spec.modes_at) is None):
-        return None
-    if _checkpoint.path_for(output).exists():
         return None
     try:
         import sdsm.api as api
@@ -412,7 +433,7 @@ def _prepared(spec: TaskSpec, owned: bool):
         from sdsm.solve.integrate import output_times
         from sdsm.solve.stacked import signature
 
-        doc = _case(spec)
+        doc = _case(spec, variants)
         settings = doc.case.solver
         if not stackable(settings.method):
             return None
@@ -420,8 +441,13 @@ def _prepared(spec: TaskSpec, owned: bool):
             check_budget(doc.case)
         doc.inputs
         model = api.build(doc)
+        ckpt, start = None, None
+        path = _checkpoint.path_for(output)
+        if path.exists():  # run_case continues from it too (resume "auto")
+            ckpt = _checkpoint.load(path, doc, model)
+            start = (ckpt.next_index, ckpt.time)
         times = output_times(settings.start_time, settings.end_time, settings.output_step)
-        return doc, model, signature(model, model.meta.solver, times)
+        return doc, model, (signature(model, model.meta.solver, times), start), ckpt
     except Exception:  # noqa: BLE001 - the case runs on its own and records its error there
         return None
 

@@ -8,7 +8,9 @@ generalized_alpha, and stacked (sdsm.solve.stacked), on one worker, and stacked 
 Each figure is end to end as ``sdsm sweep`` runs it (case text and validation in the task,
 build, integration, HDF5 write of every case, summary), into a fresh directory; the line
 ``integration only`` times the integration alone (the same models, built once). DOP853 runs on
-the first ``--dop-cases`` cases only (about 1.6 s each). Accuracy: the generalized_alpha runs
+the first ``--dop-cases`` cases only (about 1.6 s each). Planning the study (every case
+validated, built and checked in the sweep's own process before any task runs) is timed
+apart, on the line ``plan``. Accuracy: the generalized_alpha runs
 (step = output step, 0.05 s) against the shipped DOP853 (rtol 1e-8) on the car displacement;
 stacked against case-by-case generalized_alpha on every state. Not part of the test suite.
 """
@@ -16,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import functools
+import os
 import statistics
 import sys
 import tempfile
@@ -124,6 +127,12 @@ def main(argv=None) -> None:
     def median(fn):
         return statistics.median(fn()[0] for _ in range(args.repeats))
 
+    print(f"load average at the start: {', '.join(f'{x:.1f}' for x in os.getloadavg())}")
+    from sdsm.batch.study import plan_study
+
+    t0 = time.perf_counter()
+    cases = len(plan_study(ga).cases)
+    print(f"plan: {1e3 * (time.perf_counter() - t0) / cases:.1f} ms a case ({cases} cases)")
     rows = []
     r_dop = sweep_rate(shipped, "single", 1, args.dop_cases)[0]
     rows.append(("case by case, DOP853 (as shipped)", 1, args.dop_cases, r_dop))
@@ -143,6 +152,7 @@ def main(argv=None) -> None:
           f"({1e3 / single:.1f} ms a case), stacked {stack:.1f} cases/s ({1e3 / stack:.1f} ms a "
           f"case), x{stack / single:.1f}; stacked vs case by case: z {dz:.1e}, z' {dv:.1e} "
           "relative")
+    print(f"load average at the end: {', '.join(f'{x:.1f}' for x in os.getloadavg())}")
     print(f"accuracy: generalized_alpha (h = 0.05 s) against DOP853 (rtol 1e-8), car "
           f"displacement: {accuracy(models, alone):.1e} of its largest value")
 
