@@ -288,23 +288,30 @@ def test_pool_workers_take_groups(tmp_path):
             assert int(f.attrs["solver_stacked"]) == 2 and bool(f.attrs["complete"])
 
 
-def test_interrupted_group_continues_as_a_group(tmp_path, monkeypatch):
-    """A sweep whose stacked group is stopped (here: the stop request seen at the 11th output
-    interval) leaves every case a checkpoint and a partial result; the next sweep continues
-    them together from their checkpoints (one group of 4 again) and every file equals the
-    case's own uninterrupted run to 1e-12 relative."""
+def test_sigterm_mid_group_then_resume_as_a_group(tmp_path, monkeypatch):
+    """A SIGTERM that arrives in the middle of a stacked group (here: sent to this process by
+    the group's 11th step) leaves every case a checkpoint and a partial result; the next sweep
+    continues them together from their checkpoints (one group of 4 again) and every file
+    equals the case's own uninterrupted run to 1e-12 relative."""
+    import os
+    import signal
+
+    from sdsm.batch.manifest import load_manifest
     from sdsm.batch.sweep import SweepInterrupted, sweep
-    from sdsm.runner import run_case
+
     from sdsm.solve import stop as _stop
 
     doc = _study(tmp_path)
-    asked = []
+    real, calls = stacked.StackedAlpha.step, []
+    monkeypatch.setitem(_stop._state, "received", 0)  # restored after the test
 
-    def requested():
-        asked.append(1)
-        return len(asked) > 10
+    def step(self):
+        calls.append(1)
+        if len(calls) == 11:
+            os.kill(os.getpid(), signal.SIGTERM)  # handled by the group: stop at this output
+        return real(self)
 
-    monkeypatch.setattr(_stop, "requested", requested)
+    monkeypatch.setattr(stacked.StackedAlpha, "step", step)
     with pytest.raises(SweepInterrupted, match="4 cases interrupted"):
         sweep(doc, tmp_path / "out")
     cases = tmp_path / "out" / "cases"
@@ -312,11 +319,11 @@ def test_interrupted_group_continues_as_a_group(tmp_path, monkeypatch):
         assert (cases / f"{i}.h5.ckpt").exists()
         with h5py.File(cases / f"{i}.h5", "r") as f:
             assert not bool(f.attrs["complete"]) and f.attrs["outcome"] == "interrupted"
-    monkeypatch.setattr(_stop, "requested", lambda: False)
+            assert 0.0 < float(f.attrs["time_reached"]) < 1.0
+    monkeypatch.setattr(stacked.StackedAlpha, "step", real)
+    _stop._state["received"] = 0  # the next sweep, as a new process starts it
     report = sweep(doc, tmp_path / "out")
     assert report.line() == "4 cases: 4 ran, 0 skipped, 0 failed"
-    from sdsm.batch.manifest import load_manifest
-
     for spec in load_manifest(tmp_path / "out").specs():
         assert not Path(spec.output + ".ckpt").exists()
         with h5py.File(spec.output, "r") as f:
@@ -324,9 +331,8 @@ def test_interrupted_group_continues_as_a_group(tmp_path, monkeypatch):
             car = f["bodies/car/lateral/displacement"][()]
         case = api.case_from_text(spec.base_text, name=spec.base_name,
                                   base_dir=Path(spec.base_dir), overrides=spec.overrides)
-        written, _ = run_case(case, tmp_path / f"alone{spec.index}.h5")
-        with h5py.File(written, "r") as f:
-            assert _rel(car, f["bodies/car/lateral/displacement"][()]) < 1e-12
+        alone = api.run(api.build(case)).bodies()["car"]["lateral"]["displacement"]
+        assert _rel(car, alone) < 1e-12
 
 
 def test_dask_executor_stacks_groups(tmp_path):

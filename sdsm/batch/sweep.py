@@ -111,26 +111,30 @@ def sweep(doc: StudyDocument, directory: str | Path, *, workers: int = 1,
             pending.append(spec)
     if on_start is not None:
         on_start(len(pending))
-    outcomes = run_specs(pending, workers=workers, executor=executor, scheduler=scheduler)
+    # closed below: a pool's or cluster's work still queued is cancelled
+    units = run_units(pending, workers=workers, executor=executor, scheduler=scheduler)
     try:
-        for outcome in outcomes:
-            report.outcomes.append(outcome)
-            if outcome.status == DONE:
-                report.ran.append(outcome.index)
-            elif outcome.status == INTERRUPTED:
-                report.interrupted.append(outcome.index)
-                if _stop.received():
-                    break  # asked to stop: start no other case
-            elif outcome.status == RUNNING:
-                report.running.append(outcome.index)
-            elif outcome.status == SKIPPED:
-                report.skipped.append(outcome.index)
-            else:
-                report.failed[outcome.index] = outcome
-            if progress is not None:
-                progress(outcome)
+        for unit in units:
+            stopping = False
+            for outcome in unit:  # a stacked group's cases all count, also when stopped
+                report.outcomes.append(outcome)
+                if outcome.status == DONE:
+                    report.ran.append(outcome.index)
+                elif outcome.status == INTERRUPTED:
+                    report.interrupted.append(outcome.index)
+                    stopping = stopping or _stop.received()
+                elif outcome.status == RUNNING:
+                    report.running.append(outcome.index)
+                elif outcome.status == SKIPPED:
+                    report.skipped.append(outcome.index)
+                else:
+                    report.failed[outcome.index] = outcome
+                if progress is not None:
+                    progress(outcome)
+            if stopping:
+                break  # asked to stop: start no other unit
     finally:
-        outcomes.close()
+        units.close()
     report.ran.sort()
     if report.interrupted or _stop.received():
         from sdsm.batch.manifest import ranges
@@ -202,6 +206,15 @@ def run_specs(specs: list[TaskSpec], *, workers: int = 1, executor: str = "proce
               scheduler: Optional[str] = None):
     """Yield the outcome of every task as it finishes (in completion order; the cases of a
     stacked group together)."""
+    for outcomes in run_units(specs, workers=workers, executor=executor, scheduler=scheduler):
+        yield from outcomes
+
+
+def run_units(specs: list[TaskSpec], *, workers: int = 1, executor: str = "process",
+              scheduler: Optional[str] = None):
+    """Yield the outcomes of every unit of work (:func:`groups`) as it finishes, one list a
+    unit (in completion order): a stacked group's cases come together, so that a stop seen
+    after one of them still reports them all."""
     if not specs:
         return
     units = groups(specs, workers)
@@ -211,7 +224,7 @@ def run_specs(specs: list[TaskSpec], *, workers: int = 1, executor: str = "proce
     if workers <= 1:
         for unit in units:
             outcomes = run_unit(unit)
-            yield from outcomes
+            yield outcomes
             if any(o.status == INTERRUPTED for o in outcomes) or _stop.received():
                 return
         return
@@ -236,14 +249,12 @@ def _run_pool(units: list[list[TaskSpec]], workers: int):
             for future in as_completed(futures):
                 unit = futures[future]
                 try:
-                    yield from future.result()
+                    yield future.result()
                 except BrokenProcessPool:  # not these tasks' failure: they run again
-                    for spec in unit:
-                        yield TaskOutcome(spec.index, INTERRUPTED, f"{LOST}: {_LOST_DETAIL}",
-                                          Interrupted.exit_code)
+                    yield [TaskOutcome(spec.index, INTERRUPTED, f"{LOST}: {_LOST_DETAIL}",
+                                       Interrupted.exit_code) for spec in unit]
                 except Exception as exc:  # noqa: BLE001
-                    for spec in unit:
-                        yield _lost(spec, f"{type(exc).__name__}: {exc}")
+                    yield [_lost(spec, f"{type(exc).__name__}: {exc}") for spec in unit]
         except BaseException:
             for future in futures:
                 future.cancel()
@@ -314,10 +325,9 @@ def _run_dask(units: list[list[TaskSpec]], *, workers: int, scheduler: Optional[
         for future in as_completed(futures):
             unit = by_key[future.key]
             try:
-                yield from future.result()
+                yield future.result()
             except Exception as exc:  # noqa: BLE001 - a lost worker
-                for spec in unit:
-                    yield _lost(spec, f"dask: {type(exc).__name__}: {exc}")
+                yield [_lost(spec, f"dask: {type(exc).__name__}: {exc}") for spec in unit]
     finally:
         client.close()
         if cluster is not None:
