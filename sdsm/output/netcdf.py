@@ -69,28 +69,40 @@ def _coordinate_units(group, ds, scale) -> None:
 
 
 def add_dimension_scales(f) -> None:
-    """Give every axis of every dataset of the open h5py file ``f`` a dimension scale."""
+    """Give every axis of every dataset of the open h5py file ``f`` a dimension scale.
+
+    The scales already attached are asked of HDF5's dimension-scale API by count and by
+    identity (:mod:`h5py.h5ds`), not read as h5py's lists of dereferenced datasets: this
+    runs over every dataset of every result file, most of whose axes the writer has given
+    their scales already."""
     import h5py
+    from h5py import h5ds
 
     datasets = []
     f.visititems(lambda _, obj: datasets.append(obj) if isinstance(obj, h5py.Dataset) else None)
     time = f.get("time")
+    nt = None if time is None else time.shape[0]
+    linked: set = set()  # groups holding their link to /time
     for ds in datasets:
-        if ds.is_scale:
+        if h5ds.is_scale(ds.id):
             continue
-        group = ds.parent
+        where = ds.name.rsplit("/", 1)[0] or "/"
         for axis in range(ds.ndim):
-            scales = list(ds.dims[axis].values())
-            if not scales and axis == 0 and time is not None and ds.shape[0] == time.shape[0] \
-                    and group.name.split("/")[1:2] != ["modes"] and "frequency_map" not in group.name:
+            count = h5ds.get_num_scales(ds.id, axis)
+            on_time = False
+            if count == 0 and axis == 0 and nt is not None and ds.shape[0] == nt \
+                    and where.split("/")[1:2] != ["modes"] and "frequency_map" not in where:
                 ds.dims[0].attach_scale(time)
                 ds.dims[0].label = "time"
-                scales = [time]
-            if scales:
-                if time is not None and group.name != "/" and scales[0] == time \
-                        and "time" not in group:
-                    group["time"] = time
+                count, on_time = 1, True
+            if count:
+                if time is not None and where != "/" and where not in linked and (
+                        on_time or h5ds.is_attached(ds.id, time.id, axis)):
+                    if "time" not in f[where]:
+                        f[where]["time"] = time
+                    linked.add(where)
                 continue
+            group = f[where]
             scale = _scale(group, _axis_name(ds, axis), ds, axis)
             ds.dims[axis].attach_scale(scale)
             ds.dims[axis].label = scale.name.rsplit("/", 1)[-1]
