@@ -231,6 +231,14 @@ def run_units(specs: list[TaskSpec], *, workers: int = 1, executor: str = "proce
     yield from _run_pool(units, workers)
 
 
+POOL_PRELOAD = ("sdsm.batch.sweep", "sdsm.api", "sdsm.output.hdf5", "sdsm.runner",
+                "sdsm.solve.integrate", "sdsm.solve.integrators", "sdsm.solve.stacked",
+                "sdsm.post.evaluate", "sdsm.output.netcdf", "threadpoolctl")
+"""What the pool's fork server imports once for all its workers: every module a unit of work
+imports (else each worker imports the run path on its own, about 0.45 s of CPU each on the
+2-core test machine, serial with the other worker's on a busy machine)."""
+
+
 def _run_pool(units: list[list[TaskSpec]], workers: int):
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -240,7 +248,7 @@ def _run_pool(units: list[list[TaskSpec]], workers: int):
     # (fast start, no threads inherited from this process); spawn where it is not available
     try:
         context = multiprocessing.get_context("forkserver")
-        context.set_forkserver_preload(["sdsm.batch.tasks", "sdsm.api", "sdsm.output.hdf5"])
+        context.set_forkserver_preload(list(POOL_PRELOAD))
     except ValueError:
         context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=min(workers, len(units)), mp_context=context) as pool:
