@@ -330,6 +330,11 @@ class Group:
         self.loops, self.k = list(loops), int(k)
         self.end = max(loop.end for loop in self.loops)
         self.y = None  # the rows are the cases' own (fill)
+        # every case's output rows in one array (each loop's ``y`` a view of its row), so a
+        # step's outputs of all the cases go in by one assignment
+        self.rows = np.stack([loop.y for loop in self.loops])
+        for loop, own in zip(self.loops, self.rows):
+            loop.y = own
         self.counts = {name: np.array([loop.counts[name] for loop in self.loops], dtype=int)
                        for name in ("nfev", "njev", "nlu", "steps")}
         self.errors: list = [None] * len(self.loops)
@@ -353,10 +358,9 @@ class Group:
     def fill(self, cases, values, k1: int) -> None:
         """Output rows ``k .. k1 - 1`` of ``cases`` from ``values`` (one ``(2 n, m)`` block
         each)."""
-        for case, block in zip(cases, values):
-            loop = self.loops[case]
-            loop.y[self.k:k1] = block.T
-            loop.k = k1
+        self.rows[cases, self.k:k1] = np.swapaxes(values, 1, 2)
+        for case in cases:
+            self.loops[case].k = k1
 
 
 def run_group(models, *, stop: Callable[[], bool] | None = None,

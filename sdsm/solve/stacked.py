@@ -43,8 +43,11 @@ from sdsm.solve.generalized_alpha import (
     newmark_maps, output_grid, parameters, start_state, step_counts,
 )
 
-BLOCK_BYTES = 32 * 2**20
-"""Memory bound of one block's stacked step matrices and load columns [bytes]."""
+BLOCK_BYTES = 128 * 2**20
+"""Memory bound of one block's stacked step matrices and load columns [bytes]. Each block
+evaluates every case's coefficient tables once (a Python call per case and law), so fewer,
+longer blocks cost less: the 200 cases of the benchmark study (15 coordinates, 200 steps) in 2
+blocks instead of 7: about 10-15 % of the integration on the loaded 2-core test machine)."""
 MAX_BLOCK = 256
 """Most steps per block (the coefficient tables cost mostly per call)."""
 
@@ -137,6 +140,7 @@ class StackedAlpha:
         self.size = block_size(nc, n, state_cols.size)
         self.total = int(done[-1])
         self.j, self.done, self.block, self.maps = 0, 0, None, {}
+        self._held = None  # (cases, their rows of H_state): see _operators
         self.status = "running" if self.stepped.size and self.grid.size > 1 else "finished"
 
     @property
@@ -192,11 +196,12 @@ class StackedAlpha:
             if self.block is None or self.done >= self.block[0] + self.block[1]:
                 self.block = self._block(cases, min(self.total, self.done + self.size))
             first, _, ts, A, g, Cs, rows = self.block
-            b, here = self.done - first, rows[cases]
+            b, here = self.done - first, _rows(rows[cases], A.shape[0])
+            H = self._operators(cases)
             with np.errstate(all="ignore"):  # a non-finite case is found and dropped by the loop
                 Sb = S @ bar.T
                 w = Cs[here, b] * Sb[:, self.ci_state]
-                r = np.matmul(self.H_state[cases], w[:, :, None])[:, :, 0] + g[here, b]
+                r = np.matmul(H, w[:, :, None])[:, :, 0] + g[here, b]
             try:
                 with np.errstate(all="ignore"):
                     a_new = np.linalg.solve(A[here, b], r[:, :, None])[:, :, 0]
@@ -221,6 +226,15 @@ class StackedAlpha:
         if self.j == self.grid.size - 1 or not np.any(self.bounds[cases] > self.t):
             self.status = "finished"
         return failed or None
+
+    def _operators(self, cases) -> np.ndarray:
+        """The residual operators' state columns of ``cases`` (``H_state`` itself while every
+        case runs; a copy of their rows only when the set of cases changes, not every step)."""
+        if cases.size == self.cases:
+            return self.H_state
+        if self._held is None or self._held[0] is not cases:
+            self._held = (cases, self.H_state[cases])
+        return self._held[1]
 
     def _block(self, cases, stop):
         """The step matrices of steps ``done .. stop - 1`` of ``cases``: ``(first, length, ts,
@@ -252,6 +266,15 @@ class StackedAlpha:
             g[r, :use] = kernel.loads(C, L)
             Cs[r, :use] = C[:, self.ri_state]
         return done, nb, ts, A, g, Cs, rows
+
+
+def _rows(index: np.ndarray, size: int):
+    """``index`` into a block's case axis, as a slice (a view, no copy) when it is every row
+    in order, as it is until a case leaves the group."""
+    if index.size == size and (size == 0 or (index[0] == 0 and index[-1] == size - 1)) \
+            and np.all(np.diff(index) == 1):
+        return slice(None)
+    return index
 
 
 def _step_times(times, counts, done, stop, af):
