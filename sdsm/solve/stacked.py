@@ -46,8 +46,9 @@ from sdsm.solve.generalized_alpha import (
 BLOCK_BYTES = 128 * 2**20
 """Memory bound of one block's stacked step matrices and load columns [bytes]. Each block
 evaluates every case's coefficient tables once (a Python call per case and law), so fewer,
-longer blocks cost less: the 200 cases of the benchmark study (15 coordinates, 200 steps) in 2
-blocks instead of 7: about 10-15 % of the integration on the loaded 2-core test machine)."""
+longer blocks cost less (the 200 cases of the benchmark study, 15 coordinates and 200 steps:
+2 blocks instead of 7 at 32 MiB, about 10-15 % less integration time on the 2-core test
+machine)."""
 MAX_BLOCK = 256
 """Most steps per block (the coefficient tables cost mostly per call)."""
 

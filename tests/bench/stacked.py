@@ -54,6 +54,37 @@ def _specs(doc, directory, cases=None):
     return write_manifest(plan, directory)
 
 
+def _reference_work(_=None) -> float:
+    """Seconds of a fixed CPU-bound job (small dense solves and Python loops, like a case's)."""
+    import numpy as np
+
+    start = time.perf_counter()
+    rng = np.random.default_rng(0)
+    A = rng.standard_normal((40, 15, 15)) + 15 * np.eye(15)
+    for _ in range(400):
+        np.linalg.solve(A, A[:, :, :1])
+        sum(i * i for i in range(2000))
+    return time.perf_counter() - start
+
+
+def headroom() -> float:
+    """The parallel speedup this machine gives two processes right now: twice the time of the
+    reference job alone over the time of two at once (2.0 on two idle cores; other work on the
+    machine lowers it, and with it what two workers can reach)."""
+    import multiprocessing
+
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        alone = statistics.median(_reference_work() for _ in range(3))
+        with multiprocessing.get_context("fork").Pool(2) as pool:
+            pool.map(_reference_work, range(2))  # started
+            t0 = time.perf_counter()
+            pool.map(_reference_work, range(2), chunksize=1)
+            pair = time.perf_counter() - t0
+    return 2.0 * alone / pair
+
+
 def sweep_rate(doc, mode: str, workers: int, cases=None) -> tuple[float, int, int]:
     """``(cases/s, cases, failed)`` of one run into a fresh directory: ``mode`` ``single``
     (every case its own task) or ``stacked`` (the sweep's groups)."""
@@ -128,6 +159,7 @@ def main(argv=None) -> None:
         return statistics.median(fn()[0] for _ in range(args.repeats))
 
     print(f"load average at the start: {', '.join(f'{x:.1f}' for x in os.getloadavg())}")
+    print(f"machine headroom for two processes: x{headroom():.2f} (2.00 on two idle cores)")
     from sdsm.batch.study import plan_study
 
     t0 = time.perf_counter()
@@ -146,7 +178,8 @@ def main(argv=None) -> None:
     print("|---|---|---|---|---|---|")
     for name, w, n, rate in rows:
         print(f"| {name} | {w} | {n} | {rate:.2f} | {rate / r_dop:.1f} | {rate / r_ga:.2f} |")
-    print(f"two workers / one worker (stacked): {r_st2 / r_st1:.2f}")
+    print(f"two workers / one worker (stacked): {r_st2 / r_st1:.2f}; machine headroom now: "
+          f"x{headroom():.2f}")
     single, stack, dz, dv, models, alone = integration_rates(ga)
     print(f"integration only, 200 cases: case by case {single:.1f} cases/s "
           f"({1e3 / single:.1f} ms a case), stacked {stack:.1f} cases/s ({1e3 / stack:.1f} ms a "
