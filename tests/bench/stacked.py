@@ -94,14 +94,17 @@ def sweep_rate(doc, mode: str, workers: int, cases=None) -> tuple[float, int, in
     with tempfile.TemporaryDirectory() as tmp:
         manifest = _specs(doc, Path(tmp) / "bench", cases)
         specs = manifest.specs()
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         if mode == "single":
             # every case its own unit, as the sweep runs a case of another method
             outcomes = [o for spec in specs for o in run_unit([spec])]
         else:
             outcomes = list(run_specs(specs, workers=workers))
         write_summary(manifest, summary_rows(manifest, batch_status(manifest)))
-        wall = time.perf_counter() - start
+        wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+    if workers == 1:  # in this process: its CPU time, less sensitive to other work running
+        print(f"  {mode}, {len(specs)} cases: {1e3 * wall / len(specs):.1f} ms a case wall, "
+              f"{1e3 * cpu / len(specs):.1f} ms CPU")
     return len(specs) / wall, len(specs), sum(o.status != "done" for o in outcomes)
 
 
@@ -126,6 +129,20 @@ def integration_rates(doc, cases=None):
     dz = max(float(np.abs(g.z - a.z).max() / np.abs(a.z).max()) for g, a in zip(group, alone))
     dv = max(float(np.abs(g.zdot - a.zdot).max() / np.abs(a.zdot).max())
              for g, a in zip(group, alone))
+    # against the reference implementation (one LU solve a step, as the group solves; the
+    # batched variant that api.run picks for these models inverts its step matrices)
+    from sdsm.solve import batched
+
+    preferred, batched.preferred = batched.preferred, lambda model, load=None: False
+    try:
+        ref = [api.run(m) for m in models[:20]]
+    finally:
+        batched.preferred = preferred
+    rz = max(float(np.abs(g.z - a.z).max() / np.abs(a.z).max()) for g, a in zip(group, ref))
+    rv = max(float(np.abs(g.zdot - a.zdot).max() / np.abs(a.zdot).max())
+             for g, a in zip(group, ref))
+    print(f"stacked vs the reference implementation case by case (20 cases): z {rz:.1e}, "
+          f"z' {rv:.1e} relative")
     return len(models) / (t1 - t0), len(models) / (t2 - t1), dz, dv, models, alone
 
 
@@ -168,10 +185,13 @@ def main(argv=None) -> None:
     rows = []
     r_dop = sweep_rate(shipped, "single", 1, args.dop_cases)[0]
     rows.append(("case by case, DOP853 (as shipped)", 1, args.dop_cases, r_dop))
+    print(f"measured: {rows[-1]}")
     r_ga = median(lambda: sweep_rate(ga, "single", 1, args.ga_cases))
     rows.append(("case by case, generalized_alpha", 1, args.ga_cases or 200, r_ga))
+    print(f"measured: {rows[-1]}")
     r_st1 = median(lambda: sweep_rate(ga, "stacked", 1))
     rows.append(("stacked, generalized_alpha", 1, 200, r_st1))
+    print(f"measured: {rows[-1]}")
     r_st2 = median(lambda: sweep_rate(ga, "stacked", 2))
     rows.append(("stacked, generalized_alpha", 2, 200, r_st2))
     print("| run | workers | cases | cases/s | x DOP853 | x case-by-case GA |", flush=True)
@@ -183,8 +203,8 @@ def main(argv=None) -> None:
     single, stack, dz, dv, models, alone = integration_rates(ga)
     print(f"integration only, 200 cases: case by case {single:.1f} cases/s "
           f"({1e3 / single:.1f} ms a case), stacked {stack:.1f} cases/s ({1e3 / stack:.1f} ms a "
-          f"case), x{stack / single:.1f}; stacked vs case by case: z {dz:.1e}, z' {dv:.1e} "
-          "relative")
+          f"case), x{stack / single:.1f}; stacked vs case by case (api.run): z {dz:.1e}, z' "
+          f"{dv:.1e} relative")
     print(f"load average at the end: {', '.join(f'{x:.1f}' for x in os.getloadavg())}")
     print(f"accuracy: generalized_alpha (h = 0.05 s) against DOP853 (rtol 1e-8), car "
           f"displacement: {accuracy(models, alone):.1e} of its largest value")
