@@ -8,7 +8,9 @@ generalized_alpha, and stacked (sdsm.solve.stacked), on one worker, and stacked 
 Each figure is end to end as ``sdsm sweep`` runs it (case text and validation in the task,
 build, integration, HDF5 write of every case, summary), into a fresh directory; the line
 ``integration only`` times the integration alone (the same models, built once). DOP853 runs on
-the first ``--dop-cases`` cases only (about 1.6 s each). Accuracy: the generalized_alpha runs
+the first ``--dop-cases`` cases only (about 1.6 s each). Planning the study (every case
+validated, built and checked in the sweep's own process before any task runs) is timed
+apart, on the line ``plan``. Accuracy: the generalized_alpha runs
 (step = output step, 0.05 s) against the shipped DOP853 (rtol 1e-8) on the car displacement;
 stacked against case-by-case generalized_alpha on every state. Not part of the test suite.
 """
@@ -16,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import functools
+import os
 import statistics
 import sys
 import tempfile
@@ -51,6 +54,37 @@ def _specs(doc, directory, cases=None):
     return write_manifest(plan, directory)
 
 
+def _reference_work(_=None) -> float:
+    """Seconds of a fixed CPU-bound job (small dense solves and Python loops, like a case's)."""
+    import numpy as np
+
+    start = time.perf_counter()
+    rng = np.random.default_rng(0)
+    A = rng.standard_normal((40, 15, 15)) + 15 * np.eye(15)
+    for _ in range(400):
+        np.linalg.solve(A, A[:, :, :1])
+        sum(i * i for i in range(2000))
+    return time.perf_counter() - start
+
+
+def headroom() -> float:
+    """The parallel speedup this machine gives two processes right now: twice the time of the
+    reference job alone over the time of two at once (2.0 on two idle cores; other work on the
+    machine lowers it, and with it what two workers can reach)."""
+    import multiprocessing
+
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        alone = statistics.median(_reference_work() for _ in range(3))
+        with multiprocessing.get_context("fork").Pool(2) as pool:
+            pool.map(_reference_work, range(2))  # started
+            t0 = time.perf_counter()
+            pool.map(_reference_work, range(2), chunksize=1)
+            pair = time.perf_counter() - t0
+    return 2.0 * alone / pair
+
+
 def sweep_rate(doc, mode: str, workers: int, cases=None) -> tuple[float, int, int]:
     """``(cases/s, cases, failed)`` of one run into a fresh directory: ``mode`` ``single``
     (every case its own task) or ``stacked`` (the sweep's groups)."""
@@ -60,14 +94,17 @@ def sweep_rate(doc, mode: str, workers: int, cases=None) -> tuple[float, int, in
     with tempfile.TemporaryDirectory() as tmp:
         manifest = _specs(doc, Path(tmp) / "bench", cases)
         specs = manifest.specs()
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         if mode == "single":
             # every case its own unit, as the sweep runs a case of another method
             outcomes = [o for spec in specs for o in run_unit([spec])]
         else:
             outcomes = list(run_specs(specs, workers=workers))
         write_summary(manifest, summary_rows(manifest, batch_status(manifest)))
-        wall = time.perf_counter() - start
+        wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+    if workers == 1:  # in this process: its CPU time, less sensitive to other work running
+        print(f"  {mode}, {len(specs)} cases: {1e3 * wall / len(specs):.1f} ms a case wall, "
+              f"{1e3 * cpu / len(specs):.1f} ms CPU")
     return len(specs) / wall, len(specs), sum(o.status != "done" for o in outcomes)
 
 
@@ -92,6 +129,20 @@ def integration_rates(doc, cases=None):
     dz = max(float(np.abs(g.z - a.z).max() / np.abs(a.z).max()) for g, a in zip(group, alone))
     dv = max(float(np.abs(g.zdot - a.zdot).max() / np.abs(a.zdot).max())
              for g, a in zip(group, alone))
+    # against the reference implementation (one LU solve a step, as the group solves; the
+    # batched variant that api.run picks for these models inverts its step matrices)
+    from sdsm.solve import batched
+
+    preferred, batched.preferred = batched.preferred, lambda model, load=None: False
+    try:
+        ref = [api.run(m) for m in models[:20]]
+    finally:
+        batched.preferred = preferred
+    rz = max(float(np.abs(g.z - a.z).max() / np.abs(a.z).max()) for g, a in zip(group, ref))
+    rv = max(float(np.abs(g.zdot - a.zdot).max() / np.abs(a.zdot).max())
+             for g, a in zip(group, ref))
+    print(f"stacked vs the reference implementation case by case (20 cases): z {rz:.1e}, "
+          f"z' {rv:.1e} relative")
     return len(models) / (t1 - t0), len(models) / (t2 - t1), dz, dv, models, alone
 
 
@@ -124,25 +175,37 @@ def main(argv=None) -> None:
     def median(fn):
         return statistics.median(fn()[0] for _ in range(args.repeats))
 
+    print(f"load average at the start: {', '.join(f'{x:.1f}' for x in os.getloadavg())}")
+    print(f"machine headroom for two processes: x{headroom():.2f} (2.00 on two idle cores)")
+    from sdsm.batch.study import plan_study
+
+    t0 = time.perf_counter()
+    cases = len(plan_study(ga).cases)
+    print(f"plan: {1e3 * (time.perf_counter() - t0) / cases:.1f} ms a case ({cases} cases)")
     rows = []
     r_dop = sweep_rate(shipped, "single", 1, args.dop_cases)[0]
     rows.append(("case by case, DOP853 (as shipped)", 1, args.dop_cases, r_dop))
+    print(f"measured: {rows[-1]}")
     r_ga = median(lambda: sweep_rate(ga, "single", 1, args.ga_cases))
     rows.append(("case by case, generalized_alpha", 1, args.ga_cases or 200, r_ga))
+    print(f"measured: {rows[-1]}")
     r_st1 = median(lambda: sweep_rate(ga, "stacked", 1))
     rows.append(("stacked, generalized_alpha", 1, 200, r_st1))
+    print(f"measured: {rows[-1]}")
     r_st2 = median(lambda: sweep_rate(ga, "stacked", 2))
     rows.append(("stacked, generalized_alpha", 2, 200, r_st2))
     print("| run | workers | cases | cases/s | x DOP853 | x case-by-case GA |", flush=True)
     print("|---|---|---|---|---|---|")
     for name, w, n, rate in rows:
         print(f"| {name} | {w} | {n} | {rate:.2f} | {rate / r_dop:.1f} | {rate / r_ga:.2f} |")
-    print(f"two workers / one worker (stacked): {r_st2 / r_st1:.2f}")
+    print(f"two workers / one worker (stacked): {r_st2 / r_st1:.2f}; machine headroom now: "
+          f"x{headroom():.2f}")
     single, stack, dz, dv, models, alone = integration_rates(ga)
     print(f"integration only, 200 cases: case by case {single:.1f} cases/s "
           f"({1e3 / single:.1f} ms a case), stacked {stack:.1f} cases/s ({1e3 / stack:.1f} ms a "
-          f"case), x{stack / single:.1f}; stacked vs case by case: z {dz:.1e}, z' {dv:.1e} "
-          "relative")
+          f"case), x{stack / single:.1f}; stacked vs case by case (api.run): z {dz:.1e}, z' "
+          f"{dv:.1e} relative")
+    print(f"load average at the end: {', '.join(f'{x:.1f}' for x in os.getloadavg())}")
     print(f"accuracy: generalized_alpha (h = 0.05 s) against DOP853 (rtol 1e-8), car "
           f"displacement: {accuracy(models, alone):.1e} of its largest value")
 
