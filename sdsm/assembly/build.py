@@ -37,7 +37,7 @@ from sdsm.case.schema import (
 from sdsm.components import contribution as contrib
 from sdsm.components.assumed import assumed_modes_basis
 from sdsm.components.assumed_beam import assumed_modes_beam_basis
-from sdsm.components.beam import Beam
+from sdsm.components.beam import Beam, with_boundary_layer
 from sdsm.components.distributed import Distributed, Tension
 from sdsm.errors import BuildError, CaseError
 from sdsm.laws import Affine, Law, make_law
@@ -160,6 +160,10 @@ def _prepare(case, base_dir):
     masses = {c.id: c.mass for c in case.components if isinstance(c, (PointMass, RigidBody))}
     distributed = {c.id: make_distributed(c, laws, case.gravity, masses)
                    for c in case.components if isinstance(c, (StringComponent, RodComponent, BeamComponent))}
+    for c in case.components:  # the layer rates follow the run's range of kappa l
+        if isinstance(c, BeamComponent) and c.boundary_layer is not None:
+            distributed[c.id] = with_boundary_layer(distributed[c.id], t_span,
+                                                    c.boundary_layer.rates)
     distributed = with_physical_slopes(case, distributed)
     dirs = point_directions(case, distributed)
     dofs = number(case, distributed, dirs)

@@ -176,6 +176,20 @@ def rope_set_totals(comp) -> dict[str, float]:
     return {k: rs.count * v for k, v in per.items() if v is not None}
 
 
+class BoundaryLayer(_Model):
+    """Boundary-layer terms for a tensioned beam (`sdsm.basis.boundary_layer`): the
+    exponentials `exp(-K xi)` at the start and `exp(-K (1 - xi))` at the end, with
+    `K = l sqrt(P_end / EI)` the end's layer rate (`kappa l`), added to the beam basis so the
+    end bending moment (and the termination bending stress) is right with a few coordinates
+    when `K` is large (hoist ropes: 1e2 to 1e4). The rates are fixed for the run: each end's
+    `rates` spread over the range of `K(t)` the run covers (one rate: exact for a constant
+    `K`; a range of `K_max / K_min` up to about 2 stays within 1e-3 in the end moment)."""
+
+    rates: Count = Field(1, ge=1, le=4, description="Exponential terms per end [-]: 1 for a "
+                         "constant length and tension, up to 4 when `K = l sqrt(P / EI)` "
+                         "changes during the run (each term adds a coordinate at each end).")
+
+
 # --------------------------------------------------------------------------- components
 class _Distributed(_Model):
     id: Id = Field(description="Unique component id.")
@@ -207,6 +221,10 @@ class _Distributed(_Model):
         "to the end-displacement terms, so the series and its slope (end forces) converge "
         "fast; false keeps only the linear end-displacement terms.",
     )
+    boundary_layer: BoundaryLayer | None = Field(
+        None, description="Beams only: add boundary-layer terms exp(-kappa x) at both ends, "
+        "kappa = sqrt(P / EI) [1/m], for an end bending moment within 1e-3 at any kappa l; "
+        "omitted: none.")
     orientation: Literal["down", "up", "horizontal"] = Field(
         "down", description="Direction of increasing x: sets gravity along x (g, -g, 0)."
     )
@@ -796,6 +814,7 @@ def reference_errors(case: Case):
         base = ("components", i)
         if isinstance(comp, DISTRIBUTED):
             yield from rope_set_errors(comp, base)
+            yield from boundary_layer_errors(comp, base)
             yield from law_errors(comp.length, base + ("length",))
             if isinstance(comp.material_speed, Affine):
                 yield from law_errors(comp.material_speed, base + ("material_speed",))
@@ -880,6 +899,27 @@ _NEEDS = {"string": ("linear_density",), "rod": ("linear_density", "axial_stiffn
           "beam": ("linear_density", "bending_stiffness")}
 _WHAT = {"linear_density": "the linear density [kg/m]", "axial_stiffness": "the axial stiffness "
          "EA [N]", "bending_stiffness": "the bending stiffness EI [N m^2]"}
+
+
+def boundary_layer_errors(comp, base: tuple):
+    """Yield ``(key_path, message)`` when ``boundary_layer`` is asked for where it has no
+    meaning: a component without bending stiffness, assumed modes, or a beam without
+    tension (no layer: ``kappa = 0``)."""
+    if comp.boundary_layer is None:
+        return
+    key = base + ("boundary_layer",)
+    if comp.type != "beam":
+        yield key, (f"a boundary-layer basis needs bending stiffness, and a {comp.type} has "
+                    "none: give it to a beam (type: beam, bending_stiffness EI [N m^2])")
+    elif comp.discretization != "sdsm":
+        yield key, "a boundary-layer basis is a part of discretization: sdsm, not assumed_modes"
+    elif not comp.curvature_terms:
+        yield key, ("a boundary-layer basis needs the end-curvature terms (the outer, "
+                    "string-like part converges slowly without them): leave curvature_terms "
+                    "true")
+    elif comp.tension is None:
+        yield key, ("a beam without tension has no boundary layer (kappa = sqrt(P / EI) = 0): "
+                    "give a tension or leave boundary_layer out")
 
 
 def rope_set_errors(comp, base: tuple):

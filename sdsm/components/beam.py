@@ -26,13 +26,23 @@ end), and the blocks and factors are transformed by :mod:`sdsm.components.physic
 Unlike a string, a beam may carry zero or compressive tension (no tension model means
 ``P = 0``); its stability is then a matter of ``EI``: a buckled configuration shows as an
 unstable mode in the modal analysis. Only the length is checked at run time.
+
+Boundary layers
+---------------
+With a tension the clamped ends have layers of width ``1 / kappa``, ``kappa = sqrt(P / EI)``,
+in which the whole end bending moment lives (README, The method, "Rope bending at
+terminations"). :func:`with_boundary_layer` gives a beam the basis of
+:mod:`sdsm.basis.boundary_layer`, whose exponentials ``exp(-K xi)``, ``K = kappa l``, carry
+them; the rates follow from the range of ``K`` at each end over the run (:func:`layer_range`).
+Nothing else changes: the basis has the same integrals, so the blocks and factors above hold.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from sdsm.basis.boundary_layer import layer_beam_basis, layer_rates
 from sdsm.components.distributed import Distributed
 from sdsm.components.physical_slope import scales, transform_blocks, transform_coefficients
 from sdsm.laws.base import shape_of, stack_rows
@@ -87,3 +97,35 @@ class Beam(Distributed):
         out["bending_moment"] = ei * (q @ self.basis.evaluate(xi, 2).T) / l**2
         out["shear_force"] = -ei * (q @ self.basis.evaluate(xi, 3).T) / l**3
         return out
+
+
+LAYER_SAMPLES = 2001
+"""Times [-] at which :func:`layer_range` samples a run (the laws are smooth between their
+breakpoints, and the rates need the range of ``K`` only to a few per cent)."""
+
+
+def layer_range(beam: Beam, t_span) -> tuple[tuple[float, float], tuple[float, float]]:
+    """``((K_min, K_max) at the start, (K_min, K_max) at the end)`` [-] of the layer rate
+    ``K = l sqrt(P / EI)`` over ``t_span`` [s], moving and frozen (the modal analysis holds the
+    configuration still, which drops the inertia of the material motion from the tension); a
+    compressive end tension counts as 0."""
+    times = np.linspace(float(t_span[0]), float(t_span[1]), LAYER_SAMPLES)
+    out = []
+    for frozen in (False, True):
+        kin = beam.kinematics(times, frozen)
+        p0, p1 = beam.tension_coefficients(kin)
+        l = np.broadcast_to(kin.l, times.shape)
+        for p in (p0, p0 + p1):
+            k = l * np.sqrt(np.maximum(np.broadcast_to(p, times.shape), 0.0)
+                            / beam.bending_stiffness)
+            out.append((float(k.min()), float(k.max())))
+    return tuple((min(a[0], b[0]), max(a[1], b[1])) for a, b in zip(out[:2], out[2:]))
+
+
+def with_boundary_layer(beam: Beam, t_span, rates: int) -> Beam:
+    """``beam`` on the boundary-layer basis: ``rates`` rates per end
+    (:func:`sdsm.basis.boundary_layer.layer_rates`) over the range of ``K`` in ``t_span``."""
+    (s0, s1), (e0, e1) = layer_range(beam, t_span)
+    basis = layer_beam_basis(beam.basis.n, layer_rates(s0, s1, rates),
+                             layer_rates(e0, e1, rates))
+    return replace(beam, basis=basis)
