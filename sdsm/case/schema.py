@@ -190,6 +190,18 @@ class BoundaryLayer(_Model):
                          "changes during the run (each term adds a coordinate at each end).")
 
 
+class Termination(_Model):
+    """Wire data for the bending stress at a beam rope's terminations
+    (`sdsm.post.termination`): `sigma_b = E_w (delta / 2) M / EI` in an outer wire, the wires
+    bending with the rope's curvature `M / EI` (Reuleaux's `E_w delta / D` at curvature
+    `2 / D`); written per end with its rainflow table."""
+
+    wire_diameter: Positive = Field(description="Diameter delta of the rope's outer wires [m] "
+                                    "(e.g. 0.6e-3 to 1.0e-3 for 10-16 mm elevator ropes).")
+    wire_modulus: Positive = Field(1.96e11, description="Young's modulus E_w of the wire steel "
+                                   "[Pa] (default 196 GPa, Feyrer).")
+
+
 # --------------------------------------------------------------------------- components
 class _Distributed(_Model):
     id: Id = Field(description="Unique component id.")
@@ -292,6 +304,9 @@ class BeamComponent(_Distributed):
     lateral_load: Finite = Field(
         0.0, description="Uniform lateral load q [N/m] along the beam, constant in time."
     )
+    termination: Termination | None = Field(
+        None, description="Wire data: write the wire bending stress [Pa] at both ends and its "
+        "rainflow tables (needs bending_moment among the output fields).")
     curvature_terms: bool = Field(
         True,
         description="Add boundary-induced terms for the end values of d2w/dxi2 and d4w/dxi4 to "

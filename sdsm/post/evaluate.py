@@ -301,6 +301,7 @@ class Evaluation:
         self.passes: dict[str, TensionPass] = {}
         self.series: dict[str, np.ndarray] = {}
         self._ends: dict[str, np.ndarray] = {}  # tension end columns of other traction ropes
+        self.terminations: dict = {}  # beam id -> TerminationPass (wire bending stress)
         self._started = False
 
     def _series_wanted(self, path: str) -> bool:
@@ -331,6 +332,11 @@ class Evaluation:
                 for rope, _ in side_ends:
                     if rope not in self.passes and f"components/{rope}/tension" in arrays:
                         self._ends[rope] = np.empty((nt, 2))
+        from sdsm.post.termination import TerminationPass, termination_beams
+
+        for comp in termination_beams(self.case):
+            if f"components/{comp.id}/bending_moment" in arrays:
+                self.terminations[comp.id] = TerminationPass(self.grids[comp.id], nt)
         for path, values in arrays.items():
             if np.ndim(values) == 1 and self._series_wanted(path):
                 self.series[path] = np.empty(nt)
@@ -348,6 +354,8 @@ class Evaluation:
         for path, out in self.series.items():
             v = np.asarray(arrays[path])
             out[start:start + v.shape[0]] = v
+        for beam, tp in self.terminations.items():
+            tp.update(start, np.asarray(arrays[f"components/{beam}/bending_moment"]))
 
     def results(self) -> EngineeringResults:
         """The groups to write (see the module docstring)."""
@@ -371,6 +379,10 @@ class Evaluation:
             groups.append(traction_group(self.case, spec, time, ends, rates, lengths))
         if self.case.results.ride is not None:
             groups.append(_ride(self.series, self.case.results.ride, time))
+        from sdsm.post.termination import termination_group
+
+        for beam, tp in self.terminations.items():
+            groups.append(termination_group(by_id[beam], tp))
         return EngineeringResults(tuple(groups))
 
 
