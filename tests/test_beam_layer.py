@@ -198,7 +198,7 @@ def test_varying_length_frozen_moments_match_the_exact(rates, tolerance):
     ("{id: b, type: beam, length: 10, linear_density: 1, bending_stiffness: 10, "
      "boundary_layer: {rates: 1}}", "components.b.boundary_layer: a beam without tension"),
     ("{id: b, type: beam, length: 10, linear_density: 1, bending_stiffness: 10, "
-     "tension: {type: constant, value: 1}, boundary_layer: {rates: 5}}",
+     "tension: {type: constant, value: 1}, boundary_layer: {rates: 7}}",
      "components.b.boundary_layer.rates"),
 ])
 def test_boundary_layer_bad_input(component, expected):

@@ -25,15 +25,17 @@ interfaces:
   - {{type: fixed_slope, point: rope.end}}
 excitations:
   - {{type: motion, support: top, direction: lateral, displacement: shake}}
-solver: {{end_time: 0.6, output_step: 0.02, method: generalized_alpha, max_step: 1.0e-3}}
+solver: {{end_time: 0.6, output_step: 0.02, method: generalized_alpha, max_step: 2.5e-4}}
 """
 
 
 def test_termination_bending_stress_and_rainflow(tmp_path):
     """At t = 0 (static equilibrium under the load, before the ramp moves the end) the stress
     at both ends is the exact end moment's to 1e-3 (measured 1e-8); over the run the written
-    stress is E_w (delta / 2) M / EI of the written end moments, and each end's rainflow table
-    is that of its history (largest range = max - min)."""
+    stress is E_w (delta / 2) M / EI of the written end moments (the reactions at the slope
+    coordinates), which the moment field at the ends matches to 2e-4 (measured 6e-5, the
+    time-step error), and each end's rainflow table is that of its history (largest range =
+    max - min)."""
     doc = case_from_text(CASE)
     path = sdsm.write(sdsm.run(sdsm.build(doc)), doc, tmp_path / "hitch.h5")
     exact = tensioned_clamped_beam_static(np.array([0.0]), length=L, bending_stiffness=EI,
@@ -47,7 +49,12 @@ def test_termination_bending_stress_and_rainflow(tmp_path):
             sigma = g[f"bending_stress_{name}"][:]
             assert g[f"bending_stress_{name}"].attrs["units"] == "Pa"
             assert abs(sigma[0] / (EW * DELTA / 2 * exact / EI) - 1.0) < 1e-3
-            assert np.allclose(sigma, EW * DELTA / 2 * moment[:, col] / EI, rtol=1e-12)
+            reaction = f[f"components/rope/end_moment_{name}"][:]
+            assert f[f"components/rope/end_moment_{name}"].attrs["units"] == "N*m"
+            assert np.allclose(sigma, EW * DELTA / 2 * reaction / EI, rtol=1e-12)
+            # the layer is in the span (constant kappa l): the moment field at the end, an
+            # independent recovery, agrees with the reaction over the whole run
+            assert np.abs(moment[:, col] - reaction).max() < 2e-4 * np.abs(reaction).max()
             table = rainflow(sigma)
             assert np.array_equal(g[f"rainflow_{name}/range"][:], table[:, 0])
             assert np.isclose(table[:, 0].max(), np.ptp(sigma), rtol=1e-12)

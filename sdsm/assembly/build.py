@@ -21,7 +21,8 @@ from sdsm.assembly.model import Model, RunInfo, Stack
 from sdsm.assembly.nominal import nominal_motions
 from sdsm.assembly.plausibility import plausibility
 from sdsm.assembly.rail import rail_law
-from sdsm.assembly.reactions import contacts, drives, nominal_inertia, torque_drives
+from sdsm.assembly.reactions import (contacts, drives, end_moments, nominal_inertia,
+                                     torque_drives)
 from sdsm.assembly.slopes import pinned_beam_ends, with_physical_slopes
 from sdsm.basis.hermite import beam_basis
 from sdsm.basis.sine import sine_basis
@@ -243,8 +244,17 @@ def _build(case, base_dir) -> Model:
                      drives=drives(case, parts, reduction, prescribed_idx),
                      contacts=contacts(guiding_ropes(case, distributed), parts, reduction,
                                        dofs),
+                     end_moments=end_moments(distributed, parts, reduction,
+                                             layered_beams(case)),
                      torque_drives=torque_drives(case, signal, laws)),
     )
+
+
+def layered_beams(case) -> set[str]:
+    """Ids of the beams whose end moments are recovered from the reactions: those with
+    ``boundary_layer`` or ``termination``."""
+    return {c.id for c in case.components if isinstance(c, BeamComponent)
+            and (c.boundary_layer is not None or c.termination is not None)}
 
 
 def _contributions(case, distributed, dofs, laws, nominal):

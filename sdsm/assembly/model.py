@@ -61,6 +61,9 @@ class RunInfo:
     contacts: tuple = ()
     """The guide ropes whose lateral force on their conveyance is reported
     (:class:`sdsm.assembly.reactions.Contact`)."""
+    end_moments: tuple = ()
+    """The beam ends whose bending moment is recovered from the reaction at the slope
+    coordinate (:class:`sdsm.assembly.reactions.EndMoment`)."""
 
 
 @dataclass(frozen=True)

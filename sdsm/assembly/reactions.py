@@ -94,6 +94,28 @@ class Contact:
         return -_residual(self, model, times, z, zd, zdd, lam)
 
 
+@dataclass(frozen=True)
+class EndMoment:
+    """Reaction rows of the bending moment at one end of a beam: the residual of the beam's
+    own equations at its end-slope coordinate (see :func:`end_moments`)."""
+
+    beam: object
+    end: str
+    physical: bool
+    M: Rows
+    G: Rows
+    K: Rows
+    F0: float
+    F: np.ndarray
+
+    def moment(self, model, times, z, zd, zdd, lam) -> np.ndarray:
+        """Bending moment ``EI w_xx`` [N m] at the end at ``times`` (arguments as
+        :meth:`Drive.torque`)."""
+        r = _residual(self, model, times, z, zd, zdd, lam)
+        lever = 1.0 if self.physical else self.beam.kinematics(np.asarray(times)).l
+        return (1.0 if self.end == "end" else -1.0) * lever * r
+
+
 def _residual(rows, model, times, z, zd, zdd, lam) -> np.ndarray:
     """``w^T (M Q'' + G Q' + K Q - F)`` of the reaction rows ``rows`` at ``times``."""
     out = np.empty(len(times))
@@ -141,6 +163,41 @@ def contacts(ropes, parts, reduction, dofs) -> tuple[Contact, ...]:
         weights = {id(p): np.array([weight.get(i, 0.0) for i in p.dofs]) for p in parts
                    if p.name in spans}
         out.append(Contact(body, point, tuple(spans), *_rows(parts, reduction, weights)))
+    return tuple(out)
+
+
+def end_moments(distributed, parts, reduction, beams) -> tuple[EndMoment, ...]:
+    """The :class:`EndMoment` at both ends of every beam in ``beams`` (ids) that has end-slope
+    coordinates.
+
+    Why: the moment ``EI w''`` of the expansion at a clamped end converges slowly when the
+    end's boundary layer is not in the span (a length that changes during the run, see
+    :mod:`sdsm.basis.boundary_layer`), while the reaction at the slope coordinate converges
+    with the square of the approximation error, as a finite-element code's support reactions
+    do. The beam's own equations (its blocks only) at its end-slope coordinate ``s`` have the
+    residual ``r = M Q'' + G Q' + K Q - F`` that the rest of the system (the clamp, the body
+    of a ``slope_join``) balances; the clamped solution's weak form gives
+    ``r = -M(0) dw_x(0)/ds`` at the start and ``r = M(l) dw_x(l)/ds`` at the end, where
+    ``dw_x/ds`` is ``1 / l`` for the basis coordinate ``dw/dxi`` and 1 for a physical slope.
+    Galerkin orthogonality makes the error of ``r`` the product of the solution's error and
+    that of the span's best approximation of the slope function in the energy norm."""
+    from sdsm.components.beam import Beam
+
+    out = []
+    for comp in distributed.values():
+        labels = getattr(comp.basis, "boundary_labels", ())
+        if comp.id not in beams or not isinstance(comp, Beam) or "start_slope" not in labels:
+            continue
+        for end, k in (("start", labels.index("start_slope")),
+                       ("end", labels.index("end_slope"))):
+            weights = {}
+            for p in parts:
+                if p.name == comp.id:
+                    w = np.zeros(len(p.dofs))
+                    w[k] = 1.0
+                    weights[id(p)] = w
+            out.append(EndMoment(comp, end, k in comp.physical_slopes,
+                                 *_rows(parts, reduction, weights)))
     return tuple(out)
 
 

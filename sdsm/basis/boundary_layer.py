@@ -77,6 +77,7 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
+import scipy.linalg
 from numpy.polynomial import Polynomial
 
 from sdsm.basis.quadrature import SINE_DERIVATIVE, QuadratureBasis
@@ -85,8 +86,10 @@ MAX_DERIVATIVE = 4
 PANEL_NODES = 20
 MIN_RATE = 2.0
 """Rates ``K`` [-] below this are left to the polynomials (see the module docstring)."""
-MAX_RATES = 4
+MAX_RATES = 6
 """Most rates per end [-]."""
+DEPENDENT = 1e-8
+"""Relative size [-] below which a middle direction counts as in the span of the others."""
 
 
 def graded_quadrature(rate: float, m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -161,13 +164,7 @@ class LayerBeamBasis(QuadratureBasis):
         self._polys = []
         for p in _even_polynomials(self.even_terms):
             self._polys += [p(Polynomial([1.0, -1.0])), p]
-        n_p, n_l = len(self._polys), len(self.start_rates) + len(self.end_rates)
-        middle = 2 * self.even_terms + n_l
-        self.boundary_labels = ("start", "end", "start_slope", "end_slope") + tuple(
-            f"layer{i}" for i in range(1, middle + 1))
-        self.n_boundary = len(self.boundary_labels)
-        self.size = self.n_boundary + self.n
-        self.coordinate_scale = np.ones(self.size)
+        n_p = len(self._polys)
         rates = self.start_rates + self.end_rates
         self.nodes, self.weights = graded_quadrature(max(rates, default=1.0), m)
         raw = self._raw(self.nodes, 0)
@@ -196,16 +193,24 @@ class LayerBeamBasis(QuadratureBasis):
         if s[-1] < 1e-12 * s[0]:
             raise ValueError("boundary-layer basis: end conditions are degenerate")
         v_range, v_null = vt[:4].T, vt[4:].T
-        q_mid, r_mid = np.linalg.qr(F @ v_null)
-        if np.abs(np.diag(r_mid)).min() < 1e-10 * np.abs(np.diag(r_mid)).max():
-            raise ValueError("boundary-layer basis: a rate is too close to another or to the "
-                             "sines' span (ill-conditioned)")
-        mid = Z @ v_null @ np.linalg.inv(r_mid)  # L2-orthonormal, zero end values and slopes
+        # directions nearly in the span of the others (a small rate next to the polynomials,
+        # two close rates) are dropped: they add nothing to the span and would amplify
+        # round-off by 1 / |r_ii|
+        q_mid, r_mid, order = scipy.linalg.qr(F @ v_null, mode="economic", pivoting=True)
+        diag = np.abs(np.diag(r_mid))
+        keep = int(np.count_nonzero(diag > DEPENDENT * diag[0]))
+        q_mid = q_mid[:, :keep]
+        mid = Z @ v_null[:, order[:keep]] @ np.linalg.inv(r_mid[:keep, :keep])
         # the end terms: orthogonal to everything with zero end values and slopes
         f_end = F @ v_range
         end = Z @ v_range - mid @ (q_mid.T @ f_end)
         ends4 = np.concatenate([self._raw(ends, 0), self._raw(ends, 1)]) @ end
         end = end @ np.linalg.inv(ends4)
+        self.boundary_labels = ("start", "end", "start_slope", "end_slope") + tuple(
+            f"layer{i}" for i in range(1, keep + 1))
+        self.n_boundary = len(self.boundary_labels)
+        self.size = self.n_boundary + self.n
+        self.coordinate_scale = np.ones(self.size)
         internal = np.zeros((nr, self.n))
         for j in range(1, self.n + 1):
             internal[n_p + j - 1, j - 1] = 1.0

@@ -185,7 +185,7 @@ class BoundaryLayer(_Model):
     `rates` spread over the range of `K(t)` the run covers (one rate: exact for a constant
     `K`; a range of `K_max / K_min` up to about 2 stays within 1e-3 in the end moment)."""
 
-    rates: Count = Field(1, ge=1, le=4, description="Exponential terms per end [-]: 1 for a "
+    rates: Count = Field(1, ge=1, le=6, description="Exponential terms per end [-]: 1 for a "
                          "constant length and tension, up to 4 when `K = l sqrt(P / EI)` "
                          "changes during the run (each term adds a coordinate at each end).")
 

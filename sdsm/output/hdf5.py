@@ -68,6 +68,12 @@ FIELD_INFO: dict[str, tuple[str, str]] = {
                      "EA u_x (rod)"),
     "bending_moment": ("N*m", "bending moment on the grid"),
     "shear_force": ("N", "shear force on the grid"),
+    "end_moment_start": ("N*m", "bending moment EI w_xx at the start (xi = 0), the reaction "
+                         "at the start-slope coordinate (converges much faster than "
+                         "bending_moment at the end; beams with boundary_layer or "
+                         "termination)"),
+    "end_moment_end": ("N*m", "bending moment EI w_xx at the end (xi = 1), the reaction at "
+                       "the end-slope coordinate (as end_moment_start)"),
     "rotation": ("rad", "cross-section rotation on the grid"),
 }
 KINEMATICS_INFO: dict[str, tuple[str, str]] = {
@@ -460,6 +466,10 @@ def _block_arrays(part, grids, wanted, store: str = "fields") -> dict:
             out[base + "q"] = q
         if store == COORDINATES:
             out[base + "qdot"] = np.asarray(coords[1][:, sl], dtype=float)
+    if wanted is None or "bending_moment" in wanted:
+        for beam, ends in part.end_moments(coords).items():
+            for end, values in ends.items():
+                out[f"components/{beam}/end_moment_{end}"] = np.asarray(values, dtype=float)
     for name, per in part.bodies(coords).items():
         for direction, values in per.items():
             for key, arr in values.items():

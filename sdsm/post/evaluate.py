@@ -355,7 +355,12 @@ class Evaluation:
             v = np.asarray(arrays[path])
             out[start:start + v.shape[0]] = v
         for beam, tp in self.terminations.items():
-            tp.update(start, np.asarray(arrays[f"components/{beam}/bending_moment"]))
+            base = f"components/{beam}/"
+            ends = None
+            if base + "end_moment_start" in arrays:
+                ends = (np.asarray(arrays[base + "end_moment_start"]),
+                        np.asarray(arrays[base + "end_moment_end"]))
+            tp.update(start, np.asarray(arrays[base + "bending_moment"]), ends)
 
     def results(self) -> EngineeringResults:
         """The groups to write (see the module docstring)."""

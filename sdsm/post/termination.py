@@ -13,8 +13,10 @@ diameter ``D`` (curvature ``2 / D``) that wire-rope fatigue standards and Feyrer
 set bends with the same curvature. The stress at each end (``xi = 0`` and ``xi = 1``) is
 written per output time with its rainflow table (ASTM E1049, :mod:`sdsm.post.rainflow`), when
 the beam's ``termination`` gives the wire data and its bending moment is among the output
-fields. Its accuracy is the end moment's: with ``boundary_layer`` within 1e-3 at any
-``kappa l`` (README, "Rope bending at terminations").
+fields. The end moments are the reactions at the beam's end-slope coordinates
+(:func:`sdsm.assembly.reactions.end_moments`), whose error is the square of the expansion's
+in the energy norm; with ``boundary_layer`` they are within 1e-3 at any ``kappa l`` from 1 to
+1e4, with the length varying (README, "Rope bending at terminations").
 """
 from __future__ import annotations
 
@@ -32,20 +34,29 @@ def termination_beams(case) -> list:
 
 
 class TerminationPass:
-    """The bending moment at both ends, collected from the moment field given in blocks of
-    output times on ``grid`` (which holds the ends)."""
+    """The bending moment at both ends, collected in blocks of output times: the reactions at
+    the end-slope coordinates (``end_moment_start``, ``end_moment_end``, see
+    :func:`sdsm.assembly.reactions.end_moments`) when the block has them, else the moment
+    field on ``grid`` (which holds the ends) at the ends."""
 
     def __init__(self, grid: np.ndarray, nt: int):
         from sdsm.post.channels import grid_weights
 
         self.weights = [grid_weights(np.asarray(grid, dtype=float), xi) for _, xi in ENDS]
         self.moments = [np.empty(nt) for _ in ENDS]
+        self.source = "bending_moment"
 
-    def update(self, start: int, v: np.ndarray) -> None:
-        """Rows ``start:start + len(v)`` of the bending-moment field [N m]."""
+    def update(self, start: int, v: np.ndarray, ends=None) -> None:
+        """Rows ``start:start + len(v)`` of the bending-moment field [N m], or of the end
+        moments ``ends = (start, end)`` [N m] when given."""
         from sdsm.post.channels import at_weights
 
         b = start + v.shape[0]
+        if ends is not None:
+            self.source = "end_moment (reaction at the end-slope coordinate)"
+            for out, m in zip(self.moments, ends):
+                out[start:b] = m
+            return
         for out, (k, w) in zip(self.moments, self.weights):
             out[start:b] = at_weights(v[:, k:k + 2], w)
 
@@ -64,7 +75,8 @@ def termination_group(comp, tp: TerminationPass) -> Group:
     spec = comp.termination
     arrays, groups, attrs = [], [], [("wire_diameter", float(spec.wire_diameter)),
                                      ("wire_modulus", float(spec.wire_modulus)),
-                                     ("formula", "sigma_b = E_w (delta / 2) M / EI")]
+                                     ("formula", "sigma_b = E_w (delta / 2) M / EI"),
+                                     ("moment_source", tp.source)]
     for (name, xi), moment in zip(ENDS, tp.moments):
         sigma = bending_stress(moment, wire_diameter=spec.wire_diameter,
                                wire_modulus=spec.wire_modulus,

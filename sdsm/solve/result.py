@@ -106,6 +106,23 @@ class Result:
             out[comp.id] = f
         return out
 
+    def end_moments(self, coordinates=None) -> dict:
+        """Per beam with end-slope coordinates, ``{"start": M(0), "end": M(l)}`` [N m] at the
+        output times: the reactions at the slope coordinates
+        (:func:`sdsm.assembly.reactions.end_moments`), which converge much faster than the
+        ``bending_moment`` field at the ends."""
+        rows = self.model.meta.end_moments
+        if not rows:
+            return {}
+        _, _, qdd = coordinates if coordinates is not None else self.coordinates()
+        red, lam = self.model.reduction, self.prescribed()
+        zdd = (qdd - lam[2] @ red.R.T) @ red.T
+        out: dict = {}
+        for row in rows:
+            out.setdefault(row.beam.id, {})[row.end] = row.moment(
+                self.model, self.time, self.z, self.zdot, zdd, lam)
+        return out
+
     def bodies(self, coordinates=None) -> dict:
         """Per point mass or rigid body and direction: ``displacement``, ``velocity``,
         ``acceleration`` of the vibration (axial: about the nominal motion, also given as
