@@ -1,7 +1,10 @@
 """Boundary-layer terms on a tensioned beam (GitHub issue 13, item 5): the end bending moment
 of the clamped tensioned beam, static (uniform load) and under harmonic end motion, against
-the exact solutions at kappa l = l sqrt(P / EI) from 10 to 1e4, with at most 20 coordinates;
-the quadrature of the layer integrals; a length that varies during the run; bad input."""
+the exact solutions at kappa l = l sqrt(P / EI) from 1 to 1e4, with at most 20 functions per
+beam; with the length varying (frozen over a hoist's travel, integrated quasi-statically
+against the exact static moment at each instant, and shaken against a converged reference);
+the quadrature of the layer integrals; bad input. End moments both as EI w'' of the
+expansion and as the reaction at the slope coordinate (:meth:`Result.end_moments`)."""
 import numpy as np
 import pytest
 
@@ -15,7 +18,7 @@ from sdsm.solve.integrate import initial_state
 from sdsm.solve.result import Result
 
 L, EI, RHO, Q, AMP = 20.0, 1.0e3, 1.0, 1.0, 0.01
-KAPPA_L = (10.0, 100.0, 1.0e3, 1.0e4)
+KAPPA_L = (1.0, 10.0, 100.0, 1.0e3, 1.0e4)
 
 
 def tension(kl: float) -> float:
@@ -52,30 +55,44 @@ def end_fields(model, t, z):
     return Result(model, np.array([t]), z[None], 0.0 * z[None]).fields(np.array([0.0, 1.0]))["b"]
 
 
+def reactions(model, t, z):
+    """``[M(0), M(l)]`` from the reactions at the slope coordinates, with ``z''`` from the
+    equations at ``t`` (at rest for a static ``z``, ``-omega^2 z`` for a harmonic one)."""
+    ends = Result(model, np.array([t]), z[None], 0.0 * z[None]).end_moments().get("b")
+    if ends is None:  # no layer terms: no reactions recovered
+        return np.full(2, np.nan)
+    return np.array([ends["start"][0], ends["end"][0]])
+
+
 def static_moment_error(kl, trials, rates=1):
+    """``(error of EI w'' at the ends, of the shear force, of the reactions, model)``."""
     model = sdsm.build(clamped(kl, trials, rates=rates))
     z0, _ = initial_state(model)
     got = end_fields(model, 0.0, z0)
     exact = tensioned_clamped_beam_static(np.array([0.0, L]), length=L, bending_stiffness=EI,
                                           tension=tension(kl), load=Q)
     return (np.abs(got["bending_moment"][0] / exact["bending_moment"] - 1.0).max(),
-            np.abs(got["shear_force"][0] / exact["shear_force"] - 1.0).max(), model)
+            np.abs(got["shear_force"][0] / exact["shear_force"] - 1.0).max(),
+            np.abs(reactions(model, 0.0, z0) / exact["bending_moment"] - 1.0).max(), model)
 
 
 def harmonic_moment_error(kl, trials, ratio):
     """Steady state of the end motion at ``omega = ratio pi c / l`` (``c = sqrt(P / rho)``):
     ``(K - omega^2 M) z = f`` at the instant the motion is at its amplitude (then ``f`` is the
-    amplitude of the load of the support motion: no damping, the rate term zero)."""
+    amplitude of the load of the support motion: no damping, the rate term zero). Returns
+    ``(error of EI w'' at the ends, of the reactions, model)``."""
     omega = ratio * np.pi / L * np.sqrt(tension(kl) / RHO)
     hz = omega / (2.0 * np.pi)
     model = sdsm.build(clamped(kl, trials, load=0.0, shake=(AMP, hz)))
     t = 0.25 / hz
     M, _, K, f = model.matrices(t)
-    got = end_fields(model, t, np.linalg.solve(K - omega**2 * M, f))
+    z = np.linalg.solve(K - omega**2 * M, f)
+    got = end_fields(model, t, z)
     exact = tensioned_clamped_beam_harmonic(
         np.array([0.0, L]), length=L, linear_density=RHO, bending_stiffness=EI,
-        tension=tension(kl), omega=omega, amplitude=AMP)
-    return np.abs(got["bending_moment"][0] / exact["bending_moment"] - 1.0).max(), model
+        tension=tension(kl), omega=omega, amplitude=AMP)["bending_moment"]
+    return (np.abs(got["bending_moment"][0] / exact - 1.0).max(),
+            np.abs(reactions(model, t, z) / exact - 1.0).max(), model)
 
 
 # --------------------------------------------------------------------------- basis
@@ -130,12 +147,14 @@ def test_layer_rates():
 @pytest.mark.parametrize("kl", KAPPA_L)
 def test_static_end_moment_within_1e3(kl):
     """Uniform load, both ends clamped: end bending moment and shear force against the exact
-    hyperbolic solution with 6 internal terms (16 functions, 12 free coordinates), below 1e-8
-    (measured 2e-10 at kappa l = 10, 2e-11 at 100 to 1e4: the layer is in the span, so only
-    round-off is left), where the plain basis with 10 trials is 4.7e-4, 0.33, 0.92, 0.99 off."""
-    moment, shear, model = static_moment_error(kl, 6)
+    hyperbolic solution with 6 internal terms (16 functions, 12 free coordinates): EI w'' below
+    1e-5 (measured 2.4e-6 at kappa l = 1, where no rate is added and the polynomials carry
+    the layer, 2e-10 at 10, 2e-11 at 100 to 1e4: the layer is in the span, so only round-off
+    is left), the reaction below 1e-10 (measured 1e-11 and less), where the plain basis with
+    10 trials is 4.7e-4, 0.33, 0.92, 0.99 off at 10 to 1e4."""
+    moment, shear, reaction, model = static_moment_error(kl, 6)
     assert model.components[0][0].basis.size <= 20
-    assert moment < 1e-8 and shear < 1e-7
+    assert moment < 1e-5 and shear < 1e-4 and reaction < 1e-10
 
 
 def test_plain_basis_misses_the_layer():
@@ -148,46 +167,165 @@ def test_plain_basis_misses_the_layer():
 @pytest.mark.parametrize("kl", KAPPA_L)
 def test_harmonic_end_motion_end_moment_within_1e3(kl):
     """End x = l moved harmonically below the first frequency (omega = 0.5 pi c / l) and above
-    it (1.5 pi c / l), 10 internal terms (20 functions): end moments against the exact steady
-    state below 1e-4 and 1.1e-3 (measured 1e-7, 3.4e-5, 3.0e-6, 1.3e-5 and 1.1e-6, 2.0e-4,
-    8.8e-5, 1.03e-3 at kappa l = 10, 100, 1e3, 1e4)."""
-    below, model = harmonic_moment_error(kl, 10, 0.5)
+    it (1.5 pi c / l), 10 internal terms (20 functions): EI w'' at the ends against the exact
+    steady state below 1e-4 and 1.1e-3 (measured 1e-7, 9e-8, 3.4e-5, 3.0e-6, 1.3e-5 and
+    7e-7, 1.1e-6, 2.0e-4, 8.8e-5, 1.0e-3 at kappa l = 1, 10, 100, 1e3, 1e4), the reactions
+    below 1e-6 at both (measured 4e-8 and less)."""
+    below, below_reaction, model = harmonic_moment_error(kl, 10, 0.5)
+    above, above_reaction, _ = harmonic_moment_error(kl, 10, 1.5)
     assert model.components[0][0].basis.size <= 20
-    assert below < 1e-4
-    assert harmonic_moment_error(kl, 10, 1.5)[0] < 1.1e-3
+    assert below < 1e-4 and above < 1.1e-3
+    assert below_reaction < 1e-6 and above_reaction < 1e-6
 
 
 def test_harmonic_end_moment_converges_with_trials():
-    """At kappa l = 1e3 and omega = 1.5 pi c / l the end-moment error falls with the trial
-    count (measured 1.1e-2, 2.2e-3, 6.2e-4, 8.8e-5 at 2, 4, 6, 10): what is left is the
-    outer, string-like wave, which the sines carry."""
-    errors = [harmonic_moment_error(1.0e3, n, 1.5)[0] for n in (2, 4, 6, 10)]
+    """At kappa l = 1e3 and omega = 1.5 pi c / l the error of EI w'' at the ends falls with the
+    trial count (measured 1.1e-2, 2.2e-3, 8.8e-5 at 2, 4, 10): what is left is the outer,
+    string-like wave, which the sines carry; the reaction, whose error is the square of the
+    expansion's, is within 1e-6 already at 2 (measured 5.6e-8)."""
+    runs = [harmonic_moment_error(1.0e3, n, 1.5) for n in (2, 4, 10)]
+    errors = [r[0] for r in runs]
     assert np.all(np.diff(errors) < 0) and errors[-1] < 1e-4 and errors[0] > 5e-3
+    assert runs[0][1] < 1e-6
 
 
 # --------------------------------------------------------------------------- varying length
-VARYING = "\n  grow: {type: harmonic, amplitude: 4.0, frequency: 0.5}"
+def travel(kappa, l0, l1, trials, rates, duration):
+    """A clamped beam whose length runs linearly from ``l0`` to ``l1`` [m] over ``duration``
+    [s] (material at rest) at the fixed ``kappa = sqrt(P / EI)`` [1/m], under the load Q."""
+    return case_from_text(f"""
+name: travel
+laws:
+  trip: {{type: linear, initial: {l0}, speed: {(l1 - l0) / duration}}}
+components:
+  - {{id: b, type: beam, length: {{offset: 0.0, terms: [{{law: trip}}]}}, material_speed: zero, linear_density: {RHO}, bending_stiffness: {EI}, tension: {{type: constant, value: {EI * kappa**2}}}, lateral_load: {Q}, trials: {trials}, boundary_layer: {{rates: {rates}}}}}
+interfaces:
+  - {{type: fixed, point: b.start}}
+  - {{type: fixed_slope, point: b.start}}
+  - {{type: fixed, point: b.end}}
+  - {{type: fixed_slope, point: b.end}}
+solver: {{end_time: {duration}, output_step: {duration / 10}, method: generalized_alpha}}
+""")
 
 
-@pytest.mark.parametrize("rates, tolerance", [(3, 1e-3), (4, 5e-5)])
-def test_varying_length_frozen_moments_match_the_exact(rates, tolerance):
-    """Length 20 + 4 sin(pi t) m (kappa l from 80 to 120 at each end): the rates spread over
-    that range and the frozen static problem at 9 lengths has the exact end moment at each
-    (measured 1.6e-4 with 3 rates, 7.4e-6 with 4); the error falls with the rate count."""
-    doc = clamped(100.0, 10 - 2 * rates, rates=rates, length="{offset: 20.0, terms: [{law: grow}]}",
-                  laws=VARYING)
+def static_exact(lengths, tension_value):
+    return np.array([tensioned_clamped_beam_static(
+        np.array([0.0, l]), length=l, bending_stiffness=EI, tension=tension_value,
+        load=Q)["bending_moment"] for l in lengths])
+
+
+@pytest.mark.parametrize("kappa, field_error", [(0.125, 1e-3), (33.0, 0.05)])
+def test_hoist_travel_frozen_end_moments(kappa, field_error):
+    """A hoist rope's length range, 8 to 298 m, at kappa = 0.125 and 33 1/m (kappa l from 1
+    to 37 and from 264 to 9834; the run so slow that transport is negligible): 5 rates per
+    end spread over the range, 2 internal terms (20 functions); the static problem at 9
+    lengths. The reactions have the exact end moment within 1e-3 at every length (measured
+    1.3e-7 and 7.0e-4); EI w'' at the ends, which needs the layer itself in the span, is off
+    by more (measured 5.7e-4 and 3.7e-2), so the reaction is what carries the goal. (At
+    kappa = 0.125 the rates near 2 are in the span of the polynomials and are dropped: 16
+    functions.)"""
+    model = sdsm.build(travel(kappa, 8.0, 298.0, 2, 5, 1.0e6))
+    assert model.components[0][0].basis.size <= 20
+    times = np.linspace(0.0, 1.0e6, 9)
+    z = np.array([np.linalg.solve(*model.matrices(t, frozen=True)[2:]) for t in times])
+    result = Result(model, times, z, 0.0 * z)
+    fields = result.fields(np.array([0.0, 1.0]))["b"]
+    exact = static_exact(fields["length"], EI * kappa**2)
+    ends = result.end_moments()["b"]
+    got = np.column_stack([ends["start"], ends["end"]])
+    assert np.abs(got / exact - 1.0).max() < 1e-3
+    field = np.abs(fields["bending_moment"] / exact - 1.0).max()
+    assert field > 10 * np.abs(got / exact - 1.0).max() and field < field_error
+
+
+QUASI_STATIC = """
+name: quasi_static_growth
+laws:
+  grow: {{type: raised_cosine, amplitude: 2.0, frequency: 0.1, offset: 20.0}}
+components:
+  - {{id: b, type: beam, length: {{offset: 0.0, terms: [{{law: grow}}]}}, material_speed: zero, linear_density: 1.0e-4, bending_stiffness: {EI}, tension: {{type: constant, value: {P}}}, lateral_load: {Q}, trials: 6, boundary_layer: {{rates: 3}}}}
+interfaces:
+  - {{type: fixed, point: b.start}}
+  - {{type: fixed_slope, point: b.start}}
+  - {{type: fixed, point: b.end}}
+  - {{type: fixed_slope, point: b.end}}
+initial: {{type: static}}
+solver: {{end_time: 2.0, output_step: 0.02, method: generalized_alpha}}
+"""
+
+
+@pytest.mark.parametrize("kl", KAPPA_L)
+def test_growing_length_quasi_static_end_moments(kl):
+    """The length grows from 20 m by 2 (1 - cos(0.2 pi t)) m (to 21.4 m at t = 2 s) in an
+    integrated run, the beam light (rho = 1e-4 kg/m: the first period is at most 0.02 s, so
+    the response is the static one at each instant to about (0.02 / 10)^2): both end moments,
+    as EI w'' and as reactions, against the exact static moment at each output time within
+    1e-4 (measured 2.4e-5 at kappa l = 1, 1.2e-5 and less at 10 to 1e4), 3 rates per end and
+    6 internal terms (20 functions); one rate is 1.1e-2 to 3.4e-2 off at kappa l = 100 to
+    1e4, as the layer's rate moves by 7 % (so the rates are doing the work)."""
+    doc = case_from_text(QUASI_STATIC.format(EI=EI, P=tension(kl), Q=Q))
     model = sdsm.build(doc)
     assert model.components[0][0].basis.size <= 20
-    errors = []
-    for t in np.linspace(0.0, 2.0, 9):
-        _, _, K, f = model.matrices(t, frozen=True)
-        got = end_fields(model, t, np.linalg.solve(K, f))
-        l = float(got["length"][0])
-        exact = tensioned_clamped_beam_static(np.array([0.0, l]), length=l,
-                                              bending_stiffness=EI, tension=tension(100.0),
-                                              load=Q)
-        errors.append(np.abs(got["bending_moment"][0] / exact["bending_moment"] - 1.0).max())
-    assert max(errors) < tolerance
+    result = sdsm.run(model)
+    fields = result.fields(np.array([0.0, 1.0]))["b"]
+    exact = static_exact(fields["length"], tension(kl))
+    ends = result.end_moments()["b"]
+    reaction = np.column_stack([ends["start"], ends["end"]])
+    assert np.ptp(fields["length"]) > 1.3
+    assert np.abs(fields["bending_moment"] / exact - 1.0).max() < 1e-4
+    assert np.abs(reaction / exact - 1.0).max() < 1e-4
+
+
+SHAKEN = """
+name: shaken_growth
+laws:
+  grow: {{type: raised_cosine, amplitude: 10.0, frequency: {grow_hz}, offset: 20.0}}
+  shake: {{type: harmonic, amplitude: 0.01, frequency: {shake_hz}, ramp_time: {period}}}
+components:
+  - {{id: b, type: beam, length: {{offset: 0.0, terms: [{{law: grow}}]}}, material_speed: zero, linear_density: {RHO}, bending_stiffness: {EI}, tension: {{type: constant, value: {P}}}, lateral_load: {Q}, trials: {trials}, boundary_layer: {{rates: {rates}}}}}
+  - {{id: top, type: support}}
+interfaces:
+  - {{type: fixed, point: b.start}}
+  - {{type: fixed_slope, point: b.start}}
+  - {{type: join, points: [b.end, top]}}
+  - {{type: fixed_slope, point: b.end}}
+excitations:
+  - {{type: motion, support: top, direction: lateral, displacement: shake}}
+initial: {{type: static}}
+solver: {{end_time: {end}, output_step: {output}, method: generalized_alpha, max_step: {step}, spectral_radius: 0.0}}
+"""
+
+
+def shaken_end_moments(kl, trials, rates):
+    """The reactions ``(nt, 2)`` [N m] of a beam whose length doubles (20 to 40 m, raised
+    cosine) over 4 first periods ``T1`` while its end x = l is shaken at 1.5 times the first
+    frequency (ramped over ``T1``); 1000 fixed steps, the high modes annihilated (spectral
+    radius 0, so the unresolved layer modes leave no ringing in the reactions)."""
+    w1 = np.pi / L * np.sqrt(tension(kl) / RHO) * np.sqrt(1.0 + (np.pi / kl) ** 2)
+    period = 2.0 * np.pi / w1
+    end = 4.0 * period
+    doc = case_from_text(SHAKEN.format(
+        grow_hz=0.5 / end, shake_hz=1.5 * w1 / (2.0 * np.pi), period=period, RHO=RHO, EI=EI,
+        P=tension(kl), Q=Q, trials=trials, rates=rates, end=end, output=end / 40,
+        step=end / 1000))
+    model = sdsm.build(doc)
+    ends = sdsm.run(model).end_moments()["b"]
+    return np.column_stack([ends["start"], ends["end"]]), model.components[0][0].basis.size
+
+
+@pytest.mark.parametrize("kl", [1.0, 100.0, 1.0e4])
+def test_shaken_growing_beam_against_converged_reference(kl):
+    """Length doubling while the end is shaken above the first frequency: the end moments
+    (reactions) with 4 rates per end and 4 internal terms (20 functions) against the same
+    run with 6 rates and 24 internal terms (converged: 40 internal terms differ from it by at
+    most 4.1e-6 of the largest moment), at the same time steps (the semi-discrete error is
+    what is compared; the steps' own error is common to both), within 1e-3 of the largest
+    moment (measured 1.4e-6, 7.9e-5, 3.2e-4 at kappa l = 1, 100, 1e4)."""
+    reference, size = shaken_end_moments(kl, 24, 6)
+    got, size = shaken_end_moments(kl, 4, 4)
+    assert size <= 20
+    scale = np.abs(reference).max()
+    assert np.abs(got - reference).max() < 1e-3 * scale
 
 
 # --------------------------------------------------------------------------- bad input

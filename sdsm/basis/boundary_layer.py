@@ -30,7 +30,7 @@ Shape functions, in this order:
     N_{4+r+j}         phi_j = sin(j pi xi) - j / (j + 2) sin((j + 2) pi xi), j = 1..n
 
 so the first four coordinates are the end displacements and slopes, exactly as for the Hermite
-basis, and every interface and ``slope_join`` works unchanged. The ``r = 2 even_terms +
+basis, and every interface and ``slope_join`` works unchanged. The ``r <= 2 even_terms +
 (number of rates)`` terms in between span everything else with zero end values and slopes
 (the even-derivative polynomials and the exponentials); they are ``L2``-orthonormal and
 orthogonal to the internal terms, and ``N_0 .. N_3`` are orthogonal to all functions with zero
@@ -49,11 +49,19 @@ How far fixed rates reach
 -------------------------
 With the rate equal to ``K`` the Galerkin solution of the clamped beam's static problem has
 the end moment to 1e-10 for any ``K`` from 2 to 1e4. With ``K`` between fixed rates the
-exponential sums approximate the layer only so well (measured, 20 coordinates: 4 rates per
-end and 4 internal terms, over ``K_max / K_min`` = 1.2, 1.5, 2, 4, 30: end-moment error 1e-6,
-2.4e-5, 2.1e-4, 3.2e-3, 8e-2), so within 1e-3 the rates of a run cover a factor of about 2 in
-``K``; a hoist rope whose length changes tenfold needs a rate that follows ``K(t)``, which
-the constant-matrix form of the components does not have.
+exponential sums approximate the layer only so well: with 20 functions (4 rates per end, 4
+internal terms) over ``K_max / K_min`` = 1.2, 1.5, 2, 4, 30 the end moment ``EI w''`` of the
+expansion is off by 1e-6, 2.4e-5, 2.1e-4, 3.2e-3, 8e-2 (measured). The end moment as the
+reaction at the slope coordinate (:func:`sdsm.assembly.reactions.end_moments`) converges with
+the square of that approximation: with 5 rates per end and 2 internal terms (20 functions)
+over a hoist's travel, 8 to 298 m (``K_max / K_min`` = 37), it is within 7e-4 of the exact
+static moment at ``kappa`` = 5 to 33 1/m, where ``EI w''`` is 3 to 4 % off. A run whose
+``K`` changes more than tenfold therefore needs 5 or 6 rates per end, and its end moments are
+the reactions.
+
+Near-dependent directions (a rate below about 5, which the polynomials already nearly span,
+or two close rates) are dropped by a pivoted QR of the middle block: the span is the same to
+``DEPENDENT``, and the basis then has fewer functions.
 
 Integrals
 ---------

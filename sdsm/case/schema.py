@@ -182,12 +182,14 @@ class BoundaryLayer(_Model):
     `K = l sqrt(P_end / EI)` the end's layer rate (`kappa l`), added to the beam basis so the
     end bending moment (and the termination bending stress) is right with a few coordinates
     when `K` is large (hoist ropes: 1e2 to 1e4). The rates are fixed for the run: each end's
-    `rates` spread over the range of `K(t)` the run covers (one rate: exact for a constant
-    `K`; a range of `K_max / K_min` up to about 2 stays within 1e-3 in the end moment)."""
+    `rates` spread over the range of `K(t)` the run covers. The end moments are also written
+    as the reactions at the end-slope coordinates (`end_moment_start`, `end_moment_end`),
+    within 1e-3 with 5 rates over a 37-fold range of `K` (a hoist's travel)."""
 
     rates: Count = Field(1, ge=1, le=6, description="Exponential terms per end [-]: 1 for a "
-                         "constant length and tension, up to 4 when `K = l sqrt(P / EI)` "
-                         "changes during the run (each term adds a coordinate at each end).")
+                         "constant length and tension, 3 or 4 when `K = l sqrt(P / EI)` "
+                         "changes by up to a factor 2 during the run, 5 or 6 for a hoist's "
+                         "travel (each term adds a coordinate at each end).")
 
 
 class Termination(_Model):
