@@ -184,7 +184,9 @@ class BoundaryLayer(_Model):
     when `K` is large (hoist ropes: 1e2 to 1e4). The rates are fixed for the run: each end's
     `rates` spread over the range of `K(t)` the run covers. The end moments are also written
     as the reactions at the end-slope coordinates (`end_moment_start`, `end_moment_end`),
-    within 1e-3 with 5 rates over a 37-fold range of `K` (a hoist's travel)."""
+    within 1e-3 with 5 rates over a 37-fold range of `K` (a hoist's travel). The layer terms
+    are stiff: integrate with `generalized_alpha` and `spectral_radius: 0`, so that the
+    unresolved layer modes leave no ringing in the reactions."""
 
     rates: Count = Field(1, ge=1, le=6, description="Exponential terms per end [-]: 1 for a "
                          "constant length and tension, 3 or 4 when `K = l sqrt(P / EI)` "

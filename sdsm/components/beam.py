@@ -30,10 +30,12 @@ unstable mode in the modal analysis. Only the length is checked at run time.
 Boundary layers
 ---------------
 With a tension the clamped ends have layers of width ``1 / kappa``, ``kappa = sqrt(P / EI)``,
-in which the whole end bending moment lives (README, The method, "Rope bending at
-terminations"). :func:`with_boundary_layer` gives a beam the basis of
-:mod:`sdsm.basis.boundary_layer`, whose exponentials ``exp(-K xi)``, ``K = kappa l``, carry
-them; the rates follow from the range of ``K`` at each end over the run (:func:`layer_range`).
+in which the whole end bending moment lives. :func:`with_boundary_layer` gives a beam the
+basis of :mod:`sdsm.basis.boundary_layer` (where the method and its accuracy are stated),
+whose exponentials ``exp(-K xi)``, ``K = kappa l``, carry them; the rates follow from the
+range of ``K`` at each end over the run (:func:`layer_range`). The end moments themselves are
+best taken as the reactions at the slope coordinates
+(:func:`sdsm.assembly.reactions.end_moments`).
 Nothing else changes: the basis has the same integrals, so the blocks and factors above hold.
 """
 from __future__ import annotations

@@ -16,7 +16,7 @@ the beam's ``termination`` gives the wire data and its bending moment is among t
 fields. The end moments are the reactions at the beam's end-slope coordinates
 (:func:`sdsm.assembly.reactions.end_moments`), whose error is the square of the expansion's
 in the energy norm; with ``boundary_layer`` they are within 1e-3 at any ``kappa l`` from 1 to
-1e4, with the length varying (README, "Rope bending at terminations").
+1e4, with the length varying (:mod:`sdsm.basis.boundary_layer`).
 """
 from __future__ import annotations
 
