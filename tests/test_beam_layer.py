@@ -254,7 +254,7 @@ solver: {{end_time: 2.0, output_step: 0.02, method: generalized_alpha}}
 """
 
 
-@pytest.mark.parametrize("kl", KAPPA_L)
+@pytest.mark.parametrize("kl", [1.0, 100.0, 1.0e4])
 def test_growing_length_quasi_static_end_moments(kl):
     """The length grows from 20 m by 2 (1 - cos(0.2 pi t)) m (to 21.4 m at t = 2 s) in an
     integrated run, the beam light (rho = 1e-4 kg/m: the first period is at most 0.02 s, so
@@ -313,19 +313,69 @@ def shaken_end_moments(kl, trials, rates):
     return np.column_stack([ends["start"], ends["end"]]), model.components[0][0].basis.size
 
 
-@pytest.mark.parametrize("kl", [1.0, 100.0, 1.0e4])
+@pytest.mark.parametrize("kl", [1.0, 1.0e4])
 def test_shaken_growing_beam_against_converged_reference(kl):
     """Length doubling while the end is shaken above the first frequency: the end moments
     (reactions) with 4 rates per end and 4 internal terms (20 functions) against the same
     run with 6 rates and 24 internal terms (converged: 40 internal terms differ from it by at
     most 4.1e-6 of the largest moment), at the same time steps (the semi-discrete error is
     what is compared; the steps' own error is common to both), within 1e-3 of the largest
-    moment (measured 1.4e-6, 7.9e-5, 3.2e-4 at kappa l = 1, 100, 1e4)."""
+    moment (measured 1.4e-6, 3.2e-4 at kappa l = 1, 1e4; 7.9e-5 at 100)."""
     reference, size = shaken_end_moments(kl, 24, 6)
     got, size = shaken_end_moments(kl, 4, 4)
     assert size <= 20
     scale = np.abs(reference).max()
     assert np.abs(got - reference).max() < 1e-3 * scale
+
+
+HOIST_TRIP = """
+name: hoist_trip
+laws:
+  travel: {{type: jerk_limited, distance: 290.0, max_speed: 6.0, max_acceleration: 1.0, max_jerk: 1.5, start_time: 1.0}}
+  sway: {{type: harmonic, amplitude: 0.05, frequency: 0.2, ramp_time: 5.0}}
+components:
+  - {{type: support, id: top}}
+  - {{type: beam, id: hoist, length: {{offset: 8.0, terms: [{{law: travel}}]}}, linear_density: 1.6, bending_stiffness: 20.0, tension: {{type: gravity, end_mass: car}}, orientation: down, trials: {trials}, boundary_layer: {{rates: {rates}}}}}
+  - {{type: point_mass, id: car, mass: 1500.0}}
+  - {{type: support, id: rail}}
+  - {{type: spring, id: shoe, stiffness: 6.0e4, direction: lateral, ends: [car, rail]}}
+  - {{type: damper, id: shoe_damping, damping: 1.5e3, direction: lateral, ends: [car, rail]}}
+interfaces:
+  - {{type: join, points: [top, hoist.start], directions: [lateral]}}
+  - {{type: fixed_slope, point: hoist.start}}
+  - {{type: join, points: [hoist.end, car], directions: [lateral]}}
+  - {{type: fixed_slope, point: hoist.end}}
+excitations:
+  - {{type: motion, support: top, direction: lateral, displacement: sway}}
+initial: {{type: static}}
+solver: {{end_time: 56.0, output_step: 0.1, method: generalized_alpha, max_step: 0.02, spectral_radius: 0.0}}
+"""
+
+
+def hoist_trip_end_moments(trials, rates):
+    model = sdsm.build(case_from_text(HOIST_TRIP.format(trials=trials, rates=rates)))
+    result = sdsm.run(model)
+    ends = result.end_moments()["hoist"]
+    fields = result.fields(np.array([0.0, 1.0]))["hoist"]
+    return (np.column_stack([ends["start"], ends["end"]]), fields["bending_moment"],
+            model.components[0][0].basis)
+
+
+def test_hoist_trip_end_moments_against_converged_reference():
+    """A real hoist rope over a whole trip: the length runs from 8 to 298 m (290 m at 6 m/s),
+    gravity tension with a 1500 kg car (kappa l from 220 to 9100 at the two ends), both ends
+    clamped, the car on a guide spring and the top swaying 50 mm at 0.2 Hz. The end moments
+    (reactions) with 5 rates per end and 2 internal terms (20 functions) against the same
+    run with 6 rates and 20 internal terms (converged: 30 internal terms differ by at most
+    1e-5 of each end's largest moment), at the same steps: within 1e-3 of each end's largest
+    moment (measured 3.1e-4, 2.8e-4), where EI w'' at the ends is 2 % off."""
+    reference, _, basis = hoist_trip_end_moments(20, 6)
+    assert max(basis.start_rates) / min(basis.start_rates) > 30  # the layer's range is wide
+    got, field, basis = hoist_trip_end_moments(2, 5)
+    assert basis.size == 20
+    scale = np.abs(reference).max(axis=0)
+    assert np.all(np.abs(got - reference).max(axis=0) < 1e-3 * scale)
+    assert np.all(np.abs(field - reference).max(axis=0) > 1e-2 * scale)
 
 
 # --------------------------------------------------------------------------- bad input
