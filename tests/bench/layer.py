@@ -20,9 +20,11 @@ coordinates needed for 1e-3 (sizes searched up to a cap) with the error there an
 wall time (3 repeats) of build + solve at that size; the second the errors at about 20
 functions. The third table: the hoist's travel, a length from 8 to 298 m at kappa = 33 1/m
 (kappa l 264 to 9834), the frozen static end moment at 9 lengths with 1 to 6 rates per end
-and 20 functions.
+and 20 functions; the fourth the same travel as a dynamic trip (6 m/s, gravity tension, building
+sway) against a converged run.
 
     python tests/bench/layer.py            # a few minutes on 2 loaded cores
+    python tests/bench/layer.py --trip     # the dynamic hoist trip only
     python tests/bench/layer.py --quick    # kappa l = 100 and 1e4 only
 
 Not collected by pytest.
@@ -253,7 +255,11 @@ def at_twenty(fun, which, family, kind):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--trip", action="store_true", help="only the hoist-trip tables")
     args = ap.parse_args(argv)
+    sys.path.insert(0, str(ROOT / "tests"))
+    if args.trip:
+        return trip_tables()
     kls = (100.0, 1.0e4) if args.quick else (10.0, 100.0, 1.0e3, 1.0e4)
     print(f"# boundary-layer benchmark, load average {os.getloadavg()[0]:.1f} "
           f"({os.cpu_count()} cores)\n")
@@ -281,7 +287,6 @@ def main(argv=None):
     print("| rates per end | internal terms | functions | worst error EI w'' | worst error "
           "reaction |")
     print("|---|---|---|---|---|")
-    sys.path.insert(0, str(ROOT / "tests"))
     from test_beam_layer import static_exact, travel
 
     kappa = 33.0
@@ -298,6 +303,30 @@ def main(argv=None):
         print(f"| {rates} | {trials} | {model.components[0][0].basis.size} | "
               f"{np.abs(fields['bending_moment'] / exact - 1).max():.1e} | "
               f"{np.abs(got / exact - 1).max():.1e} |", flush=True)
+    print()
+    trip_tables()
+
+
+def trip_tables():
+    """The hoist's whole trip, dynamic (tests/test_beam_layer.py's HOIST_TRIP)."""
+    from test_beam_layer import hoist_trip_end_moments
+
+    print("## Hoist trip, dynamic: 8 to 298 m at 6 m/s, gravity tension (car 1500 kg), both "
+          "ends clamped, 50 mm building sway; end-moment error against 6 rates and 30 internal "
+          "terms, relative to each end's largest moment, worst end\n")
+    print("| rates per end | internal terms | functions | error EI w'' | error reaction | "
+          "CPU time of the run [s] |")
+    print("|---|---|---|---|---|---|")
+    reference, _, _ = hoist_trip_end_moments(30, 6)
+    scale = np.abs(reference).max(axis=0)
+    for rates, trials in ((1, 10), (2, 8), (3, 6), (4, 4), (5, 2), (6, 20)):
+        t = time.process_time()
+        got, field, basis = hoist_trip_end_moments(trials, rates)
+        cpu = time.process_time() - t
+        print(f"| {rates} | {trials} | {basis.size} | "
+              f"{(np.abs(field - reference).max(axis=0) / scale).max():.1e} | "
+              f"{(np.abs(got - reference).max(axis=0) / scale).max():.1e} | {cpu:.2f} |",
+              flush=True)
 
 
 if __name__ == "__main__":
