@@ -402,3 +402,15 @@ solver: {{end_time: 1.0, output_step: 0.1}}
 """)
     message = str(info.value)
     assert expected in message and "\n" not in message
+
+
+def test_too_few_rates_for_the_range_are_warned_about():
+    """A hoist's travel (kappa l over a factor 37 at each end) with 3 rates per end: a warning
+    naming the key path and the count that is enough; a constant length with 1 rate: no
+    boundary-layer warning."""
+    warnings = [str(w) for w in sdsm.build(travel(33.0, 8.0, 298.0, 6, 3, 1.0e6)).warnings]
+    assert len(warnings) == 1
+    assert warnings[0].startswith("components.b.boundary_layer.rates: kappa l = l sqrt(P / EI) "
+                                  "runs from 264 to 9830")
+    assert "use rates: 5" in warnings[0] and "\n" not in warnings[0]
+    assert not [w for w in sdsm.build(clamped(100.0, 4)).warnings if "boundary_layer" in str(w)]

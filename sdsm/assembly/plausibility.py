@@ -31,7 +31,9 @@ import numpy as np
 
 from sdsm.case.methods import METHODS
 from sdsm.case.plausibility import CaseWarning, case_warnings, short_number as num
-from sdsm.case.schema import DISTRIBUTED
+from sdsm.basis.boundary_layer import MIN_RATE
+from sdsm.case.schema import DISTRIBUTED, BeamComponent
+from sdsm.components.beam import layer_range
 
 
 MAX_EXPLICIT_STEPS = 1e5
@@ -47,7 +49,8 @@ def plausibility(case, distributed: dict, t_span) -> tuple[CaseWarning, ...]:
     Distributed` components by id, built over ``t_span``): the magnitudes of
     :func:`sdsm.case.plausibility.case_warnings`, then :func:`stiffness_warnings`.
     :func:`sdsm.build` keeps them as ``Model.warnings``, :func:`sdsm.validate` returns them."""
-    return case_warnings(case) + stiffness_warnings(case, distributed, t_span)
+    return (case_warnings(case) + stiffness_warnings(case, distributed, t_span)
+            + layer_warnings(case, distributed, t_span))
 
 
 def highest_frequency(case, distributed: dict, t_span) -> tuple[float, str, str]:
@@ -101,6 +104,40 @@ def stiffness_warnings(case, distributed: dict, t_span) -> tuple[CaseWarning, ..
         f"{num(float(f'{steps:.2g}'))} steps for the {num(span)} s run for stability alone "
         f"(more than {num(MAX_EXPLICIT_STEPS)}); an implicit method steps by accuracy only: use "
         "solver.method: Radau (or BDF, generalized_alpha)")),)
+
+
+LAYER_REACH = ((1.2, 1), (2.0, 2), (4.5, 3), (12.0, 4), (40.0, 5), (90.0, 6))
+"""``(largest K_max / K_min, rates per end)``: the range of the layer rate ``K = kappa l`` over
+which that many fixed rates keep the end moments (the reactions at the slope coordinates)
+within 1e-3 at its worst ``K`` (measured on the clamped beam's static problem with 20
+functions at these factors: 9.3e-4, 2.0e-4, 1.9e-4, 3.2e-4; 6.6e-4 at 37 and 1.1e-3 at 47
+for 5 rates; 1.1e-3 at 100 for 6). The dynamic hoist trip of tests/bench/layer.py, a factor
+47 with 5 rates, is within 3.1e-4: the worst ``K`` is not where the moments are largest."""
+
+
+def layer_warnings(case, distributed: dict, t_span) -> tuple[CaseWarning, ...]:
+    """A warning for each beam whose ``boundary_layer.rates`` are too few for the range of
+    ``kappa l`` its ends cover over the run (:data:`LAYER_REACH`; below
+    :data:`~sdsm.basis.boundary_layer.MIN_RATE` the polynomials carry the layer)."""
+    out = []
+    for spec in case.components:
+        if (not isinstance(spec, BeamComponent) or spec.boundary_layer is None
+                or spec.id not in distributed):
+            continue
+        ends = layer_range(distributed[spec.id], t_span)
+        ratio = max(max(hi, MIN_RATE) / max(lo, MIN_RATE) for lo, hi in ends)
+        need = next((rates for reach, rates in LAYER_REACH if ratio <= reach), None)
+        given = spec.boundary_layer.rates
+        if need is not None and given >= need:
+            continue
+        advice = (f"use rates: {need}" if need is not None else
+                  "even 6 rates (the most) leave them beyond 1e-3")
+        out.append(CaseWarning(("components", spec.id, "boundary_layer", "rates"), (
+            f"kappa l = l sqrt(P / EI) runs from {num(float(f'{min(e[0] for e in ends):.3g}'))} "
+            f"to {num(float(f'{max(e[1] for e in ends):.3g}'))} over the run (a factor "
+            f"{ratio:.3g} at one end): {given} rate(s) per end may leave the end moments "
+            f"beyond 1e-3 where kappa l falls between the rates; {advice}")))
+    return tuple(out)
 
 
 def _largest_tension(comp, l_max: float) -> float:
