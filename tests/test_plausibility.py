@@ -257,7 +257,8 @@ def test_run_reports_every_error_as_validate_does_and_suggests_the_closest_key(t
         f"error: {case}:6: components.rope.length: required key missing",
         f"error: {case}:6: components.rope: unknown key 'lenght'; did you mean 'length'? "
         "(expected one of: id, description, length, material_speed, linear_density, rope_set, "
-        "damping, trials, curvature_terms, orientation, discretization, type, tension)",
+        "damping, trials, curvature_terms, boundary_layer, orientation, discretization, type, "
+        "tension)",
         f"error: {case}:14: solver.end_time: required key missing",
         f"error: {case}:14: solver: unknown key 'endtime'; did you mean 'end_time'? (expected "
         "one of: start_time, end_time, output_step, method, rtol, atol, max_step, "
