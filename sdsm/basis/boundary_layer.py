@@ -85,7 +85,6 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
-import scipy.linalg
 from numpy.polynomial import Polynomial
 
 from sdsm.basis.quadrature import SINE_DERIVATIVE, QuadratureBasis
@@ -204,7 +203,9 @@ class LayerBeamBasis(QuadratureBasis):
         # directions nearly in the span of the others (a small rate next to the polynomials,
         # two close rates) are dropped: they add nothing to the span and would amplify
         # round-off by 1 / |r_ii|
-        q_mid, r_mid, order = scipy.linalg.qr(F @ v_null, mode="economic", pivoting=True)
+        from scipy.linalg import qr  # here: `sdsm validate` builds no basis and loads no scipy
+
+        q_mid, r_mid, order = qr(F @ v_null, mode="economic", pivoting=True)
         diag = np.abs(np.diag(r_mid))
         keep = int(np.count_nonzero(diag > DEPENDENT * diag[0]))
         q_mid = q_mid[:, :keep]
