@@ -60,7 +60,7 @@ static moment at ``kappa`` = 5 to 33 1/m, where ``EI w''`` is 3 to 4 % off. A ru
 the reactions.
 
 Near-dependent directions (a rate below about 5, which the polynomials already nearly span,
-or two close rates) are dropped by a pivoted QR of the middle block: the span is the same to
+or two close rates) are dropped by an SVD of the middle block: the span is the same to
 ``DEPENDENT``, and the basis then has fewer functions.
 
 Integrals
@@ -202,14 +202,12 @@ class LayerBeamBasis(QuadratureBasis):
         v_range, v_null = vt[:4].T, vt[4:].T
         # directions nearly in the span of the others (a small rate next to the polynomials,
         # two close rates) are dropped: they add nothing to the span and would amplify
-        # round-off by 1 / |r_ii|
-        from scipy.linalg import qr  # here: `sdsm validate` builds no basis and loads no scipy
-
-        q_mid, r_mid, order = qr(F @ v_null, mode="economic", pivoting=True)
-        diag = np.abs(np.diag(r_mid))
-        keep = int(np.count_nonzero(diag > DEPENDENT * diag[0]))
+        # round-off by 1 / s_k. The SVD (numpy: `sdsm validate` builds the bases without
+        # scipy) gives the kept span's L2-orthonormal basis q_mid directly
+        q_mid, sv, vt_mid = np.linalg.svd(F @ v_null, full_matrices=False)
+        keep = int(np.count_nonzero(sv > DEPENDENT * sv[0]))
         q_mid = q_mid[:, :keep]
-        mid = Z @ v_null[:, order[:keep]] @ np.linalg.inv(r_mid[:keep, :keep])
+        mid = Z @ v_null @ (vt_mid[:keep].T / sv[:keep])
         # the end terms: orthogonal to everything with zero end values and slopes
         f_end = F @ v_range
         end = Z @ v_range - mid @ (q_mid.T @ f_end)
