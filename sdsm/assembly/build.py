@@ -21,7 +21,8 @@ from sdsm.assembly.model import Model, RunInfo, Stack
 from sdsm.assembly.nominal import nominal_motions
 from sdsm.assembly.plausibility import plausibility
 from sdsm.assembly.rail import rail_law
-from sdsm.assembly.reactions import contacts, drives, nominal_inertia, torque_drives
+from sdsm.assembly.reactions import (contacts, drives, end_moments, nominal_inertia,
+                                     torque_drives)
 from sdsm.assembly.slopes import pinned_beam_ends, with_physical_slopes
 from sdsm.basis.hermite import beam_basis
 from sdsm.basis.sine import sine_basis
@@ -37,7 +38,7 @@ from sdsm.case.schema import (
 from sdsm.components import contribution as contrib
 from sdsm.components.assumed import assumed_modes_basis
 from sdsm.components.assumed_beam import assumed_modes_beam_basis
-from sdsm.components.beam import Beam
+from sdsm.components.beam import Beam, with_boundary_layer
 from sdsm.components.distributed import Distributed, Tension
 from sdsm.errors import BuildError, CaseError
 from sdsm.laws import Affine, Law, make_law
@@ -160,6 +161,10 @@ def _prepare(case, base_dir):
     masses = {c.id: c.mass for c in case.components if isinstance(c, (PointMass, RigidBody))}
     distributed = {c.id: make_distributed(c, laws, case.gravity, masses)
                    for c in case.components if isinstance(c, (StringComponent, RodComponent, BeamComponent))}
+    for c in case.components:  # the layer rates follow the run's range of kappa l
+        if isinstance(c, BeamComponent) and c.boundary_layer is not None:
+            distributed[c.id] = with_boundary_layer(distributed[c.id], t_span,
+                                                    c.boundary_layer.rates)
     distributed = with_physical_slopes(case, distributed)
     dirs = point_directions(case, distributed)
     dofs = number(case, distributed, dirs)
@@ -239,8 +244,17 @@ def _build(case, base_dir) -> Model:
                      drives=drives(case, parts, reduction, prescribed_idx),
                      contacts=contacts(guiding_ropes(case, distributed), parts, reduction,
                                        dofs),
+                     end_moments=end_moments(distributed, parts, reduction,
+                                             layered_beams(case)),
                      torque_drives=torque_drives(case, signal, laws)),
     )
+
+
+def layered_beams(case) -> set[str]:
+    """Ids of the beams whose end moments are recovered from the reactions: those with
+    ``boundary_layer`` or ``termination``."""
+    return {c.id for c in case.components if isinstance(c, BeamComponent)
+            and (c.boundary_layer is not None or c.termination is not None)}
 
 
 def _contributions(case, distributed, dofs, laws, nominal):
