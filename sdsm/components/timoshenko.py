@@ -101,7 +101,7 @@ Thomson-Tait-Chetaev): :meth:`TimoshenkoBeam.critical_speed`.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -223,12 +223,10 @@ class TimoshenkoBeam:
     def _tables(self) -> dict:
         """Gauss nodes and weights on [0, 1] and the maps there: ``Th``, ``E``, ``Ga``,
         ``Thx`` (= d theta / ds), ``X`` and ``Y`` [m per coordinate]."""
-        x, w = np.polynomial.legendre.leggauss(self._nodes)
-        xi, w = 0.5 * (x + 1.0), 0.5 * w
-        v, d, i = self.maps(xi), self.maps(xi, 1), self.integral_maps(xi)
+        xi, w, Th, E, Ga, Thxi, iE, iW = _unit_tables(self.discretization, self.trials,
+                                                      self._nodes)
         L = self.length
-        return dict(xi=xi, w=w, Th=v["theta"], E=v["eps"], Ga=v["gamma"],
-                    Thx=d["theta"] / L, X=L * i["eps"], Y=L * (i["theta"] + i["gamma"]))
+        return dict(xi=xi, w=w, Th=Th, E=E, Ga=Ga, Thx=Thxi / L, X=L * iE, Y=L * iW)
 
     def _gram(self, a, b, weight=None) -> np.ndarray:
         """``int_0^L weight a^T b ds`` of two node tables."""
@@ -259,8 +257,10 @@ class TimoshenkoBeam:
             K2 = K2 - rhoI * g(Th, Th)
             return (M0,), (), (K0, K2), (F2,)
         K2 = K2 - rho * g(Y, Y)
-        S = rho * (g(Y, X) - g(X, Y))
-        K1 = S + g(E, Th, n) + g(Th, E, n)
+        YX = g(Y, X)
+        S = rho * (YX - YX.T)
+        ETh = g(E, Th, n)
+        K1 = S + ETh + ETh.T
         F1 = -(tb["w"] * L * rho * (self.hub_radius + tb["xi"] * L)) @ Y - (
             tb["w"] * L * rhoI) @ Th
         return (M0,), (2.0 * S,), (K0, K2, K1), (F2, F1)
@@ -334,6 +334,23 @@ class TimoshenkoBeam:
             "axial_displacement": L * at(i["eps"]),
             "transverse_displacement": L * at(i["theta"] + i["gamma"]),
         }
+
+
+@lru_cache(maxsize=32)
+def _unit_tables(discretization: str, trials: int, nodes: int):
+    """The dimensionless node tables of a discretization, shared by every beam that uses it
+    (read-only arrays): Gauss nodes and weights on [0, 1], the maps of ``theta``, ``eps``,
+    ``gamma``, ``d theta / dxi``, ``int_0^xi eps`` and ``int_0^xi (theta + gamma)``."""
+    shape = TimoshenkoBeam("unit", 1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 0.0, None, trials=trials,
+                           discretization=discretization)
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    xi, w = 0.5 * (x + 1.0), 0.5 * w
+    v, d, i = shape.maps(xi), shape.maps(xi, 1), shape.integral_maps(xi)
+    out = (xi, w, v["theta"], v["eps"], v["gamma"], d["theta"], i["eps"],
+           i["theta"] + i["gamma"])
+    for a in out:
+        a.flags.writeable = False
+    return out
 
 
 __all__ = ["FIELDS", "PLANES", "TimoshenkoBeam"]

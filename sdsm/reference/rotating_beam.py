@@ -43,35 +43,30 @@ from __future__ import annotations
 import numpy as np
 
 
-def _series_tip(T: float, delta: float, mu, terms: int = 600):
+def _series_tip(T, delta: float, mu, terms: int = 64):
     """The tip values ``((w''_a, w'''_a), (w''_b, w'''_b))`` at ``xi = 1`` of the two clamped
-    solutions at ``mu`` (a float: plain-float arithmetic; or an array, elementwise)."""
-    T2, c0 = T * T, delta + 0.5
-    scalar = np.ndim(mu) == 0
-    larger = max if scalar else np.maximum
-    every = bool if scalar else np.all
-    out = []
-    for sol in (0, 1):
-        a = [0.0 * mu, 0.0 * mu, 0.0 * mu, 0.0 * mu]
-        a[2 + sol] = 1.0 + 0.0 * mu
-        d2 = d3 = 0.0 * mu
-        biggest = 1.0
-        for k in range(terms):
-            ak = a[k]
-            t2, t3 = k * (k - 1) * ak, k * (k - 1) * (k - 2) * ak
-            d2, d3 = d2 + t2, d3 + t3
-            biggest = larger(biggest, abs(t3) + abs(t2))
-            a.append((T2 * (c0 * (k + 1) * (k + 2) * a[k + 2] - delta * (k + 1) ** 2 * a[k + 1]
-                            - 0.5 * k * (k + 1) * ak) + mu * ak)
-                     / ((k + 1) * (k + 2) * (k + 3) * (k + 4)))
-            # the next four terms, and so all after them, below 1e-17 of the largest
-            if k > 8 and every((abs(a[k + 1]) + abs(a[k + 2]) + abs(a[k + 3])
-                                + abs(a[k + 4])) * (k + 4) ** 3 <= 1e-17 * biggest):
-                break
-        else:
-            raise RuntimeError("power series did not converge")
-        out.append((d2, d3))
-    return out
+    solutions at ``mu`` (an array; ``T`` a float or an array broadcasting with it): every
+    value is advanced together term by term; ``terms`` doubles until the last four terms fall
+    below 1e-17 of the largest."""
+    mu = np.asarray(mu, dtype=float)
+    T2 = np.broadcast_to(np.asarray(T, dtype=float) ** 2, mu.shape)
+    c0 = delta + 0.5
+    while terms <= 4096:
+        a = np.zeros((terms, 2) + mu.shape)
+        a[2, 0] = a[3, 1] = 1.0
+        for k in range(terms - 4):
+            a[k + 4] = (T2 * (c0 * (k + 1) * (k + 2) * a[k + 2] - delta * (k + 1) ** 2 * a[k + 1]
+                              - 0.5 * k * (k + 1) * a[k]) + mu * a[k]) / (
+                (k + 1) * (k + 2) * (k + 3) * (k + 4))
+        n = np.arange(terms, dtype=float).reshape((terms, 1) + (1,) * mu.ndim)
+        t2, t3 = n * (n - 1) * a, n * (n - 1) * (n - 2) * a
+        biggest = np.abs(t2).max(axis=0) + np.abs(t3).max(axis=0)
+        tail = np.abs(t2[-4:]).sum(axis=0) + np.abs(t3[-4:]).sum(axis=0)
+        if np.all(tail <= 1e-17 * biggest):
+            d2, d3 = t2.sum(axis=0), t3.sum(axis=0)
+            return (d2[0], d3[0]), (d2[1], d3[1])
+        terms *= 2
+    raise RuntimeError("power series did not converge")
 
 
 def _determinant(T, delta, mu):
@@ -79,37 +74,62 @@ def _determinant(T, delta, mu):
     return a2 * b3 - b2 * a3
 
 
-def _roots(fun, count: int, start: float, step: float, limit: float) -> np.ndarray:
-    """The first ``count`` sign changes of ``fun`` (vectorized: an array of arguments to an
-    array of values) on a scan from ``start`` in steps ``step``, 200 points at a time, each
-    refined by Brent's method."""
-    from scipy.optimize import brentq
-
-    found, lo = [], start
-    while len(found) < count:
+def _roots(fun, rows: int, count: int, start: float, step: float, limit: float,
+           window: int = 200) -> np.ndarray:
+    """The first ``count`` sign changes of each of ``rows`` functions, ``fun(x)`` mapping an
+    array ``(rows, m)`` of arguments to their values, on a scan from ``start`` in steps
+    ``step``, ``window`` points at a time; all refined together by the Illinois variant of
+    regula falsi (superlinear; one vectorized evaluation per step for every root) until each
+    bracket is within 1e-15 relative, or after 60 steps (the determinants' round-off);
+    shape ``(rows, count)``."""
+    found = [[] for _ in range(rows)]
+    lo = start
+    while min(len(f) for f in found) < count:
         if lo > limit:
-            raise RuntimeError(f"only {len(found)} roots below {limit}")
-        grid = lo + step * np.arange(201)
-        vals = fun(grid)
-        for i in np.flatnonzero(np.sign(vals[:-1]) != np.sign(vals[1:]))[:count - len(found)]:
-            found.append(brentq(lambda x: float(fun(float(x))), grid[i], grid[i + 1],
-                                xtol=1e-15, rtol=1e-15, maxiter=200))
+            raise RuntimeError(f"fewer than {count} roots below {limit}")
+        grid = lo + step * np.arange(window + 1)
+        vals = fun(np.broadcast_to(grid, (rows, grid.size)))
+        for r in range(rows):
+            change = np.flatnonzero(np.sign(vals[r, :-1]) != np.sign(vals[r, 1:]))
+            for i in change[:count - len(found[r])]:
+                found[r].append((grid[i], grid[i + 1], vals[r, i], vals[r, i + 1]))
         lo = grid[-1]
-    return np.array(found)
+    a, b, fa, fb = np.moveaxis(np.array(found, dtype=float), -1, 0)
+    side = np.zeros_like(a)
+    for _ in range(60):
+        if np.all((np.abs(b - a) <= 1e-15 * np.abs(b)) | (fa == 0.0) | (fb == 0.0)):
+            break
+        c = (a * fb - b * fa) / (fb - fa)
+        inside = (c > np.minimum(a, b)) & (c < np.maximum(a, b))
+        c = np.where(inside, c, 0.5 * (a + b))
+        fc = fun(c)
+        keep_b = np.sign(fc) == np.sign(fa)  # the root lies between c and b
+        # Illinois: halve the value at the end kept twice in a row, so neither end stalls
+        fb = np.where(keep_b & (side == 1), 0.5 * fb, fb)
+        fa = np.where(~keep_b & (side == -1), 0.5 * fa, fa)
+        a, fa, b, fb = (np.where(keep_b, c, a), np.where(keep_b, fc, fa),
+                        np.where(keep_b, b, c), np.where(keep_b, fb, fc))
+        side = np.where(keep_b, 1.0, -1.0)
+    return np.where(np.abs(fa) < np.abs(fb), a, b)
 
 
-def rotating_cantilever(T: float, delta: float = 0.0, count: int = 3,
+def rotating_cantilever(T, delta: float = 0.0, count: int = 3,
                         plane: str = "flapwise") -> np.ndarray:
     """The first ``count`` dimensionless frequencies ``Lambda = omega sqrt(rho A L^4 / EI)``
     of the rotating Euler-Bernoulli cantilever at ``T`` and hub radius ratio ``delta = R / L``
-    (``plane`` ``flapwise`` or ``chordwise``; see the module)."""
-    shift = T * T if plane == "chordwise" else 0.0
+    (``plane`` ``flapwise`` or ``chordwise``; see the module). ``T`` a float: shape
+    ``(count,)``; an array of speeds, all solved together: ``(len(T), count)``."""
+    Ts = np.atleast_1d(np.asarray(T, dtype=float))
+    col = Ts[:, None]
+    shift = col * col if plane == "chordwise" else 0.0 * col
 
     def det(lam):
-        return _determinant(T, delta, lam * lam + shift)
+        return _determinant(col, delta, lam * lam + shift)
 
-    # a scan from just above zero, finer than the spacing of the roots (> 10 here)
-    return _roots(det, count, 1e-3, 0.25, 1e4)
+    # a scan from just above zero in steps of 1, finer than the spacing of the roots (the
+    # first above 3.5, the next more than 18 apart), 40 points at a time
+    out = _roots(det, Ts.size, count, 1e-3, 1.0, 1e4, window=40)
+    return out[0] if np.ndim(T) == 0 else out
 
 
 def timoshenko_cantilever(length: float, linear_density: float, rotary_inertia: float,
@@ -145,7 +165,9 @@ def timoshenko_cantilever(length: float, linear_density: float, rotary_inertia: 
 
     cutoff = np.sqrt(kGA / rI) if rI > 0.0 else np.inf
     scale = np.sqrt(EI / (rA * L**4))
-    return _roots(np.vectorize(det, otypes=[float]), count, 0.5 * scale, 0.02 * scale, 0.999 * cutoff)
+    # steps of 0.25 of the Euler-Bernoulli frequency scale: the roots are more than 10 apart
+    return _roots(np.vectorize(det, otypes=[float]), 1, count, 0.5 * scale, 0.25 * scale,
+                  0.999 * cutoff)[0]
 
 
 __all__ = ["rotating_cantilever", "timoshenko_cantilever"]
