@@ -32,13 +32,14 @@ from sdsm.case.schema import (
     Affine as AffineSpec, BeamComponent, ConstantTension, Damper, ForceExcitation, GravityTension,
     Fixed, Join, PointMass, RailExcitation, RigidBody, RodComponent, RotationExcitation, Sheave,
     Spring,
-    StringComponent, TorqueExcitation,
+    StringComponent, TimoshenkoBeamComponent, TorqueExcitation,
 )
 from sdsm.components import contribution as contrib
 from sdsm.components.assumed import assumed_modes_basis
 from sdsm.components.assumed_beam import assumed_modes_beam_basis
 from sdsm.components.beam import Beam
 from sdsm.components.distributed import Distributed, Tension
+from sdsm.components.timoshenko import TimoshenkoBeam
 from sdsm.errors import BuildError, CaseError
 from sdsm.laws import Affine, Law, make_law
 
@@ -89,6 +90,34 @@ def make_distributed(comp, laws: dict, gravity: float, masses: dict) -> Distribu
         return Beam(kind="beam", tension=tension, bending_stiffness=comp.bending_stiffness,
                     lateral_load=comp.lateral_load, **common)
     return Distributed(kind="string", tension=tension, **common)
+
+
+def make_timoshenko(comp, laws: dict) -> TimoshenkoBeam:
+    """The rotating Timoshenko beam of a ``timoshenko_beam`` component."""
+    return TimoshenkoBeam(
+        id=comp.id, length=comp.length, linear_density=comp.linear_density,
+        rotary_inertia=comp.rotary_inertia, axial_stiffness=comp.axial_stiffness,
+        shear_stiffness=comp.shear_stiffness, bending_stiffness=comp.bending_stiffness,
+        hub_radius=comp.hub_radius, speed=signal(comp.hub_speed, laws), trials=comp.trials,
+        plane=comp.plane, discretization=comp.discretization)
+
+
+def check_hub_speeds(rotating: dict, t_span) -> None:
+    """Every rotating beam stays below the critical speed of its linearized model over the
+    run (sampled at 401 times): above it the linearization about steady rotation has no stable
+    state to vibrate about."""
+    times = np.linspace(t_span[0], t_span[1], 401)
+    for cid, beam in rotating.items():
+        speed = np.abs(np.asarray(beam.speed.rows(times)[0], dtype=float) + 0.0 * times)
+        critical = beam.critical_speed()
+        if speed.max() >= critical:
+            first = int(np.argmax(speed >= critical))
+            raise BuildError(
+                f"hub speed {speed[first]:.6g} rad/s at t = {times[first]:.6g} s reaches the "
+                f"critical speed {critical:.6g} rad/s of the beam linearized about steady "
+                "rotation (its stiffness K0 + Omega^2 K2 loses positive definiteness: the "
+                "tension-shear or axial instability of sdsm.components.timoshenko); lower the "
+                "speed or stiffen the beam", key=("components", cid, "hub_speed"))
 
 
 def _breakpoints(laws: dict, t_span) -> tuple[float, ...]:
@@ -161,15 +190,18 @@ def _prepare(case, base_dir):
     distributed = {c.id: make_distributed(c, laws, case.gravity, masses)
                    for c in case.components if isinstance(c, (StringComponent, RodComponent, BeamComponent))}
     distributed = with_physical_slopes(case, distributed)
+    rotating = {c.id: make_timoshenko(c, laws) for c in case.components
+                if isinstance(c, TimoshenkoBeamComponent)}
+    check_hub_speeds(rotating, t_span)
     dirs = point_directions(case, distributed)
-    dofs = number(case, distributed, dirs)
+    dofs = number(case, distributed, dirs, rotating)
     check_forces_targets(case, dofs)
     check_results_targets(case, dofs)
     rows, prescribed_idx = conditions(case, dofs, dirs)
     check_sheaves(case, distributed, t_span)
     check_guides(case, distributed, t_span)
     nominal = nominal_motions(case, distributed, dofs, t_span)
-    parts = _contributions(case, distributed, dofs, laws, nominal)
+    parts = _contributions(case, distributed, dofs, laws, nominal, rotating)
 
     n_q = len(dofs.labels)
     A = np.zeros((len(rows), n_q))
@@ -243,11 +275,16 @@ def _build(case, base_dir) -> Model:
     )
 
 
-def _contributions(case, distributed, dofs, laws, nominal):
+def _contributions(case, distributed, dofs, laws, nominal, rotating):
     parts = []
     for comp in case.components:
         where = ("components", comp.id)
-        if comp.id in distributed:
+        if comp.id in rotating:
+            sl, beam = dofs.slices[comp.id], rotating[comp.id]
+            M, G, K, F = beam.blocks()
+            parts.append(contrib.Contribution(comp.id, tuple(range(sl.start, sl.stop)), M=M, G=G,
+                                              K=K, F=F, coefficients=beam.coefficients))
+        elif comp.id in distributed:
             sl = dofs.slices[comp.id]
             parts.append(contrib.distributed(distributed[comp.id], tuple(range(sl.start, sl.stop))))
         elif isinstance(comp, PointMass):

@@ -156,8 +156,11 @@ def point_directions(case, distributed: dict) -> dict[str, set]:
     return dirs
 
 
-def number(case, distributed: dict, dirs: dict) -> Dofs:
-    """Number the coordinates in component order, and map every point onto them."""
+def number(case, distributed: dict, dirs: dict, standalone: dict | None = None) -> Dofs:
+    """Number the coordinates in component order, and map every point onto them.
+    ``standalone``: ``{id: component with labels}`` of components without points (a rotating
+    Timoshenko beam), whose coordinates are ``<id>.<label>``."""
+    standalone = standalone or {}
     index, labels, sign, slices, assumed = {}, [], {}, {}, {}
     bodies = body_points(case)
     turning = rotating_bodies(case)
@@ -177,6 +180,10 @@ def number(case, distributed: dict, dirs: dict) -> Dofs:
                 elif lab in ("start_slope", "end_slope"):  # beam end slopes dw/dxi
                     index[(f"{comp.id}.{lab[:-6]}", "slope")] = len(labels)
                     sign[len(labels)] = 1.0
+                labels.append(f"{comp.id}.{lab}")
+        elif comp.id in standalone:
+            for lab in standalone[comp.id].labels:
+                sign[len(labels)] = 1.0
                 labels.append(f"{comp.id}.{lab}")
         elif isinstance(comp, RigidBody):
             _number_body(comp, bodies, dirs, index, labels, sign,

@@ -391,11 +391,54 @@ class Sheave(_Model):
     )
 
 
+class TimoshenkoBeamComponent(_Model):
+    """A planar Timoshenko beam clamped at radius `hub_radius` to a hub turning at the
+    prescribed angular speed `hub_speed` (a helicopter or turbine blade, a robot arm), for
+    modal analysis and response linearized about steady rotation (`sdsm.components.timoshenko`:
+    the slope angle, axial strain and shear strain are the fields, so there is no shear
+    locking; boundary-induced terms carry the root strains, which cannot be prescribed, and
+    internal sines the rest). `plane: chordwise` vibrates in the plane of rotation (Coriolis
+    coupling with the axial motion, in-plane softening), `flapwise` out of it (centrifugal
+    stiffening, rotary-inertia softening). The beam stands alone: its root follows the hub, its
+    tip is free, and it has no points to join. Generalized coordinates (`<id>.theta.end`,
+    `<id>.eps.start`, `<id>.gamma.sin3`, ...): the tip slope angle [rad], the root strains [-],
+    the end curvatures of each field and the internal sine amplitudes."""
+
+    type: Literal["timoshenko_beam"] = Field(description="Component type.")
+    id: Id = Field(description="Unique component id.")
+    description: str = Field("", description="Free text.")
+    length: Positive = Field(description="Length L of the undeformed beam [m].")
+    hub_radius: NonNegative = Field(
+        0.0, description="Radius R of the hub at the clamped root [m].")
+    hub_speed: Signal = Field(
+        description="Angular speed Omega(t) of the hub [rad/s]: a constant, a law name or an "
+        "affine combination of laws (the law's value is the speed, its rate the angular "
+        "acceleration [rad/s^2], e.g. a `ramp` from rest for a spin-up).")
+    plane: Literal["flapwise", "chordwise"] = Field(
+        "chordwise", description="Plane of vibration: `chordwise` (in the plane of rotation) or "
+        "`flapwise` (out of it, along the hub axis).")
+    linear_density: Positive = Field(description="Mass per unit length rho A [kg/m].")
+    rotary_inertia: NonNegative = Field(
+        description="Rotary inertia of the section per unit length rho I about its bending axis "
+        "[kg m] (0: no rotary inertia).")
+    axial_stiffness: Positive = Field(description="Axial stiffness EA [N].")
+    shear_stiffness: Positive = Field(
+        description="Shear stiffness kGA [N] (shear coefficient times shear modulus times area).")
+    bending_stiffness: Positive = Field(description="Bending stiffness EI [N m^2].")
+    trials: Count = Field(
+        12, ge=1, le=MAX_TRIALS, description="Number of internal sines per field [-].")
+    discretization: Literal["sdsm", "assumed_modes"] = Field(
+        "sdsm", description="`sdsm`: boundary-induced terms plus internal sines (strains and "
+        "their gradients converge uniformly); `assumed_modes` (for comparison): `trials` modes "
+        "of the clamped-free rod and beam per field, which force a zero root strain gradient, "
+        "so the strain gradients near the root are wrong.")
+
+
 SHEAVE_POINTS = ("left", "right")
 
 Component = Annotated[
     Union[StringComponent, RodComponent, BeamComponent, PointMass, RigidBody, Support, Spring,
-          Damper, Sheave],
+          Damper, Sheave, TimoshenkoBeamComponent],
     Field(discriminator="type"),
 ]
 
@@ -794,6 +837,8 @@ def reference_errors(case: Case):
 
     for i, comp in enumerate(case.components):
         base = ("components", i)
+        if isinstance(comp, TimoshenkoBeamComponent):
+            yield from law_errors(comp.hub_speed, base + ("hub_speed",))
         if isinstance(comp, DISTRIBUTED):
             yield from rope_set_errors(comp, base)
             yield from law_errors(comp.length, base + ("length",))

@@ -296,12 +296,12 @@ class TimoshenkoBeam:
     def critical_speed(self) -> float:
         """The lowest hub speed ``Omega_c`` [rad/s] at which ``K_0 + Omega^2 K_2`` stops being
         positive definite (``inf`` if it never does): the linearized beam is unstable at and
-        above it."""
-        import scipy.linalg  # on use: validating a case never loads it
-
+        above it. ``mu = 1 / Omega^2`` are the eigenvalues of ``-K_2 x = mu K_0 x``, the
+        largest giving the lowest speed (numpy only: ``sdsm validate`` runs it)."""
         K0, K2 = self._blocks[2][0], self._blocks[2][1]
-        # mu = 1 / Omega^2 of K_2 x = -(1/Omega^2) K_0 x: the largest mu gives the lowest speed
-        mu = scipy.linalg.eigh(-0.5 * (K2 + K2.T), 0.5 * (K0 + K0.T), eigvals_only=True)
+        low = np.linalg.cholesky(0.5 * (K0 + K0.T))
+        half = np.linalg.solve(low, -0.5 * (K2 + K2.T))
+        mu = np.linalg.eigvalsh(np.linalg.solve(low, half.T))
         top = float(mu[-1])
         return float(np.sqrt(1.0 / top)) if top > 0.0 else float("inf")
 

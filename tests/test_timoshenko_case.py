@@ -1,0 +1,121 @@
+"""The rotating Timoshenko beam as a case component (``type: timoshenko_beam``): the model a
+case builds is the component's (its frequencies those of the rotating Euler-Bernoulli
+cantilever in the slender limit, the shipped case's against the reference), bad input is a
+located one-line error, and the shipped case works with ``sdsm modes``."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sdsm
+from sdsm.api import validate
+from sdsm.assembly.build import build
+from sdsm.errors import SdsmError
+from sdsm.reference.rotating_beam import rotating_cantilever
+from sdsm.solve.modal import modes
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = ROOT / "cases" / "rotating_timoshenko_beam.yaml"
+
+# lines are 1-based in this text
+CASE = """\
+name: blade
+laws:
+  spin: {type: linear, initial: 0.0, speed: 1.0}
+components:
+  - type: timoshenko_beam
+    id: blade
+    length: 1.0
+    hub_radius: 1.0
+    hub_speed: spin
+    plane: PLANE
+    linear_density: 1.0
+    rotary_inertia: 1.0e-5
+    axial_stiffness: 1.0e5
+    shear_stiffness: 1.0e5
+    bending_stiffness: 1.0
+    trials: 10
+initial: {type: rest}
+solver:
+  end_time: 12.0
+  output_step: 0.5
+  method: generalized_alpha
+"""
+
+
+def write(tmp_path: Path, old: str = "", new: str = "", plane: str = "chordwise") -> Path:
+    text = CASE.replace("PLANE", plane)
+    if old:
+        assert old in text, old
+        text = text.replace(old, new, 1)
+    path = tmp_path / "case.yaml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize("plane", ["flapwise", "chordwise"])
+def test_case_modes_follow_the_speed_law(tmp_path, plane):
+    """``modes`` of the built case at t = 0, 6, 12 s (hub speed T = t, hub radius L) within
+    1.5e-3 of the rotating Euler-Bernoulli cantilever, and below it (slenderness h = 1e-5: the
+    Timoshenko corrections are O(h), measured 5e-5, 3e-4, 8e-4 at rest and up to 1.2e-3 for
+    the first chordwise mode at T = 12); the speed law's rate enters as the
+    Euler (tangential) terms, which leave the frequencies unchanged to 1e-6."""
+    model = build(sdsm.load_case(write(tmp_path, plane=plane)))
+    assert model.labels[0] == "blade.theta.end" and model.n == 3 * 13
+    for t in (0.0, 6.0, 12.0):
+        got = modes(model, at=t, count=3).omega
+        exact = rotating_cantilever(t, 1.0, plane=plane)
+        assert np.all(got < exact) and np.abs(got / exact - 1.0).max() < 1.5e-3, t
+    steady = build(sdsm.load_case(write(tmp_path, "hub_speed: spin", "hub_speed: 12.0",
+                                        plane=plane)))
+    assert np.abs(modes(steady, at=12.0, count=3).omega / got - 1.0).max() < 1e-6
+
+
+BAD = [
+    ("shear-zero", "shear_stiffness: 1.0e5", "shear_stiffness: 0",
+     "{f}:14: components.blade.shear_stiffness: must be > 0, got 0"),
+    ("shear-negative", "shear_stiffness: 1.0e5", "shear_stiffness: -3.0e5",
+     "{f}:14: components.blade.shear_stiffness: must be > 0, got -3"),
+    ("rotary-negative", "rotary_inertia: 1.0e-5", "rotary_inertia: -1",
+     "{f}:12: components.blade.rotary_inertia: must be >= 0, got -1"),
+    ("plane", "plane: chordwise", "plane: edgewise", "{f}:10: components.blade.plane: "),
+    ("unknown-law", "hub_speed: spin", "hub_speed: spun",
+     "{f}:9: components.blade.hub_speed: unknown law 'spun' (known: spin)"),
+    ("critical-speed", "speed: 1.0}", "speed: 40.0}",
+     "{f}:9: components.blade.hub_speed: hub speed 264 rad/s at t = 6.6 s reaches the critical "
+     "speed 263.673 rad/s of the beam linearized about steady rotation"),
+]
+
+
+@pytest.mark.parametrize("old,new,message", [b[1:] for b in BAD], ids=[b[0] for b in BAD])
+def test_bad_input_names_the_key(tmp_path, old, new, message):
+    path = write(tmp_path, old, new)
+    with pytest.raises(SdsmError) as info:
+        validate(sdsm.load_case(path))
+    text = str(info.value)
+    assert "\n" not in text
+    assert text.startswith(message.format(f=path)), text
+
+
+def test_beam_is_not_a_point(tmp_path):
+    """A rotating beam has no points to join (it stands alone on its hub)."""
+    text = CASE.replace("PLANE", "chordwise") + ("interfaces:\n"
+                                                 "  - {type: fixed, point: blade.end}\n")
+    path = tmp_path / "case.yaml"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(SdsmError) as info:
+        validate(sdsm.load_case(path))
+    assert "interfaces.0.point" in str(info.value) or "interfaces[0].point" in str(info.value)
+
+
+def test_shipped_case_against_euler_bernoulli():
+    """cases/rotating_timoshenko_beam.yaml at full speed (t = 2 s, T = 12.0): the first four
+    chordwise frequencies within 1e-3 of the rotating Euler-Bernoulli cantilever (a slender
+    steel blade: shear and rotary inertia lower them by 3e-4 to 5e-4)."""
+    model = build(sdsm.load_case(SHIPPED))
+    got = modes(model, at=2.0, count=4).omega
+    scale = np.sqrt(41.667 / 0.785)
+    exact = scale * rotating_cantilever(87.4 / scale, 0.2, count=4, plane="chordwise")
+    assert np.all(got < exact) and np.abs(got / exact - 1.0).max() < 1e-3
