@@ -119,3 +119,31 @@ def test_shipped_case_against_euler_bernoulli():
     scale = np.sqrt(41.667 / 0.785)
     exact = scale * rotating_cantilever(87.4 / scale, 0.2, count=4, plane="chordwise")
     assert np.all(got < exact) and np.abs(got / exact - 1.0).max() < 1e-3
+
+
+def test_written_fields_of_steady_rotation(tmp_path):
+    """A run at constant speed from the static state writes ``rotating_beams/blade/``: the
+    axial force of the exact rotating rod ``EA u'' + rho A Omega^2 (R + s + u) = 0`` along the
+    beam (to 1e-6 of its root value at 10 trials), no shear force or bending moment (chordwise
+    steady rotation has none), held over the run; the coordinates with their units."""
+    h5py = pytest.importorskip("h5py")
+    path = write(tmp_path, "hub_speed: spin", "hub_speed: 60.0")
+    path.write_text(path.read_text().replace("end_time: 12.0\n  output_step: 0.5",
+                                             "end_time: 0.02\n  output_step: 0.01")
+                    .replace("initial: {type: rest}\n", ""))
+    doc = sdsm.load_case(path)
+    result = sdsm.api.run(sdsm.build(doc))
+    out = tmp_path / "out.h5"
+    sdsm.api.write(result, doc, out)
+    with h5py.File(out) as f:
+        g = f["rotating_beams/blade"]
+        s, force = g["s"][:], g["axial_force"][:]
+        shear, moment = g["shear_force"][:], g["bending_moment"][:]
+        assert g["axial_force"].attrs["units"] == "N" and g["q"].attrs["units"] == "mixed"
+        assert list(g["q"].attrs["coordinate_units"][:2]) == ["rad", "rad"]
+    k = 60.0 * np.sqrt(1.0 / 1.0e5)
+    b = (1.0 + k * np.sin(k)) / (k * np.cos(k))
+    exact = 1.0e5 * (-1.0 - k * np.sin(k * s) + b * k * np.cos(k * s))
+    assert exact[0] > 0.9 * 60.0**2 * 1.5  # the centrifugal tension rho A Omega^2 (R L + L^2/2)
+    assert np.abs(force - exact).max() < 1e-6 * exact[0]
+    assert np.abs(shear).max() < 1e-9 * exact[0] and np.abs(moment).max() < 1e-9 * exact[0]

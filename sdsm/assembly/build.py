@@ -214,7 +214,7 @@ def _prepare(case, base_dir):
     prescribed = tuple(_prescribed_law(case.excitations[i], laws, base_dir, t_span,
                                        ("excitations", i)) for i in prescribed_idx)
     return (case, t_span, laws, distributed, dofs, rows, prescribed_idx, prescribed, nominal,
-            parts, A, B)
+            parts, A, B, rotating)
 
 
 def check_build(case, base_dir: Path | None = None) -> Checked:
@@ -223,7 +223,8 @@ def check_build(case, base_dir: Path | None = None) -> Checked:
     :func:`sdsm.assembly.constraints.check_conditions`."""
     doc, case, base_dir = _document(case, base_dir)
     with located(doc):
-        case, t_span, _, distributed, dofs, rows, _, _, _, _, A, B = _prepare(case, base_dir)
+        case, t_span, _, distributed, dofs, rows, _, _, _, _, A, B, _ = _prepare(case,
+                                                                                 base_dir)
         free = check_conditions(A, B, [name for _, _, name in rows])
         control(case, dofs, free)  # an actuator must act on a free motion
     return Checked(tuple((distributed[c], dofs.slices[c]) for c in distributed), t_span,
@@ -247,7 +248,7 @@ def build(case, base_dir: Path | None = None) -> Model:
 
 def _build(case, base_dir) -> Model:
     (case, t_span, laws, distributed, dofs, rows, prescribed_idx, prescribed, nominal, parts,
-     A, B) = _prepare(case, base_dir)
+     A, B, rotating) = _prepare(case, base_dir)
     n_q = len(dofs.labels)
     reduction = eliminate(A, B, [name for _, _, name in rows])
     stacks = _stacks(parts, reduction)
@@ -262,6 +263,7 @@ def _build(case, base_dir) -> Model:
         name=case.name, labels=dofs.labels, reduction=reduction, **stacks,
         coefficient_fns=tuple(p.coefficients for p in parts if p.coefficients is not None),
         coefficient_sizes=tuple(p.sizes for p in parts if p.coefficients is not None),
+        rotating=tuple((beam, dofs.slices[cid]) for cid, beam in rotating.items()),
         prescribed=prescribed, components=components, bodies=bodies, t_span=t_span,
         warnings=plausibility(case, distributed, t_span),
         meta=RunInfo(solver=case.solver, output=case.output, initial=case.initial,

@@ -98,6 +98,9 @@ class Model:
     coefficient_sizes: tuple = ()
     """``(nM, nG, nK, nF)`` per entry of ``coefficient_fns``: how many factors of each kind it
     returns."""
+    rotating: tuple = ()
+    """``(beam, slice)`` of each rotating Timoshenko beam
+    (:class:`sdsm.components.timoshenko.TimoshenkoBeam`) and its coordinates in ``Q``."""
 
     @property
     def n(self) -> int:

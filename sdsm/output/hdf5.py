@@ -387,8 +387,11 @@ def _write_run(f, result, case) -> tuple[dict, object]:
     ts.make_scale("time")
     grids = {comp.id: np.linspace(0.0, 1.0, int(output.grid.get(comp.id, output.grid_points)))
              for comp, _ in model.components}
+    grids.update({beam.id: np.linspace(0.0, 1.0, int(output.grid_points))
+                  for beam, _ in model.rotating})
     wanted = None if output.fields is None else set(output.fields)
-    width = sum(6 * g.size for g in grids.values()) + 3 * len(model.labels) + 1
+    width = (sum(6 * g.size for g in grids.values()) + 3 * len(model.labels) + 1
+             + sum(8 * grids[beam.id].size for beam, _ in model.rotating))
     block = max(1, BLOCK_VALUES // width)
     created, digests, reconstructed = {}, {}, {}
     evaluation = Evaluation(case, time, grids)
@@ -460,6 +463,10 @@ def _block_arrays(part, grids, wanted, store: str = "fields") -> dict:
             out[base + "q"] = q
         if store == COORDINATES:
             out[base + "qdot"] = np.asarray(coords[1][:, sl], dtype=float)
+    if part.model.rotating:  # every field of a rotating beam, whatever output.fields says
+        for name, data in part.rotating_fields(grids, coords).items():
+            for key, values in data.items():
+                out[f"{ROTATING}/{name}/{key}"] = np.asarray(values, dtype=float)
     for name, per in part.bodies(coords).items():
         for direction, values in per.items():
             for key, arr in values.items():
@@ -496,12 +503,26 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None)
                                    "the start (space-fixed end), 1 at the end", series=False)
         scales[comp.id].make_scale("xi")
     f.create_group("bodies", track_order=True)
+    units_of = coordinate_units(model)
+    for beam, sl in model.rotating:
+        xi = grids[beam.id]
+        g = f.require_group(ROTATING).create_group(beam.id, track_order=True)
+        g.attrs.update(type="timoshenko_beam", plane=beam.plane, trials=int(beam.trials),
+                       discretization=beam.discretization, grid_points=int(xi.size),
+                       length=float(beam.length), hub_radius=float(beam.hub_radius))
+        scales[beam.id] = _dataset(g, "xi", xi, "1", "dimensionless grid xi = s / L, 0 at the "
+                                   "clamped root, 1 at the free tip", series=False)
+        scales[beam.id].make_scale("xi")
+        _dataset(g, "s", beam.length * xi, "m", "arc length s of the undeformed beam from the "
+                 "root at the grid points", series=False)
     created = {}
     for path, values in arrays.items():
         parts = path.split("/")
         name = parts[-1]
         group = f.require_group("/".join(parts[:-1]))
-        if parts[0] == "components":
+        if parts[0] == ROTATING:
+            units, description = ROTATING_INFO[name]
+        elif parts[0] == "components":
             units, description = _component_info(name)
         else:
             info = ROTATION_INFO if parts[2] == "rotation" else BODY_INFO
@@ -525,6 +546,14 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None)
             elif ds.ndim == 2 and ds.shape[1] == xi.size:
                 ds.dims[1].attach_scale(scales[parts[1]])
                 ds.dims[1].label = "xi"
+        if parts[0] == ROTATING:
+            if name == "q":
+                sl = dict((b.id, s) for b, s in model.rotating)[parts[1]]
+                ds.attrs["labels"] = list(model.labels[sl])
+                _set_coordinate_units(ds, units_of[sl])
+            elif ds.ndim == 2:
+                ds.dims[1].attach_scale(scales[parts[1]])
+                ds.dims[1].label = "xi"
         created[path] = ds
     return created
 
@@ -532,6 +561,32 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None)
 def field_units(name: str) -> str:
     """The units of the dataset ``name`` of a distributed component (``tension``: N, ...)."""
     return _component_info(name)[0]
+
+
+ROTATING = "rotating_beams"
+"""The group of the rotating Timoshenko beams (``type: timoshenko_beam``)."""
+ROTATING_INFO = {
+    "slope_angle": ("rad", "slope angle theta of the cross-section, from the hub's radial "
+                    "direction, on the grid"),
+    "curvature": ("1/m", "curvature d theta / ds on the grid"),
+    "curvature_gradient": ("1/m^2", "d^2 theta / ds^2 on the grid"),
+    "axial_strain": ("1", "axial strain eps on the grid (steady stretch included)"),
+    "axial_strain_gradient": ("1/m", "d eps / ds on the grid"),
+    "shear_strain": ("1", "shear strain gamma on the grid"),
+    "shear_strain_gradient": ("1/m", "d gamma / ds on the grid"),
+    "axial_force": ("N", "axial force EA eps on the grid"),
+    "shear_force": ("N", "shear force kGA gamma on the grid"),
+    "bending_moment": ("N m", "bending moment EI d theta / ds on the grid"),
+    "axial_displacement": ("m", "radial displacement of the centre line (linearized, "
+                           "int eps ds) on the grid"),
+    "transverse_displacement": ("m", "transverse displacement of the centre line (linearized, "
+                                "int (theta + gamma) ds; chordwise in the plane of rotation, "
+                                "flapwise along the hub axis) on the grid"),
+    "q": ("1", "generalized coordinates of the beam (boundary-induced terms, then internal "
+          "sines, per field theta, eps, gamma); names in labels, the unit of each in "
+          "coordinate_units"),
+}
+"""Units and descriptions of the datasets of ``rotating_beams/<id>/``."""
 
 
 def _component_info(name: str) -> tuple[str, str]:

@@ -106,6 +106,20 @@ class Result:
             out[comp.id] = f
         return out
 
+    def rotating_fields(self, xi, coordinates=None) -> dict:
+        """Per rotating Timoshenko beam id, its fields on the grid ``xi`` (slope angle, strains,
+        their gradients, axial and shear force, bending moment: see
+        :meth:`sdsm.components.timoshenko.TimoshenkoBeam.fields`), plus its coordinates ``q``.
+        ``xi`` is one array for all beams or a mapping ``{id: array}``."""
+        q = (coordinates if coordinates is not None else self.coordinates())[0]
+        out = {}
+        for beam, sl in self.model.rotating:
+            grid = xi[beam.id] if isinstance(xi, dict) else xi
+            f = beam.fields(q[:, sl], grid)
+            f["q"] = q[:, sl]
+            out[beam.id] = f
+        return out
+
     def bodies(self, coordinates=None) -> dict:
         """Per point mass or rigid body and direction: ``displacement``, ``velocity``,
         ``acceleration`` of the vibration (axial: about the nominal motion, also given as
