@@ -242,3 +242,48 @@ def test_matrices_structure():
     f = thick(6, "flapwise")
     _, Gf, Kf, Ff = f.matrices(3.0, 2.0)
     assert not np.any(Gf) and np.array_equal(Kf, f.matrices(3.0, 0.0)[2])
+
+
+def axial_share(b, omega, count=5):
+    """The lowest ``count`` frequencies [Hz] about steady rotation at ``omega`` and the axial
+    share of each mode's kinetic energy, ``x^H M_X x / x^H M x`` (``M_X = rho A int X^T X``),
+    from the gyroscopic eigenproblem (complex modes); the three mass parts add up to M."""
+    M, G, K, _ = b.matrices(omega)
+    n = M.shape[0]
+    lam, V = scipy.linalg.eig(np.block([[np.zeros((n, n)), np.eye(n)], [-K, -G]]),
+                              np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), M]]))
+    keep = lam.imag > 0.0
+    order = np.argsort(lam.imag[keep])[:count]
+    lam, V = lam[keep][order], V[:n, keep][:, order]
+    assert np.abs(sum(b.mass_parts().values()) - M).max() < 1e-14 * np.abs(M).max()
+    X = b.mass_parts()["axial"]
+    share = np.real(np.einsum("ik,ij,jk->k", V.conj(), X, V)
+                    / np.einsum("ik,ij,jk->k", V.conj(), M, V))
+    return lam.imag / (2.0 * np.pi), share
+
+
+def strip(plane):
+    """The polyurethane strip of cases/rotating_strip_veering.yaml (slenderness 69)."""
+    return TimoshenkoBeam("strip", 1.0, 3.0, 6.25e-4, 62500.0, 17477.6, 13.0208, 0.1,
+                          Affine(0.0), trials=8, plane=plane)
+
+
+def test_chordwise_veering_and_flapwise_crossing():
+    """Third bending and first axial mode of a thick strip, hub speed 40 to 60 rad/s:
+    chordwise the Coriolis coupling makes them veer (the gap never falls below 0.35 Hz,
+    measured 0.375 Hz at 50 rad/s, while the shapes are exchanged: the axial share of mode 3
+    goes from 0.2 % to 80 %, of mode 4 from 89 % to 0.4 %); flapwise the two are uncoupled
+    (axial shares exactly 0 and 1) and cross between 42 and 44 rad/s."""
+    chord = strip("chordwise")
+    gaps = []
+    for om in np.arange(40.0, 60.5, 1.0):
+        f, _ = axial_share(chord, om)
+        gaps.append(f[3] - f[2])
+    assert min(gaps) > 0.35 and np.argmin(gaps) == 10  # the closest approach at 50 rad/s
+    _, low = axial_share(chord, 40.0)
+    _, high = axial_share(chord, 60.0)
+    assert low[2] < 0.01 and low[3] > 0.85 and high[2] > 0.75 and high[3] < 0.01
+    flap = strip("flapwise")
+    (f42, s42), (f44, s44) = axial_share(flap, 42.0), axial_share(flap, 44.0)
+    assert np.allclose(s42[2:4], [0.0, 1.0], atol=1e-10)
+    assert np.allclose(s44[2:4], [1.0, 0.0], atol=1e-10)

@@ -265,6 +265,15 @@ class TimoshenkoBeam:
             tb["w"] * L * rhoI) @ Th
         return (M0,), (2.0 * S,), (K0, K2, K1), (F2, F1)
 
+    def mass_parts(self) -> dict:
+        """The three parts of the mass matrix ``M`` (kinetic energy ``q'^T M q' / 2``):
+        ``axial`` ``rho A int X^T X``, ``transverse`` ``rho A int Y^T Y``, ``rotary``
+        ``rho I int Th^T Th`` (the axial share of a mode, for veering)."""
+        tb, g = self._tables, self._gram
+        return {"axial": self.linear_density * g(tb["X"], tb["X"]),
+                "transverse": self.linear_density * g(tb["Y"], tb["Y"]),
+                "rotary": self.rotary_inertia * g(tb["Th"], tb["Th"])}
+
     def blocks(self):
         """The constant matrices ``(M, G, K, F)`` in the order of :meth:`coefficients`."""
         return self._blocks
