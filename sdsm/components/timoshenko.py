@@ -96,7 +96,24 @@ stretch of steady rotation, whose axial strain and force are those of the linear
 Stability: ``K(Omega) = K_0 + Omega^2 K_2`` loses positive definiteness at the first
 ``Omega_c^2 = min mu > 0`` with ``K_0 x = -mu K_2 x`` (at constant speed the system is
 gyroscopic and conservative, so one negative stiffness eigenvalue makes it unstable, by
-Thomson-Tait-Chetaev): :meth:`TimoshenkoBeam.critical_speed`.
+Thomson-Tait-Chetaev): :meth:`TimoshenkoBeam.critical_speed`. Two mechanisms set it. The
+axial softening has the form of the axial kinetic energy, so a shear-stiff beam diverges when
+``Omega`` reaches the first axial frequency ``(pi / 2) sqrt(EA / rho A) / L`` (the linear
+rotating rod). With a real section's shear stiffness the tension-shear instability comes first:
+the prestress term ``n (theta^2 + 2 theta gamma)`` is indefinite in ``(theta, gamma)``, and
+eliminating ``gamma`` pointwise leaves ``Omega^2 n (1 - Omega^2 n / kGA) theta^2``, so the beam
+loses stability when the root axial force ``Omega^2 n(0)`` approaches ``kGA`` (exactly there
+for ``EI -> 0``; the Haringx-type behaviour of Reissner's kinematics under tension). Both lie
+at strains of tens of per cent for a metal, far beyond its elastic range; a case is refused
+when its hub speed reaches ``Omega_c`` (:func:`sdsm.assembly.build.check_hub_speeds`).
+
+As a case component (``type: timoshenko_beam``) the beam stands alone: the hub plane carries
+no gravity, the root follows the prescribed hub, nothing joins its points. ``sdsm modes``
+solves the gyroscopic eigenproblem at the speed of the instant (``--along`` over the speed law:
+the chordwise Coriolis coupling makes bending and axial frequencies veer, flapwise they cross);
+``sdsm run`` integrates this linearized model (the response of a slow spin-up, the Euler load
+included) and writes ``rotating_beams/<id>/`` with the fields of :meth:`TimoshenkoBeam.fields`.
+The nonlinear (large-motion) transient of a spin-up is not implemented.
 """
 from __future__ import annotations
 
