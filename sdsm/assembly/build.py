@@ -103,13 +103,35 @@ def make_timoshenko(comp, laws: dict) -> TimoshenkoBeam:
 
 
 def check_hub_speeds(rotating: dict, t_span) -> None:
-    """Every rotating beam stays below the critical speed of its linearized model over the
-    run (sampled at 401 times): above it the linearization about steady rotation has no stable
-    state to vibrate about."""
+    """Every rotating beam's matrices are finite, its mass and stiffness positive definite in
+    floating point, and its hub speed stays below the critical speed of its linearized model
+    over the run (sampled at 401 times): above it the linearization about steady rotation has
+    no stable state to vibrate about (numpy only, for ``sdsm validate``)."""
     times = np.linspace(t_span[0], t_span[1], 401)
     for cid, beam in rotating.items():
-        speed = np.abs(np.asarray(beam.speed.rows(times)[0], dtype=float) + 0.0 * times)
-        critical = beam.critical_speed()
+        where = ("components", cid)
+        values = (f"length {beam.length:g} m, linear_density {beam.linear_density:g} kg/m, "
+                  f"rotary_inertia {beam.rotary_inertia:g} kg m, axial_stiffness "
+                  f"{beam.axial_stiffness:g} N, shear_stiffness {beam.shear_stiffness:g} N, "
+                  f"bending_stiffness {beam.bending_stiffness:g} N m^2, hub_radius "
+                  f"{beam.hub_radius:g} m")
+        with np.errstate(all="ignore"):
+            blocks = [b for kind in beam.blocks() for b in kind]
+        if not all(np.all(np.isfinite(b)) for b in blocks):
+            raise BuildError(f"model coefficients out of floating-point range ({values})",
+                             key=where)
+        try:
+            np.linalg.cholesky(beam.blocks()[0][0])
+            critical = beam.critical_speed()
+        except np.linalg.LinAlgError:
+            raise BuildError("mass or stiffness matrix not positive definite in floating point: "
+                             f"the values are out of range for one another ({values})",
+                             key=where) from None
+        with np.errstate(over="ignore"):
+            speed = np.abs(np.asarray(beam.speed.rows(times)[0], dtype=float) + 0.0 * times)
+        if not np.all(np.isfinite(speed)):
+            raise BuildError("hub speed out of floating-point range during the run",
+                             key=where + ("hub_speed",))
         if speed.max() >= critical:
             first = int(np.argmax(speed >= critical))
             raise BuildError(
@@ -117,7 +139,7 @@ def check_hub_speeds(rotating: dict, t_span) -> None:
                 f"critical speed {critical:.6g} rad/s of the beam linearized about steady "
                 "rotation (its stiffness K0 + Omega^2 K2 loses positive definiteness: the "
                 "tension-shear or axial instability of sdsm.components.timoshenko); lower the "
-                "speed or stiffen the beam", key=("components", cid, "hub_speed"))
+                "speed or stiffen the beam", key=where + ("hub_speed",))
 
 
 def _breakpoints(laws: dict, t_span) -> tuple[float, ...]:

@@ -418,9 +418,10 @@ class TimoshenkoBeamComponent(_Model):
         "chordwise", description="Plane of vibration: `chordwise` (in the plane of rotation) or "
         "`flapwise` (out of it, along the hub axis).")
     linear_density: Positive = Field(description="Mass per unit length rho A [kg/m].")
-    rotary_inertia: NonNegative = Field(
+    rotary_inertia: Positive = Field(
         description="Rotary inertia of the section per unit length rho I about its bending axis "
-        "[kg m] (0: no rotary inertia).")
+        "[kg m]; > 0 (without it a rotation of the section balanced by shear, theta = -gamma, "
+        "would have no mass).")
     axial_stiffness: Positive = Field(description="Axial stiffness EA [N].")
     shear_stiffness: Positive = Field(
         description="Shear stiffness kGA [N] (shear coefficient times shear modulus times area).")
