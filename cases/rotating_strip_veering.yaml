@@ -24,7 +24,10 @@
 # The strains at the veering speed are about 5 % at the root: the linear elastic model is a
 # model problem here, not a material law for polyurethane. The hub plane is horizontal
 # (no gravity on the beam). The slow spin-up (2 rad/s^2) keeps the Euler (tangential) load
-# small: the run gives the linearized response, a chordwise tip deflection of a few cm.
+# small: the run gives the linearized response, a chordwise tip deflection of a few cm. In
+# `sdsm modes` the rate of the speed law enters as these Euler terms too: they change the
+# frequencies by less than 1e-7 against steady rotation at the same speed (`hub_speed: 50.0`)
+# and give damping ratios of order 1e-4 (the spin-up is not a steady state).
 schema_version: 1
 name: rotating_strip_veering
 description: >-

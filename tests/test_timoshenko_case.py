@@ -154,3 +154,30 @@ def test_written_fields_of_steady_rotation(tmp_path):
     assert exact[0] > 0.9 * 60.0**2 * 1.5  # the centrifugal tension rho A Omega^2 (R L + L^2/2)
     assert np.abs(force - exact).max() < 1e-6 * exact[0]
     assert np.abs(shear).max() < 1e-9 * exact[0] and np.abs(moment).max() < 1e-9 * exact[0]
+
+
+def test_cli_modes_on_the_shipped_case():
+    """``sdsm modes`` on the shipped case: ``--json --at 2`` equals the API, ``--set
+    components.blade.plane=flapwise`` gives the flapwise beam (no in-plane softening, so every
+    frequency is higher, within 1e-3 of the flapwise Euler-Bernoulli cantilever), and
+    ``--along`` over the spin-up rises with the speed."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from sdsm.cli.app import app
+
+    def run(*args):
+        res = CliRunner().invoke(app, ["modes", str(SHIPPED), "--json", *args])
+        assert res.exit_code == 0, res.output
+        return json.loads(res.stdout)
+
+    chord = np.array(run("--at", "2")["omega_rad_s"])
+    api = modes(build(sdsm.load_case(SHIPPED)), at=2.0, count=4).omega
+    np.testing.assert_allclose(chord, api, rtol=1e-12)
+    flap = np.array(run("--at", "2", "--set", "components.blade.plane=flapwise")["omega_rad_s"])
+    scale = np.sqrt(41.667 / 0.785)
+    exact = scale * rotating_cantilever(87.4 / scale, 0.2, count=4)
+    assert np.all(flap > chord) and np.abs(flap / exact - 1.0).max() < 1e-3
+    along = np.array(run("--along", "0:2:3")["omega_rad_s"])
+    assert along.shape == (3, 4) and np.all(np.diff(along, axis=0) > 0.0)
