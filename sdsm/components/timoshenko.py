@@ -335,7 +335,8 @@ class TimoshenkoBeam:
     def fields(self, q, xi) -> dict:
         """Fields along the beam at ``xi`` from coordinates ``q`` of shape ``(..., size)``:
         arrays ``(..., len(xi))``: ``slope_angle`` theta [rad], ``curvature`` d theta / ds
-        [1/m], ``curvature_gradient`` d^2 theta / ds^2 [1/m^2], ``axial_strain`` eps [-], ``axial_strain_gradient`` d eps / ds [1/m],
+        [1/m], ``curvature_gradient`` d^2 theta / ds^2 [1/m^2], ``axial_strain`` eps [-],
+        ``axial_strain_gradient`` d eps / ds [1/m],
         ``shear_strain`` gamma [-], ``shear_strain_gradient`` d gamma / ds [1/m],
         ``axial_force`` EA eps [N], ``shear_force`` kGA gamma [N], ``bending_moment``
         EI d theta / ds [N m], and the linearized centre-line displacements
