@@ -181,3 +181,50 @@ def test_cli_modes_on_the_shipped_case():
     assert np.all(flap > chord) and np.abs(flap / exact - 1.0).max() < 1e-3
     along = np.array(run("--along", "0:2:3")["omega_rad_s"])
     assert along.shape == (3, 4) and np.all(np.diff(along, axis=0) > 0.0)
+
+
+SWEEP = """\
+base: base.yaml
+parameters:
+  - path: components.blade.hub_speed
+    values: [0.0, 80.0]
+  - path: solver.end_time
+    values: [0.05]
+metrics:
+  - {name: f1, quantity: first_frequency}
+  - {name: root_axial, quantity: rotating_beams.blade.axial_force, at: 0.0, reduce: max}
+  - {name: moment, quantity: rotating_beams.blade.bending_moment, reduce: max_abs}
+"""
+
+
+def test_sweep_over_hub_speed(tmp_path, monkeypatch):
+    """``sdsm sweep`` over ``components.blade.hub_speed`` with metrics of the rotating beam's
+    fields (``rotating_beams.<id>.<field>``): the numbers equal the API's to 1e-10 (the
+    writer evaluates the fields block by block: other roundings); a field the
+    beam does not have is refused naming the metric."""
+    from typer.testing import CliRunner
+
+    from sdsm.batch.summary import read_summary_csv
+    from sdsm.cli.app import app
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "base.yaml").write_text(SHIPPED.read_text(encoding="utf-8"), encoding="utf-8")
+    (tmp_path / "study.yaml").write_text(SWEEP, encoding="utf-8")
+    res = CliRunner().invoke(app, ["sweep", "study.yaml", "-o", "out"])
+    assert res.exit_code == 0, res.output
+    rows = read_summary_csv("out/summary.csv")
+    doc = sdsm.load_case("base.yaml", ["components.blade.hub_speed=80.0",
+                                       "solver.end_time=0.05"])
+    model = build(doc)
+    result = sdsm.api.run(model)
+    fields = result.rotating_fields(np.linspace(0.0, 1.0, doc.case.output.grid_points))["blade"]
+    assert rows[1]["f1"] == pytest.approx(float(modes(model).frequency[0]), rel=1e-10)
+    assert rows[1]["root_axial"] == pytest.approx(float(np.max(fields["axial_force"][:, 0])),
+                                                  rel=1e-10)
+    assert rows[1]["moment"] == pytest.approx(float(np.max(np.abs(fields["bending_moment"]))),
+                                              rel=1e-10)
+    assert rows[0]["root_axial"] == 0.0 and rows[1]["root_axial"] > 0.0
+    (tmp_path / "bad.yaml").write_text(SWEEP.replace("blade.bending_moment", "blade.torque"),
+                                       encoding="utf-8")
+    res = CliRunner().invoke(app, ["sweep", "bad.yaml", "-o", "out2"])
+    assert res.exit_code == 2 and "unknown rotating beam quantity 'torque'" in res.output

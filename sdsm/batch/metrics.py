@@ -40,7 +40,7 @@ def metric_units(f, m: Metric) -> str:
         return ENGINEERING_UNITS[name]
     parts = m.quantity.split(".")
     key = ("/".join(["bodies"] + parts[1:4]) if parts[0] == "bodies"
-           else f"components/{parts[1]}/{parts[2]}")
+           else f"{parts[0]}/{parts[1]}/{parts[2]}")
     if f is None or key not in f:
         return "unknown"
     units = f[key].attrs.get("units", "unknown")
@@ -58,15 +58,15 @@ def metric_value(f, m: Metric) -> float:
     parts = m.quantity.split(".")
     if parts[0] == "bodies":
         key = f"bodies/{parts[1]}/{parts[2]}/{parts[3]}"
-    else:
-        key = f"components/{parts[1]}/{parts[2]}"
+    else:  # components/<id>/<field> or rotating_beams/<id>/<field>
+        key = f"{parts[0]}/{parts[1]}/{parts[2]}"
     if key not in f:
         raise MetricError(f"metric {m.name}: no dataset /{key} in the result")
     data = np.asarray(f[key][...], dtype=float)
     time = np.asarray(f["time"][...], dtype=float)
     if data.ndim == 2:
         if m.at is not None:
-            xi = np.asarray(f[f"components/{parts[1]}/xi"][...], dtype=float)
+            xi = np.asarray(f[f"{parts[0]}/{parts[1]}/xi"][...], dtype=float)
             data = np.array([np.interp(m.at, xi, row) for row in data])
     elif parts[0] == "components" and parts[2] not in SERIES_FIELDS and m.at is not None:
         raise MetricError(f"metric {m.name}: /{key} has no grid axis")

@@ -37,6 +37,7 @@ from pydantic_core import PydanticCustomError
 from sdsm.case.loader import MAX_CASE_BYTES, CaseDocument, case_variants
 from sdsm.case.messages import error_of, validation_messages
 from sdsm.case.yamlio import format_key_path, item_id, parse_yaml
+from sdsm.components.timoshenko import OUTPUT_FIELDS
 from sdsm.errors import CaseError, SdsmError
 from sdsm.laws.files import read_regular
 
@@ -151,6 +152,7 @@ class Metric(_Model):
     quantity: str = Field(
         pattern=r"^(first_frequency|bodies\.[A-Za-z_][A-Za-z0-9_\-]*\.(lateral|axial)\.[a-z_]+"
         r"|components\.[A-Za-z_][A-Za-z0-9_\-]*\.[a-z_]+"
+        r"|rotating_beams\.[A-Za-z_][A-Za-z0-9_\-]*\.[a-z_]+"
         r"|(traction_margin|traction_lost|min_safety_factor|min_tension|max_tension|compression"
         r"|stalled_margin)"
         r"(\.[A-Za-z_][A-Za-z0-9_\-]*)?"
@@ -159,7 +161,9 @@ class Metric(_Model):
         description="What to reduce: bodies.<id>.<lateral|axial>.<displacement|velocity|"
         "acceleration|nominal_*> (m, m/s, m/s^2), components.<id>.<displacement|velocity|slope|"
         "tension|length|tension_min|safety_factor|...> (m, m/s, 1, N, ...: the units of the "
-        "HDF5 dataset), first_frequency: the lowest natural frequency [Hz] of the system "
+        "HDF5 dataset), rotating_beams.<id>.<axial_force|shear_force|bending_moment|"
+        "axial_strain|shear_strain|...> (a timoshenko_beam's fields along it, N, N m, 1, ...), "
+        "first_frequency: the lowest natural frequency [Hz] of the system "
         "frozen at `time`; or an engineering result of the case's `results:` section (no "
         "reduce): traction_margin [-] (smallest 1 - ratio/exp(f alpha)), traction_lost (1 or "
         "0), stalled_margin [-] (EN 81-50 car stalled: 1 - exp(f alpha)/ratio, >= 0 when the "
@@ -264,7 +268,17 @@ class Study(_Model):
                                           "first_frequency); remove it",
                                           {"path": where + ("time",)})
             parts = m.quantity.split(".")
-            if parts[0] == "bodies":
+            if parts[0] == "rotating_beams":
+                if parts[2] not in OUTPUT_FIELDS:
+                    raise PydanticCustomError(
+                        "reference", "unknown rotating beam quantity '{f}' (one of: {k})",
+                        {"path": where + ("quantity",), "f": parts[2],
+                         "k": ", ".join(OUTPUT_FIELDS)})
+                if m.reduce == "value_at" and m.at is None:
+                    raise PydanticCustomError("reference", "reduce: value_at of a field on the "
+                                              "grid needs a position at (0..1)",
+                                              {"path": where + ("at",)})
+            elif parts[0] == "bodies":
                 if parts[3] not in BODY_FIELDS:
                     raise PydanticCustomError(
                         "reference", "unknown body quantity '{f}' (one of: {k})",
@@ -688,6 +702,7 @@ def plan_study(doc: StudyDocument, *, check: bool = True) -> StudyPlan:
 
 def _check_metric_targets(doc: StudyDocument, model, case=None) -> None:
     components = {comp.id: comp for comp, _ in model.components}
+    rotating = [beam.id for beam, _ in model.rotating]
     bodies = {name: dofs for name, dofs, _ in model.bodies}
     problems = []
     for i, m in enumerate(doc.study.metrics):
@@ -701,6 +716,9 @@ def _check_metric_targets(doc: StudyDocument, model, case=None) -> None:
         elif parts[0] == "components" and parts[1] not in components:
             problems.append(f"{where}no distributed component '{parts[1]}' in the base case "
                             f"(components: {', '.join(components) or 'none'})")
+        elif parts[0] == "rotating_beams" and parts[1] not in rotating:
+            problems.append(f"{where}no timoshenko_beam '{parts[1]}' in the base case "
+                            f"(rotating beams: {', '.join(rotating) or 'none'})")
         elif parts[0] == "bodies":
             if parts[1] not in bodies:
                 problems.append(f"{where}no body '{parts[1]}' in the base case (bodies: "

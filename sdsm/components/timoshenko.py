@@ -125,6 +125,11 @@ import numpy as np
 from sdsm.basis.sine import sine_basis
 
 PLANES = ("chordwise", "flapwise")
+OUTPUT_FIELDS = ("slope_angle", "curvature", "curvature_gradient", "axial_strain",
+                 "axial_strain_gradient", "shear_strain", "shear_strain_gradient", "axial_force",
+                 "shear_force", "bending_moment", "axial_displacement", "transverse_displacement")
+"""The fields of :meth:`TimoshenkoBeam.fields`, in its order (``rotating_beams/<id>/`` of a
+result, study metrics ``rotating_beams.<id>.<field>``)."""
 FIELDS = ("theta", "eps", "gamma")
 # the known Dirichlet condition of each field: the coordinate it removes (SineBasis order)
 PINNED = {"theta": 0, "eps": 1, "gamma": 1}
@@ -380,4 +385,4 @@ def _unit_tables(discretization: str, trials: int, nodes: int):
     return out
 
 
-__all__ = ["FIELDS", "PLANES", "TimoshenkoBeam"]
+__all__ = ["FIELDS", "OUTPUT_FIELDS", "PLANES", "TimoshenkoBeam"]
