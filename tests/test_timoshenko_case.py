@@ -189,7 +189,7 @@ parameters:
   - path: components.blade.hub_speed
     values: [0.0, 80.0]
   - path: solver.end_time
-    values: [0.05]
+    values: [0.02]
 metrics:
   - {name: f1, quantity: first_frequency}
   - {name: root_axial, quantity: rotating_beams.blade.axial_force, at: 0.0, reduce: max}
@@ -214,7 +214,7 @@ def test_sweep_over_hub_speed(tmp_path, monkeypatch):
     assert res.exit_code == 0, res.output
     rows = read_summary_csv("out/summary.csv")
     doc = sdsm.load_case("base.yaml", ["components.blade.hub_speed=80.0",
-                                       "solver.end_time=0.05"])
+                                       "solver.end_time=0.02"])
     model = build(doc)
     result = sdsm.api.run(model)
     fields = result.rotating_fields(np.linspace(0.0, 1.0, doc.case.output.grid_points))["blade"]

@@ -102,7 +102,7 @@ def make_timoshenko(comp, laws: dict) -> TimoshenkoBeam:
         plane=comp.plane, discretization=comp.discretization)
 
 
-def check_hub_speeds(rotating: dict, t_span) -> None:
+def check_rotating_beams(rotating: dict, t_span) -> None:
     """Every rotating beam's matrices are finite, its mass and stiffness positive definite in
     floating point, and its hub speed stays below the critical speed of its linearized model
     over the run (sampled at 401 times): above it the linearization about steady rotation has
@@ -214,7 +214,7 @@ def _prepare(case, base_dir):
     distributed = with_physical_slopes(case, distributed)
     rotating = {c.id: make_timoshenko(c, laws) for c in case.components
                 if isinstance(c, TimoshenkoBeamComponent)}
-    check_hub_speeds(rotating, t_span)
+    check_rotating_beams(rotating, t_span)
     dirs = point_directions(case, distributed)
     dofs = number(case, distributed, dirs, rotating)
     check_forces_targets(case, dofs)

@@ -105,7 +105,7 @@ eliminating ``gamma`` pointwise leaves ``Omega^2 n (1 - Omega^2 n / kGA) theta^2
 loses stability when the root axial force ``Omega^2 n(0)`` approaches ``kGA`` (exactly there
 for ``EI -> 0``; the Haringx-type behaviour of Reissner's kinematics under tension). Both lie
 at strains of tens of per cent for a metal, far beyond its elastic range; a case is refused
-when its hub speed reaches ``Omega_c`` (:func:`sdsm.assembly.build.check_hub_speeds`).
+when its hub speed reaches ``Omega_c`` (:func:`sdsm.assembly.build.check_rotating_beams`).
 
 As a case component (``type: timoshenko_beam``) the beam stands alone: the hub plane carries
 no gravity, the root follows the prescribed hub, nothing joins its points. ``sdsm modes``

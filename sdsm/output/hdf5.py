@@ -10,6 +10,9 @@ authoritative description; ``tests/test_output.py`` checks written files against
                             time series
     /components/<id>/...    per string or rod: grid ``xi``, ``x``, length, fields on the grid,
                             generalized coordinates ``q``
+    /rotating_beams/<id>/...  per rotating Timoshenko beam: grid ``xi``, ``s``, slope angle,
+                            strains and their gradients, axial and shear force, bending moment,
+                            displacements on the grid, generalized coordinates ``q``
     /bodies/<id>/<dir>/...  per point mass or rigid body and direction: displacement, velocity,
                             acceleration (axial also the nominal motion; a rigid body's
                             ``rotation`` in rad, rad/s, rad/s^2; a conveyance's
