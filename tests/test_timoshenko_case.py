@@ -132,7 +132,8 @@ def test_written_fields_of_steady_rotation(tmp_path):
     """A run at constant speed from the static state writes ``rotating_beams/blade/``: the
     axial force of the exact rotating rod ``EA u'' + rho A Omega^2 (R + s + u) = 0`` along the
     beam (to 1e-6 of its root value at 10 trials), no shear force or bending moment (chordwise
-    steady rotation has none), held over the run; the coordinates with their units."""
+    steady rotation has none), held over the run; the coordinates with their units; the root
+    and tip values as export channels (``blade.axial_force@top``)."""
     h5py = pytest.importorskip("h5py")
     path = write(tmp_path, "hub_speed: spin", "hub_speed: 60.0")
     path.write_text(path.read_text().replace("end_time: 12.0\n  output_step: 0.5",
@@ -154,6 +155,10 @@ def test_written_fields_of_steady_rotation(tmp_path):
     assert exact[0] > 0.9 * 60.0**2 * 1.5  # the centrifugal tension rho A Omega^2 (R L + L^2/2)
     assert np.abs(force - exact).max() < 1e-6 * exact[0]
     assert np.abs(shear).max() < 1e-9 * exact[0] and np.abs(moment).max() < 1e-9 * exact[0]
+    from sdsm.post.channels import read_channel  # the export channels: root and tip values
+
+    np.testing.assert_array_equal(read_channel(out, "blade.axial_force@top"), force[:, 0])
+    np.testing.assert_array_equal(read_channel(out, "blade.axial_force@end"), force[:, -1])
 
 
 def test_cli_modes_on_the_shipped_case():

@@ -18,6 +18,9 @@ Channel names::
     <component>.<field>@end           grid field at xi = 1 (the far end x = l(t))
     <component>.<field>@<xi>          grid field at 0 <= xi <= 1, linear in xi between grid
                                       points, e.g. hoist.tension@0.5
+    <beam>.<field>@<top|end|xi>       /rotating_beams/<beam>/<field> of a timoshenko_beam at
+                                      xi = s / L (top: the clamped root, end: the free tip),
+                                      e.g. blade.bending_moment@top, blade.shear_strain@0.5
     inputs.<actuator>                 /inputs/<actuator> [N or N*m] (files of a stepped run,
                                       sdsm.Simulation): the input applied from each output
                                       time to the next
@@ -64,6 +67,12 @@ def catalog(f) -> dict:
                 out[f"{comp}.{name}"] = ("series", ds.name)
             elif ng is not None and name not in ("q", "qdot") and ds.shape == (nt, ng):
                 out[f"{comp}.{name}@"] = ("grid", ds.name)
+    for beam, group in f.get("rotating_beams", {}).items():  # grid fields only (s is static)
+        ng = group["xi"].shape[0]
+        for name, ds in group.items():
+            if isinstance(ds, h5py.Dataset) and not ds.is_scale and name != "q" \
+                    and ds.shape == (nt, ng):
+                out[f"{beam}.{name}@"] = ("grid", ds.name)
     for actuator, ds in f.get("inputs", {}).items():
         if isinstance(ds, h5py.Dataset) and not ds.is_scale and ds.shape == (nt,):
             out[f"inputs.{actuator}"] = ("series", ds.name)
