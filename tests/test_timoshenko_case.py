@@ -233,3 +233,36 @@ def test_sweep_over_hub_speed(tmp_path, monkeypatch):
                                        encoding="utf-8")
     res = CliRunner().invoke(app, ["sweep", "bad.yaml", "-o", "out2"])
     assert res.exit_code == 2 and "unknown rotating beam quantity 'torque'" in res.output
+
+
+def test_run_converges_to_the_exact_linear_response(tmp_path):
+    """``sdsm run`` of the linearized beam suddenly spun at 60 rad/s from rest (the centrifugal
+    and Coriolis terms all active) against the exact solution of its linear equations,
+    ``expm`` of the first-order system: the tip displacement's largest error over 0.2 s falls
+    like dt^2 under generalized-alpha (rho_inf = 0; measured 8.6e-2 at dt = 2e-4 s, 5.7e-3 at
+    5e-5 s: the step load also excites the axial and shear modes, which the scheme damps)."""
+    import scipy.linalg
+
+    text = CASE.replace("PLANE", "chordwise").replace("hub_speed: spin", "hub_speed: 60.0")
+    errors = []
+    for step in (2e-4, 5e-5):
+        path = tmp_path / "case.yaml"
+        path.write_text(text.replace("end_time: 12.0\n  output_step: 0.5\n", "end_time: 0.2\n  "
+                                     "output_step: 0.05\n").replace(
+            "method: generalized_alpha", f"method: generalized_alpha\n  max_step: {step}\n"
+            "  spectral_radius: 0.0"), encoding="utf-8")
+        model = build(sdsm.load_case(path))
+        result = sdsm.api.run(model)
+        M, G, K, f = model.matrices(0.0)
+        n = M.shape[0]
+        A = np.block([[np.zeros((n, n)), np.eye(n)],
+                      [-np.linalg.solve(M, K), -np.linalg.solve(M, G)]])
+        steady = np.linalg.solve(K, f)
+        exact = np.array([steady + (scipy.linalg.expm(A * t) @ np.concatenate(
+            [-steady, np.zeros(n)]))[:n] for t in result.time])
+        beam = model.rotating[0][0]
+        assert model.n == beam.size  # nothing eliminated: z are the beam's coordinates
+        tip = beam.fields(exact, np.array([1.0]))["transverse_displacement"][:, 0]
+        got = result.rotating_fields(np.array([1.0]))["blade"]["transverse_displacement"][:, 0]
+        errors.append(np.abs(got - tip).max() / np.abs(tip).max())
+    assert errors[1] < 1e-2 and errors[0] / errors[1] > 10.0
