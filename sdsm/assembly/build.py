@@ -33,13 +33,14 @@ from sdsm.case.schema import (
     Affine as AffineSpec, BeamComponent, ConstantTension, Damper, ForceExcitation, GravityTension,
     Fixed, Join, PointMass, RailExcitation, RigidBody, RodComponent, RotationExcitation, Sheave,
     Spring,
-    StringComponent, TorqueExcitation,
+    StringComponent, TimoshenkoBeamComponent, TorqueExcitation,
 )
 from sdsm.components import contribution as contrib
 from sdsm.components.assumed import assumed_modes_basis
 from sdsm.components.assumed_beam import assumed_modes_beam_basis
 from sdsm.components.beam import Beam, with_boundary_layer
 from sdsm.components.distributed import Distributed, Tension
+from sdsm.components.timoshenko import TimoshenkoBeam
 from sdsm.errors import BuildError, CaseError
 from sdsm.laws import Affine, Law, make_law
 
@@ -90,6 +91,56 @@ def make_distributed(comp, laws: dict, gravity: float, masses: dict) -> Distribu
         return Beam(kind="beam", tension=tension, bending_stiffness=comp.bending_stiffness,
                     lateral_load=comp.lateral_load, **common)
     return Distributed(kind="string", tension=tension, **common)
+
+
+def make_timoshenko(comp, laws: dict) -> TimoshenkoBeam:
+    """The rotating Timoshenko beam of a ``timoshenko_beam`` component."""
+    return TimoshenkoBeam(
+        id=comp.id, length=comp.length, linear_density=comp.linear_density,
+        rotary_inertia=comp.rotary_inertia, axial_stiffness=comp.axial_stiffness,
+        shear_stiffness=comp.shear_stiffness, bending_stiffness=comp.bending_stiffness,
+        hub_radius=comp.hub_radius, speed=signal(comp.hub_speed, laws), trials=comp.trials,
+        plane=comp.plane, discretization=comp.discretization)
+
+
+def check_rotating_beams(rotating: dict, t_span) -> None:
+    """Every rotating beam's matrices are finite, its mass and stiffness positive definite in
+    floating point, and its hub speed stays below the critical speed of its linearized model
+    over the run (sampled at 401 times): above it the linearization about steady rotation has
+    no stable state to vibrate about (numpy only, for ``sdsm validate``)."""
+    times = np.linspace(t_span[0], t_span[1], 401)
+    for cid, beam in rotating.items():
+        where = ("components", cid)
+        values = (f"length {beam.length:g} m, linear_density {beam.linear_density:g} kg/m, "
+                  f"rotary_inertia {beam.rotary_inertia:g} kg m, axial_stiffness "
+                  f"{beam.axial_stiffness:g} N, shear_stiffness {beam.shear_stiffness:g} N, "
+                  f"bending_stiffness {beam.bending_stiffness:g} N m^2, hub_radius "
+                  f"{beam.hub_radius:g} m")
+        with np.errstate(all="ignore"):
+            blocks = [b for kind in beam.blocks() for b in kind]
+        if not all(np.all(np.isfinite(b)) for b in blocks):
+            raise BuildError(f"model coefficients out of floating-point range ({values})",
+                             key=where)
+        try:
+            np.linalg.cholesky(beam.blocks()[0][0])
+            critical = beam.critical_speed()
+        except np.linalg.LinAlgError:
+            raise BuildError("mass or stiffness matrix not positive definite in floating point: "
+                             f"the values are out of range for one another ({values})",
+                             key=where) from None
+        with np.errstate(over="ignore"):
+            speed = np.abs(np.asarray(beam.speed.rows(times)[0], dtype=float) + 0.0 * times)
+        if not np.all(np.isfinite(speed)):
+            raise BuildError("hub speed out of floating-point range during the run",
+                             key=where + ("hub_speed",))
+        if speed.max() >= critical:
+            first = int(np.argmax(speed >= critical))
+            raise BuildError(
+                f"hub speed {speed[first]:.6g} rad/s at t = {times[first]:.6g} s reaches the "
+                f"critical speed {critical:.6g} rad/s of the beam linearized about steady "
+                "rotation (its stiffness K0 + Omega^2 K2 loses positive definiteness: the "
+                "tension-shear or axial instability of sdsm.components.timoshenko); lower the "
+                "speed or stiffen the beam", key=where + ("hub_speed",))
 
 
 def _breakpoints(laws: dict, t_span) -> tuple[float, ...]:
@@ -166,15 +217,18 @@ def _prepare(case, base_dir):
             distributed[c.id] = with_boundary_layer(distributed[c.id], t_span,
                                                     c.boundary_layer.rates)
     distributed = with_physical_slopes(case, distributed)
+    rotating = {c.id: make_timoshenko(c, laws) for c in case.components
+                if isinstance(c, TimoshenkoBeamComponent)}
+    check_rotating_beams(rotating, t_span)
     dirs = point_directions(case, distributed)
-    dofs = number(case, distributed, dirs)
+    dofs = number(case, distributed, dirs, rotating)
     check_forces_targets(case, dofs)
     check_results_targets(case, dofs)
     rows, prescribed_idx = conditions(case, dofs, dirs)
     check_sheaves(case, distributed, t_span)
     check_guides(case, distributed, t_span)
     nominal = nominal_motions(case, distributed, dofs, t_span)
-    parts = _contributions(case, distributed, dofs, laws, nominal)
+    parts = _contributions(case, distributed, dofs, laws, nominal, rotating)
 
     n_q = len(dofs.labels)
     A = np.zeros((len(rows), n_q))
@@ -187,7 +241,7 @@ def _prepare(case, base_dir):
     prescribed = tuple(_prescribed_law(case.excitations[i], laws, base_dir, t_span,
                                        ("excitations", i)) for i in prescribed_idx)
     return (case, t_span, laws, distributed, dofs, rows, prescribed_idx, prescribed, nominal,
-            parts, A, B)
+            parts, A, B, rotating)
 
 
 def check_build(case, base_dir: Path | None = None) -> Checked:
@@ -196,7 +250,8 @@ def check_build(case, base_dir: Path | None = None) -> Checked:
     :func:`sdsm.assembly.constraints.check_conditions`."""
     doc, case, base_dir = _document(case, base_dir)
     with located(doc):
-        case, t_span, _, distributed, dofs, rows, _, _, _, _, A, B = _prepare(case, base_dir)
+        case, t_span, _, distributed, dofs, rows, _, _, _, _, A, B, _ = _prepare(case,
+                                                                                 base_dir)
         free = check_conditions(A, B, [name for _, _, name in rows])
         control(case, dofs, free)  # an actuator must act on a free motion
     return Checked(tuple((distributed[c], dofs.slices[c]) for c in distributed), t_span,
@@ -220,7 +275,7 @@ def build(case, base_dir: Path | None = None) -> Model:
 
 def _build(case, base_dir) -> Model:
     (case, t_span, laws, distributed, dofs, rows, prescribed_idx, prescribed, nominal, parts,
-     A, B) = _prepare(case, base_dir)
+     A, B, rotating) = _prepare(case, base_dir)
     n_q = len(dofs.labels)
     reduction = eliminate(A, B, [name for _, _, name in rows])
     stacks = _stacks(parts, reduction)
@@ -235,6 +290,7 @@ def _build(case, base_dir) -> Model:
         name=case.name, labels=dofs.labels, reduction=reduction, **stacks,
         coefficient_fns=tuple(p.coefficients for p in parts if p.coefficients is not None),
         coefficient_sizes=tuple(p.sizes for p in parts if p.coefficients is not None),
+        rotating=tuple((beam, dofs.slices[cid]) for cid, beam in rotating.items()),
         prescribed=prescribed, components=components, bodies=bodies, t_span=t_span,
         warnings=plausibility(case, distributed, t_span),
         meta=RunInfo(solver=case.solver, output=case.output, initial=case.initial,
@@ -257,11 +313,16 @@ def layered_beams(case) -> set[str]:
             and (c.boundary_layer is not None or c.termination is not None)}
 
 
-def _contributions(case, distributed, dofs, laws, nominal):
+def _contributions(case, distributed, dofs, laws, nominal, rotating):
     parts = []
     for comp in case.components:
         where = ("components", comp.id)
-        if comp.id in distributed:
+        if comp.id in rotating:
+            sl, beam = dofs.slices[comp.id], rotating[comp.id]
+            M, G, K, F = beam.blocks()
+            parts.append(contrib.Contribution(comp.id, tuple(range(sl.start, sl.stop)), M=M, G=G,
+                                              K=K, F=F, coefficients=beam.coefficients))
+        elif comp.id in distributed:
             sl = dofs.slices[comp.id]
             parts.append(contrib.distributed(distributed[comp.id], tuple(range(sl.start, sl.stop))))
         elif isinstance(comp, PointMass):
