@@ -11,7 +11,12 @@ Families:
   estimate and adaptive steps (``GA``, :mod:`sdsm.solve.adaptive_alpha`), driven by the same
   loop as the scipy classes;
 - ``fixed_structural``: the same scheme with fixed steps dividing each output interval
-  (``generalized_alpha``, :mod:`sdsm.solve.generalized_alpha`).
+  (``generalized_alpha``, :mod:`sdsm.solve.generalized_alpha`);
+- ``projected``: the Dormand-Prince 5(4) pair on the equations reduced to the null space of the
+  matching conditions' Jacobian, projected back onto the conditions after every step
+  (``dae_RK45``, :mod:`sdsm.solve.dae`: the DAE path of nonlinear conditions; on a model whose
+  conditions are all linear and eliminated, plain Dormand-Prince). It is explicit: the same
+  stability bound as ``RK45``.
 
 ``stability`` is the extent of an explicit method's stability region along the imaginary axis,
 the largest ``y`` with ``|R(i y')| <= 1`` for all ``y' <= y``, ``R(z) = 1 + z b^T (I - z A)^-1 1``
@@ -36,7 +41,8 @@ class Method:
 
     name: str
     family: str
-    """``explicit``, ``implicit``, ``adaptive_structural`` or ``fixed_structural``."""
+    """``explicit``, ``implicit``, ``adaptive_structural``, ``fixed_structural`` or
+    ``projected``."""
     state_rows: int = 2
     """Rows of ``n`` values in its state: ``(z, z')``, or ``(z, z', a)`` for generalized-alpha."""
     stability: float | None = None
@@ -59,6 +65,7 @@ METHODS = {m.name: m for m in (
     Method("LSODA", "implicit"),
     Method("GA", "adaptive_structural", state_rows=3),
     Method("generalized_alpha", "fixed_structural", state_rows=3),
+    Method("dae_RK45", "projected", stability=3.3),
 )}
 """Every method a case may name, by name (the order of the schema's list)."""
 

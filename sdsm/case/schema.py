@@ -592,14 +592,17 @@ class Solver(_Model):
     end_time: Finite = Field(description="End time [s]; must exceed start_time.")
     output_step: Positive = Field(description="Time between output samples [s].")
     method: Literal[
-        "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA", "GA", "generalized_alpha"
+        "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA", "GA", "generalized_alpha",
+        "dae_RK45"
     ] = Field(
         "DOP853",
         description="Integrator; Radau, BDF and LSODA are implicit and get the analytic Jacobian; "
         "GA is generalized-alpha (Chung and Hulbert 1993) with a local error estimate and "
         "adaptive steps (second order; rtol and atol bound the error of the run; high-mode "
         "damping set by spectral_radius); generalized_alpha is the same scheme with fixed steps "
-        "(rtol and atol unused).",
+        "(rtol and atol unused); dae_RK45 is Dormand-Prince 5(4) on the equations reduced to the "
+        "null space of the matching conditions, projected back onto them after every step (the "
+        "method of planar bodies and joints; on linear models plain Dormand-Prince).",
     )
     rtol: Annotated[float, Field(gt=0, lt=1), NotBool] = Field(
         1e-8, description="Relative tolerance [-]."

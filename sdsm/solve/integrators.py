@@ -123,7 +123,7 @@ class Entry:
 
 
 def _registry() -> dict[str, Entry]:
-    from sdsm.solve import adaptive_alpha, batched, generalized_alpha
+    from sdsm.solve import adaptive_alpha, batched, dae, generalized_alpha
 
     entries = {name: Entry(name, ScipyMethod) for name, m in METHODS.items()
                if m.family in ("explicit", "implicit")}
@@ -131,6 +131,7 @@ def _registry() -> dict[str, Entry]:
     entries["generalized_alpha"] = Entry(
         "generalized_alpha", generalized_alpha.FixedAlpha, batched.BatchedAlpha,
         lambda model, load=None: batched.preferred(model, load), batched.RULE)
+    entries["dae_RK45"] = Entry("dae_RK45", dae.ProjectedRK45)
     missing = set(METHODS) - set(entries)
     assert not missing, missing  # every method of the case table has an implementation
     return entries

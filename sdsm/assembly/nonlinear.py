@@ -1,0 +1,329 @@
+"""Nonlinear holonomic matching conditions and planar rigid bodies in large rotation.
+
+When a matching condition is nonlinear in the coordinates (a rigid body in large rotation, a
+point on a rotating hub) the component equations and the conditions form differential-algebraic
+equations (Zhu and Ren, SDSM Part I, J. Vib. Acoust. 135(5), 2013: they reduce to ODEs only
+when the conditions are linear, :mod:`sdsm.assembly.constraints`). With ``q`` every component's
+coordinates, ``g(q, t) = 0`` the ``m`` scalar conditions and ``J = dg/dq`` their Jacobian,
+
+    M q'' = Q(t, q, q') - J^T lam,        g(q, t) = 0,
+
+``lam`` the multipliers (the reactions of the joints). This module states the system: ``M``,
+``Q``, ``g``, ``J`` and the acceleration-level right side ``gamma`` of ``J q'' = gamma``
+(``g`` differentiated twice in time). :mod:`sdsm.solve.dae` integrates it on the null space
+of ``J``.
+
+Planar rigid body
+-----------------
+Coordinates ``(x, y, theta)``: the centre of mass in the plane [m] and the rotation [rad],
+exact for any angle (no small-rotation linearization). A point fixed on the body at ``s``
+(body frame, from the centre of mass) is at
+
+    r_P = r + A(theta) s,      A = [[cos, -sin], [sin, cos]],
+
+so ``dr_P/dtheta = E A s`` (``E`` the rotation by +90 degrees) and
+``r_P'' = r'' + E A s theta'' - A s theta'^2``. The mass matrix ``diag(m, m, I)`` (``I``
+about the centre of mass) is constant in these coordinates and gravity ``g`` gives
+``Q = (m g_x, m g_y, 0)``, potential ``-m g . r``.
+
+Revolute joint
+--------------
+A point ``s_i`` of body ``i`` coincides with a point ``s_j`` of body ``j`` (or a fixed point
+``p`` of the ground): two rows
+
+    g = r_i + A_i s_i - r_j - A_j s_j,
+    J = [I, E A_i s_i | -I, -E A_j s_j],
+    gamma = A_i s_i theta_i'^2 - A_j s_j theta_j'^2.
+
+The force the joint exerts on body ``i`` is ``-lam`` (on ``j``: ``+lam``) [N].
+
+Linear conditions
+-----------------
+``A q = b`` (rows of a linear interface among coordinates), ``J = A``, ``gamma = 0``: the
+conditions the linear path eliminates once and for all, here for a model that mixes both
+(and for the test that the two paths agree).
+
+>>> import numpy as np
+>>> bar = PlanarBody("bar", mass=2.0, inertia=2.0 / 12, points={"pivot": (-0.5, 0.0)})
+>>> pin = Revolute("pin", ("bar", "pivot"), ("ground", (0.0, 0.0)))
+>>> system = planar_system([bar], [pin], gravity=(0.0, -9.81))
+>>> q = np.array([0.5, 0.0, 0.0])  # horizontal, pivot at the origin
+>>> system.conditions(q, 0.0).tolist(), (system.jacobian(q, 0.0) + 0.0).tolist()
+([0.0, 0.0], [[1.0, 0.0, 0.0], [0.0, 1.0, -0.5]])
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sdsm.errors import BuildError
+
+GROUND = "ground"
+
+
+@dataclass(frozen=True)
+class PlanarBody:
+    """A rigid body in the plane: ``mass`` [kg], ``inertia`` about its centre of mass
+    [kg m^2], named ``points`` at body-frame offsets ``(s_x, s_y)`` [m] from it."""
+
+    id: str
+    mass: float
+    inertia: float
+    points: dict = field(default_factory=dict)
+    key: tuple | None = None
+    """The case key path of the body (for messages)."""
+
+
+@dataclass(frozen=True)
+class Revolute:
+    """A revolute joint between ``(body, point)`` and ``(body, point)``; the second may be
+    ``("ground", (x, y))``, a fixed point [m]."""
+
+    name: str
+    first: tuple
+    second: tuple
+    key: tuple | None = None
+
+
+@dataclass(frozen=True)
+class LinearCondition:
+    """``A q = b``: ``A`` ``(rows, n)`` on the system's coordinates, ``b`` ``(rows,)``."""
+
+    name: str
+    A: np.ndarray
+    b: np.ndarray
+    key: tuple | None = None
+
+
+@dataclass(frozen=True)
+class LinearForces:
+    """``Q = F - K q - C q'`` on the coordinates (springs and dampers along coordinates,
+    constant loads); potential ``q^T K q / 2 - F^T q``."""
+
+    K: np.ndarray
+    C: np.ndarray
+    F: np.ndarray
+
+
+def _rot(theta):
+    c, s = np.cos(theta), np.sin(theta)
+    return np.array([[c, -s], [s, c]])
+
+
+@dataclass(frozen=True)
+class _Ref:
+    """One side of a revolute joint, resolved: the body's first coordinate (None: ground) and
+    the body-frame offset (ground: the fixed point)."""
+
+    col: int | None
+    s: np.ndarray
+    body: str
+
+
+@dataclass(frozen=True)
+class NonlinearSystem:
+    """``M q'' = Q(t, q, q') - J^T lam``, ``g(q, t) = 0`` (module doc).
+
+    ``labels`` name the coordinates (``bar.x``, ``bar.y``, ``bar.theta``); ``row_names`` and
+    ``row_bodies`` give, per scalar condition, the joint (key path or name) it belongs to and
+    the bodies it binds (for the messages of a condition that cannot be met or a singular
+    configuration).
+    """
+
+    name: str
+    labels: tuple
+    M: np.ndarray
+    bodies: tuple
+    joints: tuple
+    linear: tuple = ()
+    gravity: tuple = (0.0, 0.0)
+    forces: LinearForces | None = None
+    row_names: tuple = ()
+    row_bodies: tuple = ()
+    refs: tuple = ()
+    weight: np.ndarray | None = None
+    """Gravity on the coordinates, ``(m g_x, m g_y, 0)`` per body [N]."""
+    kin: object = None
+    """The joints as arrays (:class:`_Kinematics`), built by :func:`planar_system`."""
+    t_span: tuple = (0.0, 1.0)
+    meta: object = None
+    """Run settings (:class:`sdsm.assembly.model.RunInfo`), when built from a case."""
+
+    @property
+    def n(self) -> int:
+        """Coordinates (all of them: the independent velocities change along the motion)."""
+        return self.M.shape[0]
+
+    @property
+    def m(self) -> int:
+        """Scalar conditions (redundant ones included)."""
+        return len(self.row_names)
+
+    def _sides(self, q):
+        """Every joint side's ``A s`` ``(k, 2)`` at ``q``."""
+        k = self.kin
+        th = q[k.cols + 2]
+        c, s = np.cos(th), np.sin(th)
+        As = np.empty((th.size, 2))
+        As[:, 0] = c * k.s[:, 0] - s * k.s[:, 1]
+        As[:, 1] = s * k.s[:, 0] + c * k.s[:, 1]
+        return As
+
+    def conditions(self, q: np.ndarray, t: float) -> np.ndarray:
+        """``g(q, t)`` ``(m,)`` [m for joints, the units of ``b`` for linear rows]."""
+        k = self.kin
+        pos = self._sides(q)
+        pos[:, 0] += q[k.cols]
+        pos[:, 1] += q[k.cols + 1]
+        g = (k.S @ pos - k.ground).ravel()
+        return np.concatenate([g] + [lc.A @ q - lc.b for lc in self.linear])
+
+    def jacobian(self, q: np.ndarray, t: float) -> np.ndarray:
+        """``J = dg/dq`` ``(m, n)``."""
+        return self._jacobian(q, self._sides(q))
+
+    def _jacobian(self, q, As):
+        k = self.kin
+        J = np.zeros((self.m, self.n))
+        J[k.rows, k.cols] = k.sign
+        J[k.rows + 1, k.cols + 1] = k.sign
+        J[k.rows, k.cols + 2] = -k.sign * As[:, 1]
+        J[k.rows + 1, k.cols + 2] = k.sign * As[:, 0]
+        r = 2 * len(self.refs)
+        for lc in self.linear:
+            J[r: r + lc.A.shape[0]] = lc.A
+            r += lc.A.shape[0]
+        return J
+
+    def rate(self, q: np.ndarray, t: float) -> np.ndarray:
+        """``dg/dt`` at fixed ``q`` (zero: the joints and linear rows do not move in time)."""
+        return np.zeros(self.m)
+
+    def gamma(self, q: np.ndarray, qd: np.ndarray, t: float) -> np.ndarray:
+        """``gamma`` of ``J q'' = gamma`` (``-J' q'``, module doc)."""
+        return self.velocity_terms(q, qd, t)[1]
+
+    def velocity_terms(self, q: np.ndarray, qd: np.ndarray, t: float):
+        """``(J, gamma)`` together (one evaluation of the joint sides)."""
+        As = self._sides(q)
+        w = qd[self.kin.cols + 2]
+        g = np.zeros(self.m)
+        r = 2 * len(self.refs)
+        g[:r] = (self.kin.S @ (As * (w * w)[:, None])).ravel()
+        return self._jacobian(q, As), g
+
+    def applied(self, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """``Q(t, q, q')`` [N, N m]: gravity on every body and the linear forces."""
+        if self.forces is None:
+            return self.weight.copy()
+        return self.weight + self.forces.F - self.forces.K @ q - self.forces.C @ qd
+
+    def energy(self, q: np.ndarray, qd: np.ndarray) -> float:
+        """Kinetic plus potential energy [J] (gravity and the linear springs; dampers and
+        time-varying loads do work, so it is conserved only without them)."""
+        E = 0.5 * qd @ self.M @ qd - self.weight @ q
+        if self.forces is not None:
+            E += 0.5 * q @ self.forces.K @ q - self.forces.F @ q
+        return float(E)
+
+    def point(self, q: np.ndarray, body: str, name: str) -> np.ndarray:
+        """Position [m] of the point ``name`` of ``body`` at ``q``."""
+        i = [b.id for b in self.bodies].index(body)
+        s = np.asarray(self.bodies[i].points[name], dtype=float)
+        return q[3 * i: 3 * i + 2] + _rot(q[3 * i + 2]) @ s
+
+
+@dataclass(frozen=True)
+class _Kinematics:
+    """The body sides of every joint as arrays: side ``k`` is on the body whose ``x`` is
+    coordinate ``cols[k]``, at offset ``s[k]``, with ``sign[k]`` (+1 first, -1 second) in
+    joint ``rows[k] / 2``; ``S`` ``(joints, sides)`` sums the sides of each joint and
+    ``ground`` ``(joints, 2)`` holds the fixed points."""
+
+    cols: np.ndarray
+    s: np.ndarray
+    sign: np.ndarray
+    rows: np.ndarray
+    S: np.ndarray
+    ground: np.ndarray
+
+
+def _kinematics(refs) -> _Kinematics:
+    cols, s, sign, rows = [], [], [], []
+    ground = np.zeros((len(refs), 2))
+    for j, pair in enumerate(refs):
+        for sg, ref in zip((1.0, -1.0), pair):
+            if ref.col is None:
+                ground[j] -= sg * ref.s
+                continue
+            cols.append(ref.col)
+            s.append(ref.s)
+            sign.append(sg)
+            rows.append(2 * j)
+    S = np.zeros((len(refs), len(cols)))
+    for k, (row, sg) in enumerate(zip(rows, sign)):
+        S[row // 2, k] = sg
+    return _Kinematics(np.array(cols, dtype=int), np.array(s, dtype=float).reshape(-1, 2),
+                       np.array(sign), np.array(rows, dtype=int), S, ground)
+
+
+def planar_system(bodies, joints, *, gravity=(0.0, 0.0), linear=(), forces=None,
+                  name: str = "planar", t_span=(0.0, 1.0), meta=None) -> NonlinearSystem:
+    """The :class:`NonlinearSystem` of planar ``bodies`` (coordinates ``(x, y, theta)`` each,
+    in order) joined by revolute ``joints``, with ``linear`` conditions and ``forces`` on the
+    same coordinates.
+
+    Raises
+    ------
+    BuildError
+        A joint naming a body or point that does not exist, or a body joined to itself.
+    """
+    bodies = tuple(bodies)
+    index = {b.id: 3 * i for i, b in enumerate(bodies)}
+    labels = tuple(f"{b.id}.{c}" for b in bodies for c in ("x", "y", "theta"))
+    M = np.diag([v for b in bodies for v in (b.mass, b.mass, b.inertia)]).astype(float)
+    refs, row_names, row_bodies = [], [], []
+    for joint in joints:
+        pair = []
+        for side in (joint.first, joint.second):
+            body, point = side
+            if body == GROUND:
+                pair.append(_Ref(None, np.asarray(point, dtype=float), GROUND))
+                continue
+            if body not in index:
+                raise BuildError(f"joint '{joint.name}' names body '{body}', which is not a "
+                                 "planar body", key=joint.key)
+            spec = next(b for b in bodies if b.id == body)
+            if point is None:
+                s = (0.0, 0.0)
+            elif point in spec.points:
+                s = spec.points[point]
+            else:
+                raise BuildError(f"joint '{joint.name}' names point '{body}.{point}'; body "
+                                 f"'{body}' has points {sorted(spec.points) or 'none'}",
+                                 key=joint.key)
+            pair.append(_Ref(index[body], np.asarray(s, dtype=float), body))
+        if pair[0].body == pair[1].body:
+            raise BuildError(f"joint '{joint.name}' joins body '{pair[0].body}' to itself",
+                             key=joint.key)
+        refs.append(tuple(pair))
+        names = tuple(r.body for r in pair if r.body != GROUND)
+        row_names += [joint.key or joint.name] * 2
+        row_bodies += [names] * 2
+    for lc in linear:
+        rows = np.atleast_2d(lc.A).shape[0]
+        row_names += [lc.key or lc.name] * rows
+        row_bodies += [()] * rows
+    return NonlinearSystem(name=name, labels=labels, M=M, bodies=bodies, joints=tuple(joints),
+                           linear=tuple(linear), gravity=tuple(map(float, gravity)),
+                           forces=forces, row_names=tuple(row_names),
+                           row_bodies=tuple(row_bodies), refs=tuple(refs),
+                           kin=_kinematics(refs), weight=np.array(
+                               [v for b in bodies for v in (b.mass * float(gravity[0]),
+                                                            b.mass * float(gravity[1]), 0.0)]),
+                           t_span=tuple(t_span), meta=meta)
+
+
+__all__ = ["GROUND", "LinearCondition", "LinearForces", "NonlinearSystem", "PlanarBody",
+           "Revolute", "planar_system"]
