@@ -64,7 +64,9 @@ TOP_KEYS = (
     "schema_version, name, description, gravity, laws, components, interfaces, excitations, "
     "actuators, initial, solver, output, modes, results"
 )
-COMPONENT_TYPES = "string, rod, beam, point_mass, rigid_body, support, spring, damper, sheave"
+COMPONENT_TYPES = (
+    "string, rod, beam, point_mass, rigid_body, support, spring, damper, sheave, planar_body"
+)
 LAW_TYPES = "constant, linear, polynomial, harmonic, raised_cosine, jerk_limited, tabulated"
 
 

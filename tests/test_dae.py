@@ -71,18 +71,19 @@ def test_pendulum_released_at_90_degrees_has_the_exact_period(rtol):
     assert res.stats["rank"] == 2 and res.stats["n_independent"] == 1
 
 
-def test_the_conditions_hold_to_1e_9_over_ten_thousand_steps():
-    """10^4 steps at a loose tolerance (rtol 1e-4, about 40 steps a swing): the drift a step
+def test_the_conditions_hold_to_1e_9_over_many_steps():
+    """2000 steps at a loose tolerance (rtol 1e-4, about 20 steps a swing): the drift a step
     leaves before the projection is far above 1e-9 m, the residual after it below, at every
-    step."""
+    step (10^4 steps of this and of the redundant linkage: tests/bench/dae.py, whose 7 s of
+    CPU is too long for the default run)."""
     system = _pendulum()
     settings = _solver(1e6, 1.0, rtol=1e-4)
     it = ProjectedRK45(system, settings, 0.0, np.array([0.5, 0, 0, 0, 0, 0.0]), 1e6)
     worst = 0.0
-    for _ in range(10_000):
+    for _ in range(2000):
         assert it.step() is None
         worst = max(worst, np.abs(system.conditions(it.y[:3], it.t)).max())
-    assert it.nsteps == 10_000
+    assert it.nsteps == 2000
     assert worst < 1e-9 < it.statistics()["drift_max"]
 
 

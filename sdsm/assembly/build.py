@@ -25,7 +25,8 @@ from sdsm.assembly.reactions import contacts, drives, nominal_inertia, torque_dr
 from sdsm.assembly.slopes import pinned_beam_ends, with_physical_slopes
 from sdsm.basis.hermite import beam_basis
 from sdsm.basis.sine import sine_basis
-from sdsm.case.kinds import body_points
+from sdsm.assembly.planar import build_planar
+from sdsm.case.kinds import body_points, is_planar
 from sdsm.case.locate import located
 from sdsm.case.results import tangent_rope_ends
 from sdsm.case.schema import (
@@ -190,6 +191,10 @@ def check_build(case, base_dir: Path | None = None) -> Checked:
     ``sdsm validate`` needs); the matching conditions are checked by
     :func:`sdsm.assembly.constraints.check_conditions`."""
     doc, case, base_dir = _document(case, base_dir)
+    if is_planar(case):
+        with located(doc):
+            system = build_planar(case)
+        return Checked((), system.t_span, RunInfo(solver=case.solver), ())
     with located(doc):
         case, t_span, _, distributed, dofs, rows, _, _, _, _, A, B = _prepare(case, base_dir)
         free = check_conditions(A, B, [name for _, _, name in rows])
@@ -207,9 +212,15 @@ def build(case, base_dir: Path | None = None) -> Model:
     :mod:`sdsm.case.locate`). The model's ``warnings`` are the case's plausibility warnings
     (:func:`sdsm.assembly.plausibility.plausibility`: implausible magnitudes, a stiff model
     under an explicit method).
+
+    A case of planar bodies and revolute joints (:func:`sdsm.case.kinds.is_planar`) gives
+    instead its :class:`~sdsm.assembly.nonlinear.NonlinearSystem`
+    (:func:`sdsm.assembly.planar.build_planar`), integrated on the DAE path.
     """
     doc, case, base_dir = _document(case, base_dir)
     with located(doc):
+        if is_planar(case):
+            return build_planar(case)
         return _build(case, base_dir)
 
 

@@ -149,6 +149,18 @@ class NonlinearSystem:
     t_span: tuple = (0.0, 1.0)
     meta: object = None
     """Run settings (:class:`sdsm.assembly.model.RunInfo`), when built from a case."""
+    start: object = None
+    """The start configuration a case gives (:class:`sdsm.assembly.planar.PlanarStart`)."""
+    warnings: tuple = ()
+    """Plausibility warnings (none yet for planar bodies)."""
+    mass_diagonal: np.ndarray | None = None
+    """The diagonal of ``M`` when ``M`` is diagonal (planar bodies: ``m, m, I`` each)."""
+
+    @property
+    def components(self) -> tuple:
+        """Distributed components (none on the DAE path yet; what the writer and the
+        configuration check iterate)."""
+        return ()
 
     @property
     def n(self) -> int:
@@ -161,40 +173,51 @@ class NonlinearSystem:
         return len(self.row_names)
 
     def _sides(self, q):
-        """Every joint side's ``A s`` ``(k, 2)`` at ``q``."""
+        """Every joint side's ``A s`` at ``q``: its x and y components ``(k,)`` each."""
         k = self.kin
-        th = q[k.cols + 2]
+        th = q[k.theta]
         c, s = np.cos(th), np.sin(th)
-        As = np.empty((th.size, 2))
-        As[:, 0] = c * k.s[:, 0] - s * k.s[:, 1]
-        As[:, 1] = s * k.s[:, 0] + c * k.s[:, 1]
-        return As
+        return c * k.sx - s * k.sy, s * k.sx + c * k.sy
 
     def conditions(self, q: np.ndarray, t: float) -> np.ndarray:
         """``g(q, t)`` ``(m,)`` [m for joints, the units of ``b`` for linear rows]."""
         k = self.kin
-        pos = self._sides(q)
-        pos[:, 0] += q[k.cols]
-        pos[:, 1] += q[k.cols + 1]
-        g = (k.S @ pos - k.ground).ravel()
-        return np.concatenate([g] + [lc.A @ q - lc.b for lc in self.linear])
+        ax, ay = self._sides(q)
+        g = np.empty(self.m)
+        r = 2 * len(self.refs)
+        g[0:r:2] = k.S @ (ax + q[k.cols]) - k.ground[:, 0]
+        g[1:r:2] = k.S @ (ay + q[k.cols + 1]) - k.ground[:, 1]
+        for lc in self.linear:
+            rows = lc.A.shape[0]
+            g[r: r + rows] = lc.A @ q - lc.b
+            r += rows
+        return g
 
     def jacobian(self, q: np.ndarray, t: float) -> np.ndarray:
         """``J = dg/dq`` ``(m, n)``."""
-        return self._jacobian(q, self._sides(q))
+        return self._jacobian(*self._sides(q))
 
-    def _jacobian(self, q, As):
+    def _jacobian(self, ax, ay):
+        # the translational entries and the linear rows are constant (kin.J0); only the
+        # theta columns, d(A s)/dtheta = E A s = (-a_y, a_x), change with q
         k = self.kin
-        J = np.zeros((self.m, self.n))
-        J[k.rows, k.cols] = k.sign
-        J[k.rows + 1, k.cols + 1] = k.sign
-        J[k.rows, k.cols + 2] = -k.sign * As[:, 1]
-        J[k.rows + 1, k.cols + 2] = k.sign * As[:, 0]
-        r = 2 * len(self.refs)
-        for lc in self.linear:
-            J[r: r + lc.A.shape[0]] = lc.A
-            r += lc.A.shape[0]
+        J = k.J0.copy()
+        flat = J.reshape(-1)
+        flat[k.at_x] = -k.sign * ay
+        flat[k.at_y] = k.sign * ax
         return J
+
+    def velocity_terms(self, q: np.ndarray, qd: np.ndarray, t: float):
+        """``(J, gamma)`` together (one evaluation of the joint sides)."""
+        k = self.kin
+        ax, ay = self._sides(q)
+        w = qd[k.theta]
+        w2 = w * w
+        g = np.zeros(self.m)
+        r = 2 * len(self.refs)
+        g[0:r:2] = k.S @ (ax * w2)
+        g[1:r:2] = k.S @ (ay * w2)
+        return self._jacobian(ax, ay), g
 
     def rate(self, q: np.ndarray, t: float) -> np.ndarray:
         """``dg/dt`` at fixed ``q`` (zero: the joints and linear rows do not move in time)."""
@@ -203,15 +226,6 @@ class NonlinearSystem:
     def gamma(self, q: np.ndarray, qd: np.ndarray, t: float) -> np.ndarray:
         """``gamma`` of ``J q'' = gamma`` (``-J' q'``, module doc)."""
         return self.velocity_terms(q, qd, t)[1]
-
-    def velocity_terms(self, q: np.ndarray, qd: np.ndarray, t: float):
-        """``(J, gamma)`` together (one evaluation of the joint sides)."""
-        As = self._sides(q)
-        w = qd[self.kin.cols + 2]
-        g = np.zeros(self.m)
-        r = 2 * len(self.refs)
-        g[:r] = (self.kin.S @ (As * (w * w)[:, None])).ravel()
-        return self._jacobian(q, As), g
 
     def applied(self, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """``Q(t, q, q')`` [N, N m]: gravity on every body and the linear forces."""
@@ -237,19 +251,31 @@ class NonlinearSystem:
 @dataclass(frozen=True)
 class _Kinematics:
     """The body sides of every joint as arrays: side ``k`` is on the body whose ``x`` is
-    coordinate ``cols[k]``, at offset ``s[k]``, with ``sign[k]`` (+1 first, -1 second) in
-    joint ``rows[k] / 2``; ``S`` ``(joints, sides)`` sums the sides of each joint and
-    ``ground`` ``(joints, 2)`` holds the fixed points."""
+    coordinate ``cols[k]`` (``theta[k] = cols[k] + 2``), at offset ``(sx[k], sy[k])``, with
+    ``sign[k]`` (+1 first, -1 second) in joint ``rows[k] / 2``; ``S`` ``(joints, sides)`` sums
+    the sides of each joint and ``ground`` ``(joints, 2)`` holds the fixed points. ``J0`` is
+    the constant part of the Jacobian (the translational entries and the linear rows);
+    ``at_x``, ``at_y`` are the flat indices of the theta entries of each side's two rows."""
 
     cols: np.ndarray
-    s: np.ndarray
+    theta: np.ndarray
+    sx: np.ndarray
+    sy: np.ndarray
     sign: np.ndarray
     rows: np.ndarray
     S: np.ndarray
     ground: np.ndarray
+    J0: np.ndarray
+    at_x: np.ndarray
+    at_y: np.ndarray
+
+    @property
+    def s(self) -> np.ndarray:
+        """The offsets ``(k, 2)`` [m]."""
+        return np.column_stack([self.sx, self.sy])
 
 
-def _kinematics(refs) -> _Kinematics:
+def _kinematics(refs, n: int, linear=()) -> _Kinematics:
     cols, s, sign, rows = [], [], [], []
     ground = np.zeros((len(refs), 2))
     for j, pair in enumerate(refs):
@@ -264,8 +290,20 @@ def _kinematics(refs) -> _Kinematics:
     S = np.zeros((len(refs), len(cols)))
     for k, (row, sg) in enumerate(zip(rows, sign)):
         S[row // 2, k] = sg
-    return _Kinematics(np.array(cols, dtype=int), np.array(s, dtype=float).reshape(-1, 2),
-                       np.array(sign), np.array(rows, dtype=int), S, ground)
+    cols, rows = np.array(cols, dtype=int), np.array(rows, dtype=int)
+    sign = np.array(sign, dtype=float)
+    s = np.array(s, dtype=float).reshape(-1, 2)
+    m = 2 * len(refs) + sum(np.atleast_2d(lc.A).shape[0] for lc in linear)
+    J0 = np.zeros((m, n))
+    np.add.at(J0, (rows, cols), sign)
+    np.add.at(J0, (rows + 1, cols + 1), sign)
+    r = 2 * len(refs)
+    for lc in linear:
+        A = np.atleast_2d(lc.A)
+        J0[r: r + A.shape[0]] = A
+        r += A.shape[0]
+    return _Kinematics(cols, cols + 2, s[:, 0].copy(), s[:, 1].copy(), sign, rows, S, ground,
+                       J0, rows * n + cols + 2, (rows + 1) * n + cols + 2)
 
 
 def planar_system(bodies, joints, *, gravity=(0.0, 0.0), linear=(), forces=None,
@@ -319,10 +357,10 @@ def planar_system(bodies, joints, *, gravity=(0.0, 0.0), linear=(), forces=None,
                            linear=tuple(linear), gravity=tuple(map(float, gravity)),
                            forces=forces, row_names=tuple(row_names),
                            row_bodies=tuple(row_bodies), refs=tuple(refs),
-                           kin=_kinematics(refs), weight=np.array(
+                           kin=_kinematics(refs, M.shape[0], linear), weight=np.array(
                                [v for b in bodies for v in (b.mass * float(gravity[0]),
                                                             b.mass * float(gravity[1]), 0.0)]),
-                           t_span=tuple(t_span), meta=meta)
+                           t_span=tuple(t_span), meta=meta, mass_diagonal=np.diag(M).copy())
 
 
 __all__ = ["GROUND", "LinearCondition", "LinearForces", "NonlinearSystem", "PlanarBody",

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 DISTRIBUTED_TYPES = frozenset({"string", "rod", "beam"})
 BODY_TYPES = frozenset({"point_mass", "rigid_body"})
+PLANAR_TYPES = frozenset({"planar_body", "revolute"})
+"""Planar bodies in large rotation and their joints (the DAE path)."""
 
 
 def kind(item) -> str | None:
@@ -28,6 +30,12 @@ def is_distributed(item) -> bool:
 def is_body(item) -> bool:
     """A point mass or rigid body (what carries mass at a point)."""
     return kind(item) in BODY_TYPES
+
+
+def is_planar(case) -> bool:
+    """A case of planar bodies and revolute joints (built by
+    :func:`sdsm.assembly.planar.build_planar`, integrated on the DAE path)."""
+    return any(kind(c) in PLANAR_TYPES for c in tuple(case.components) + tuple(case.interfaces))
 
 
 def split_point(ref: str) -> tuple[str, str | None]:
@@ -49,5 +57,5 @@ def body_points(case) -> dict:
     return out
 
 
-__all__ = ["BODY_TYPES", "DISTRIBUTED_TYPES", "body_points", "is_body", "is_distributed", "kind",
-           "split_point"]
+__all__ = ["BODY_TYPES", "DISTRIBUTED_TYPES", "PLANAR_TYPES", "body_points", "is_body",
+           "is_distributed", "is_planar", "kind", "split_point"]

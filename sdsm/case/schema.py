@@ -393,9 +393,39 @@ class Sheave(_Model):
 
 SHEAVE_POINTS = ("left", "right")
 
+class PlanarBodyComponent(_Model):
+    """A rigid body in large planar motion (a pendulum, a link of a mechanism): its centre of
+    mass at ``(x, y)`` and its rotation ``theta``, exact for any angle, in the vertical plane
+    of ``x`` (horizontal) and ``y`` (up; gravity `g` acts along -y). A point ``body.name`` sits
+    at ``points[name] = [s_x, s_y]`` in the body frame, i.e. at
+    ``(x, y) + R(theta) (s_x, s_y)``; the bare id is the centre of mass. Planar bodies are
+    joined by `revolute` interfaces (nonlinear matching conditions: the DAE path, method
+    `dae_RK45`) and form a case of their own (no ropes, springs or excitations yet)."""
+
+    type: Literal["planar_body"] = Field(description="Component type.")
+    id: Id = Field(description="Unique component id.")
+    description: str = Field("", description="Free text.")
+    mass: Positive = Field(description="Mass [kg].")
+    inertia: Positive = Field(description="Rotational inertia about the centre of mass "
+                                          "[kg m^2].")
+    position: tuple[Finite, Finite] = Field(
+        description="Centre of mass (x, y) at solver.start_time [m]; the joints must hold there "
+        "(to 1e-6 of the largest point offset, at least 1 m), the start is then projected onto "
+        "them.")
+    angle: Finite = Field(0.0, description="Rotation theta at solver.start_time [rad], "
+                                           "counterclockwise from the body frame.")
+    velocity: tuple[Finite, Finite] = Field(
+        (0.0, 0.0), description="Velocity of the centre of mass at the start [m/s] (projected "
+        "onto the joints).")
+    angular_velocity: Finite = Field(0.0, description="Rate of theta at the start [rad/s].")
+    points: dict[Id, tuple[Finite, Finite]] = Field(
+        {}, description="Named points [s_x, s_y] in the body frame, from the centre of mass "
+        "[m].")
+
+
 Component = Annotated[
     Union[StringComponent, RodComponent, BeamComponent, PointMass, RigidBody, Support, Spring,
-          Damper, Sheave],
+          Damper, Sheave, PlanarBodyComponent],
     Field(discriminator="type"),
 ]
 
@@ -449,7 +479,23 @@ class SlopeJoin(_Model):
     )
 
 
-Interface = Annotated[Union[Join, Fixed, FixedSlope, SlopeJoin], Field(discriminator="type")]
+class Revolute(_Model):
+    """A revolute joint: two points of planar bodies coincide (two nonlinear conditions, the
+    bodies turn freely about the joint), or a planar body point and a fixed point `at` of the
+    ground (`points: [bar.pivot, ground]`). Its reaction, the force on the first body [N], is
+    written with the result."""
+
+    type: Literal["revolute"] = Field(description="Interface type.")
+    id: Id | None = Field(None, description="Optional name, used in messages and the result.")
+    points: tuple[PointRef, Union[PointRef, Literal["ground"]]] = Field(
+        description="The two points joined: planar body points (`crank.tip`, or the body id for "
+        "its centre of mass), the second may be `ground`.")
+    at: tuple[Finite, Finite] | None = Field(
+        None, description="The ground point (x, y) [m], with `ground` as the second point.")
+
+
+Interface = Annotated[Union[Join, Fixed, FixedSlope, SlopeJoin, Revolute],
+                      Field(discriminator="type")]
 
 
 # --------------------------------------------------------------------------- excitations
@@ -780,6 +826,9 @@ def reference_errors(case: Case):
                     f"or _, then letters, digits, _ or -), got '{ref}'")
         if isinstance(comp, LUMPED_POINTS) and end:
             return f"'{ref}': a {comp.type} has no ends, write '{name}'"
+        if isinstance(comp, PlanarBodyComponent):
+            return (f"'{ref}' is a point of the planar body '{name}': planar bodies are joined "
+                    "by `revolute` interfaces")
         if not isinstance(comp, DISTRIBUTED + LUMPED_POINTS):
             return f"'{ref}' is a {comp.type}, not a point"
         return None
@@ -822,6 +871,8 @@ def reference_errors(case: Case):
                 if ref != "ground" and (msg := point_error(ref)):
                     yield base + ("ends", k), msg
     for i, itf in enumerate(case.interfaces):
+        if isinstance(itf, Revolute):
+            continue  # planar_errors
         refs = itf.points if isinstance(itf, Join) else (itf.point,)
         for k, ref in enumerate(refs):
             if msg := point_error(ref):
@@ -863,6 +914,7 @@ def reference_errors(case: Case):
             if not isinstance(by_id.get(exc.point), (PointMass, RigidBody)):
                 yield base + ("point",), f"'{exc.point}' is not a point mass id"
             yield from law_errors(exc.force, base + ("force",))
+    yield from planar_errors(case, by_id)
     yield from actuator_errors(case, by_id, point_error)
     for name in case.output.grid:
         if not isinstance(by_id.get(name), DISTRIBUTED):
@@ -877,6 +929,60 @@ def reference_errors(case: Case):
                 yield ("initial", "internal", name), (
                     f"{len(amps)} amplitudes given but '{name}' has {comp.trials} trials"
                 )
+
+
+def planar_errors(case: Case, by_id: dict):
+    """``(key_path, message)`` for a case with planar bodies or revolute joints: every
+    revolute point a point of a planar body (or `ground` with `at`), nothing else in the case
+    (no ropes, springs, excitations or actuators yet) and the method `dae_RK45`."""
+    bodies = [c for c in case.components if isinstance(c, PlanarBodyComponent)]
+    joints = [(i, itf) for i, itf in enumerate(case.interfaces) if isinstance(itf, Revolute)]
+    if not bodies and not joints:
+        return
+    for i, comp in enumerate(case.components):
+        if not isinstance(comp, PlanarBodyComponent):
+            yield ("components", i), (
+                f"a {comp.type} in a case of planar bodies: a planar mechanism (planar_body, "
+                "revolute) cannot be mixed with other components yet")
+    for i, itf in enumerate(case.interfaces):
+        if not isinstance(itf, Revolute):
+            yield ("interfaces", i), (f"a {itf.type} interface in a case of planar bodies: "
+                                      "planar bodies are joined by `revolute` interfaces")
+    for i, itf in joints:
+        for k, ref in enumerate(itf.points):
+            if ref == "ground":
+                if k == 0:
+                    yield ("interfaces", i, "points", 0), (
+                        "`ground` goes second: name the planar body point first")
+                continue
+            name, end = split_point(ref)
+            comp = by_id.get(name)
+            if not isinstance(comp, PlanarBodyComponent):
+                what = "no component" if comp is None else f"a {comp.type}"
+                yield ("interfaces", i, "points", k), (
+                    f"'{ref}': '{name}' is {what}, not a planar body")
+            elif end is not None and end not in comp.points:
+                known = ", ".join(sorted(comp.points)) or "none defined"
+                yield ("interfaces", i, "points", k), (
+                    f"unknown point '{ref}': planar body '{name}' has no point '{end}' "
+                    f"(known points: {known})")
+        grounded = itf.points[1] == "ground"
+        if grounded and itf.at is None:
+            yield ("interfaces", i, "at"), "required with `ground`: the ground point [x, y] [m]"
+        if not grounded and itf.at is not None:
+            yield ("interfaces", i, "at"), "only with `ground` as the second point"
+        if split_point(itf.points[0])[0] == split_point(itf.points[1])[0]:
+            yield ("interfaces", i, "points"), "joins a body to itself"
+    for key in ("excitations", "actuators"):
+        if getattr(case, key):
+            yield (key,), f"not supported with planar bodies yet: leave {key} out"
+    if "initial" in case.model_fields_set:
+        yield ("initial",), ("planar bodies start from their own position, angle and "
+                             "velocities: leave initial out")
+    if case.solver.method != "dae_RK45":
+        yield ("solver", "method"), (
+            f"planar bodies need dae_RK45 (the null-space method with projection onto the "
+            f"joints), not {case.solver.method}")
 
 
 _NEEDS = {"string": ("linear_density",), "rod": ("linear_density", "axial_stiffness"),

@@ -13,7 +13,12 @@ authoritative description; ``tests/test_output.py`` checks written files against
     /bodies/<id>/<dir>/...  per point mass or rigid body and direction: displacement, velocity,
                             acceleration (axial also the nominal motion; a rigid body's
                             ``rotation`` in rad, rad/s, rad/s^2; a conveyance's
-                            ``lateral/guide_force_<point>`` [N] from each guide rope)
+                            ``lateral/guide_force_<point>`` [N] from each guide rope); a
+                            planar body's ``x``, ``y`` (``position`` [m] of its centre of
+                            mass, velocity, acceleration) and ``rotation`` (``angle`` [rad])
+    /mechanism/...          planar bodies (the DAE path): ``joints/<name>/force`` (nt, 2) [N]
+                            on the joint's first body, ``residual`` [m] of the conditions,
+                            ``energy`` [J]
     /modes/...              natural frequencies and mode shapes, when modes are given
 
 Every dataset has the string attributes ``units`` and ``description``, and ``sha256`` (the
@@ -83,11 +88,15 @@ BODY_INFO: dict[str, tuple[str, str]] = {
     "nominal_position": ("m", "nominal (rigid-body) position of the point mass"),
     "nominal_velocity": ("m/s", "nominal velocity of the point mass"),
     "nominal_acceleration": ("m/s^2", "nominal acceleration of the point mass"),
+    "position": ("m", "position of the centre of mass of a planar body (absolute, in the "
+                      "plane: x horizontal, y up)"),
 }
 # The rotation of a rigid body: the same keys in angular units.
 ROTATION_INFO: dict[str, tuple[str, str]] = {
     "displacement": ("rad", "rotation angle (small; positive turning the lateral axis towards "
                             "the axial, downward, axis)"),
+    "angle": ("rad", "rotation theta of a planar body (large, counterclockwise from its body "
+                     "frame)"),
     "velocity": ("rad/s", "angular velocity"),
     "acceleration": ("rad/s^2", "angular acceleration"),
     "drive_torque": ("N*m", "torque the drive applies to a sheave with a prescribed rotation, "
@@ -415,6 +424,7 @@ def _write_run(f, result, case) -> tuple[dict, object]:
             digests[path].update(values)
             _poll(f)
     created.update(_write_inputs(f, result))
+    created.update(_write_series(f, result))
     for ds in created.values():
         ds.dims[0].attach_scale(ts)
         ds.dims[0].label = "time"
@@ -433,6 +443,17 @@ def _write_inputs(f, result) -> dict:
                       series.description)
         ds.attrs.update({k: str(v) for k, v in series.attrs.items()})
         out[f"inputs/{series.id}"] = ds
+    return out
+
+
+def _write_series(f, result) -> dict:
+    """The time series a result gives beyond components and bodies (its ``series()``: a run
+    of planar bodies, :class:`sdsm.solve.dae.DaeResult`, writes ``/mechanism``)."""
+    out = {}
+    for path, values, units, description in getattr(result, "series", tuple)():
+        group, name = path.rsplit("/", 1)
+        out[path] = _dataset(f.require_group(group), name, np.asarray(values, dtype=float),
+                             units, description)
     return out
 
 

@@ -35,6 +35,12 @@ same output grids and through the same field and body recovery as the result fil
 * per ``results.traction`` entry: ``min traction margin`` [-] ``1 - ratio / exp(f alpha)``
   (:func:`sdsm.post.traction_results.traction_group`), checked ``>= 0`` (below: traction lost).
 
+A run of planar bodies on the DAE path (:class:`sdsm.solve.dae.DaeResult`) has instead
+``max condition residual`` [m] (the largest ``|g|`` of the joints over the output times),
+``max energy change`` [J] (``max_t |E(t) - E(t0)|``, zero up to the integrator's tolerance
+without dampers or loads) and per joint ``peak joint force`` [N] (the largest magnitude of its
+force on its first body).
+
 The values equal those the result file holds (same grids, same recovery), and the checks the
 file's ``safety_ok``, ``compression`` and ``holds`` attributes.
 """
@@ -182,12 +188,16 @@ def run_summary(result, case) -> RunSummary:
     from sdsm.case.schema import DISTRIBUTED
     from sdsm.post.safety import safety_factor
 
+    from sdsm.assembly.nonlinear import NonlinearSystem
+
     model = result.model
     by_id = {c.id: c for c in case.components}
     time = np.asarray(result.time, dtype=float)
     nt = time.size
     if nt == 0:
         return RunSummary()
+    if isinstance(model, NonlinearSystem):
+        return _mechanism_summary(result)
     output = case.output
     grids = {comp.id: np.linspace(0.0, 1.0, int(output.grid.get(comp.id, output.grid_points)))
              for comp, _ in model.components}
@@ -286,6 +296,24 @@ def run_summary(result, case) -> RunSummary:
             lines.append(SummaryLine("min traction margin", float(g["worst_margin"]), "1",
                                      float(g["worst_time"]), spec.sheave, limit=0.0,
                                      bound=">=", check="traction"))
+    return RunSummary(tuple(lines))
+
+
+def _mechanism_summary(result) -> RunSummary:
+    """The summary of a run of planar bodies (module doc)."""
+    time = np.asarray(result.time, dtype=float)
+    k = int(np.argmax(result.residual))
+    lines = [SummaryLine("max condition residual", float(result.residual[k]), "m",
+                         float(time[k]), "joints")]
+    change = np.abs(result.energy - result.energy[0])
+    k = int(np.argmax(change))
+    lines.append(SummaryLine("max energy change", float(change[k]), "J", float(time[k]),
+                             "bodies"))
+    for j, joint in enumerate(result.model.joints):
+        force = np.hypot(result.lam[:, 2 * j], result.lam[:, 2 * j + 1])
+        k = int(np.argmax(force))
+        lines.append(SummaryLine("peak joint force", float(force[k]), "N", float(time[k]),
+                                 joint.name, f"on {joint.first[0]}"))
     return RunSummary(tuple(lines))
 
 

@@ -64,20 +64,18 @@ of the vanishing singular value.
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from sdsm.assembly.planar import check_start, length_scale
 from sdsm.errors import BuildError, PhysicsError, key_text
 
 RANK_TOL = 1e-10
 """Relative size of a diagonal of ``R`` below which a condition counts as redundant [-]."""
 SINGULAR_TOL = 1e-8
 """Smallest ratio of the retained diagonals of ``R`` before a configuration is singular [-]."""
-START_TOL = 1e-6
-"""Largest residual [m] of the conditions at the given start configuration, relative to the
-largest joint offset (at least 1 m): beyond it the conditions are not met and the run is
-refused; below it the start is projected onto them."""
 
 
 def _rank(diag: np.ndarray, tol: float = RANK_TOL) -> int:
@@ -85,32 +83,47 @@ def _rank(diag: np.ndarray, tol: float = RANK_TOL) -> int:
     return int(np.count_nonzero(diag > tol * max(diag[0], 1.0))) if diag.size else 0
 
 
+_LAPACK: dict = {}
+
+
+def _lapack(name: str):
+    """A LAPACK routine of scipy, called directly: scipy.linalg's checks cost as much as the
+    factorizations of these small matrices, done at every evaluation (scipy imported on first
+    use, so loading a case never imports it)."""
+    if not _LAPACK:
+        from scipy.linalg import lapack
+
+        _LAPACK.update(dgeqp3=lapack.dgeqp3, dorgqr=lapack.dorgqr, dtrtrs=lapack.dtrtrs,
+                       dposv=lapack.dposv)
+    return _LAPACK[name]
+
+
 @dataclass
 class Factor:
     """The pivoted QR factors of ``J^T`` at one configuration: ``J^T[:, piv] = Qf R``,
-    rank ``r``; ``N = Qf[:, r:]`` (not yet aligned)."""
+    rank ``r``; ``N = Qf[:, r:]`` (not yet aligned), ``R11`` the leading ``r x r`` block."""
 
     Qf: np.ndarray
     R: np.ndarray
     piv: np.ndarray
     rank: int
+    R11: np.ndarray | None = None
+    rows: np.ndarray | None = None
 
     @classmethod
     def of(cls, J: np.ndarray) -> "Factor":
-        # LAPACK directly (dgeqp3, dorgqr): scipy.linalg.qr's checks cost as much as the
-        # factorization of these small matrices, done at every evaluation
-        from scipy.linalg.lapack import dgeqp3, dorgqr
-
         n, m = J.shape[1], J.shape[0]
         if m == 0:
             return cls(np.eye(n), np.zeros((n, 0)), np.zeros(0, dtype=int), 0)
-        qr, jpvt, tau, _, info = dgeqp3(np.asfortranarray(J.T))
+        qr, jpvt, tau, _, info = _lapack("dgeqp3")(J.T)
         k = min(n, m)
         full = np.zeros((n, n), order="F")
         full[:, :k] = qr[:, :k]
-        Qf = dorgqr(full, tau)[0]
+        Qf = _lapack("dorgqr")(full, tau, overwrite_a=1)[0]
         R = qr[:k]  # below the diagonal: the reflectors, never read (upper-triangular solves)
-        return cls(Qf, R, jpvt - 1, _rank(R.diagonal()))
+        piv = jpvt - 1
+        r = _rank(R.diagonal())
+        return cls(Qf, R, piv, r, np.asfortranarray(R[:r, :r]), piv[:r])
 
     @property
     def null(self) -> np.ndarray:
@@ -127,12 +140,10 @@ class Factor:
     def min_norm(self, c: np.ndarray) -> np.ndarray:
         """The minimum-norm ``w`` with ``J w = c`` for a consistent ``c`` (the first ``r``
         pivoted rows fix it: ``w = Q_1 R_11^-T c[piv[:r]]``)."""
-        from scipy.linalg.lapack import dtrtrs
-
         r = self.rank
         if r == 0:
             return np.zeros(self.Qf.shape[0])
-        y, _ = dtrtrs(self.R[:r, :r], c[self.piv[:r]], lower=0, trans=1)
+        y, _ = _lapack("dtrtrs")(self.R11, c[self.rows], lower=0, trans=1)
         return self.Qf[:, :r] @ y
 
 
@@ -146,24 +157,35 @@ def align(N: np.ndarray, previous: np.ndarray | None) -> np.ndarray:
     """
     if previous is None or previous.shape != N.shape or N.shape[1] == 0:
         return N
+    if N.shape[1] == 1:  # one degree of freedom: W = sign(N^T N_prev)
+        return -N if float(N[:, 0] @ previous[:, 0]) < 0.0 else N
     u, _, vt = np.linalg.svd(N.T @ previous)
     return N @ (u @ vt)
 
 
-def accelerations(system, t: float, q: np.ndarray, qd: np.ndarray, load=None):
+def accelerations(system, t: float, q: np.ndarray, qd: np.ndarray, load=None,
+                  factor: Factor | None = None):
     """``(q'', factor)``: the accelerations of the reduced equations (module doc) and the QR
-    factors of ``J^T`` they used."""
+    factors of ``J^T`` they used (``factor``: those already taken at this ``q``)."""
     J, gamma = system.velocity_terms(q, qd, t)
-    F = Factor.of(J)
+    F = Factor.of(J) if factor is None else factor
     Q = system.applied(t, q, qd)
     if load is not None:
         Q = Q + load
     w = F.min_norm(gamma)
-    N, M = F.null, system.M
-    try:
-        v = np.linalg.solve(N.T @ M @ N, N.T @ (Q - M @ w))
-    except np.linalg.LinAlgError:
-        raise PhysicsError(f"reduced mass matrix singular at t = {t:.6g} s", time=t) from None
+    N = F.null
+    diagonal = system.mass_diagonal
+    NtM = N.T * diagonal if diagonal is not None else N.T @ system.M
+    A = NtM @ N
+    b = N.T @ Q - NtM @ w
+    if A.shape[0] == 1 and A[0, 0] > 0.0:
+        return w + N[:, 0] * (b[0] / A[0, 0]), F
+    if A.shape[0] == 0:
+        return w, F
+    _, v, info = _lapack("dposv")(A, b)
+    if info != 0:  # N^T M N is positive definite for a positive definite M
+        raise PhysicsError(f"reduced mass matrix not positive definite at t = {t:.6g} s",
+                           time=t)
     return w + N @ v, F
 
 
@@ -182,12 +204,6 @@ def residual_tol(system) -> float:
     return 1e-12 * length_scale(system)
 
 
-def length_scale(system) -> float:
-    """The largest body-point offset or ground point of the joints [m], at least 1."""
-    sizes = [float(np.abs(ref.s).max()) for pair in getattr(system, "refs", ()) for ref in pair]
-    return max([1.0] + sizes)
-
-
 def project(system, t: float, q: np.ndarray, qd: np.ndarray, tol: float | None = None,
             iterations: int = 20):
     """``(q, q', steps)`` on the manifold: Gauss-Newton ``q <- q - J^+ g`` until
@@ -195,13 +211,21 @@ def project(system, t: float, q: np.ndarray, qd: np.ndarray, tol: float | None =
 
     Raises PhysicsError when Gauss-Newton does not converge (the conditions cannot be met near
     ``q``: a singular or unreachable configuration)."""
+    return _project(system, t, q, qd, tol, iterations)[:3]
+
+
+def _project(system, t, q, qd, tol=None, iterations=20):
+    """:func:`project`, with the residual before it and the factors of ``J^T`` after it."""
+    q, qd = np.array(q, dtype=float), np.array(qd, dtype=float)
     if system.m == 0:
-        return q, qd, 0
+        return q, qd, 0, 0.0, None
     tol = residual_tol(system) if tol is None else tol
-    q = np.array(q, dtype=float)
+    first = None
     for k in range(iterations):
         g = system.conditions(q, t)
-        if np.abs(g).max() <= tol:
+        size = float(np.abs(g).max())
+        first = size if first is None else first
+        if size <= tol:
             break
         q -= Factor.of(system.jacobian(q, t)).min_norm(g)
     else:
@@ -210,8 +234,9 @@ def project(system, t: float, q: np.ndarray, qd: np.ndarray, tol: float | None =
                            f"{np.abs(g).max():.3g} of {_row_name(system, worst)} after "
                            f"{iterations} projections)", time=t)
     J = system.jacobian(q, t)
-    qd = np.array(qd, dtype=float) - Factor.of(J).min_norm(J @ qd + system.rate(q, t))
-    return q, qd, k
+    F = Factor.of(J)
+    qd -= F.min_norm(J @ qd + system.rate(q, t))
+    return q, qd, k, first, F
 
 
 def _row_name(system, row: int) -> str:
@@ -220,32 +245,13 @@ def _row_name(system, row: int) -> str:
 
 
 def consistent_start(system, t0: float, q0, qd0):
-    """The start ``(q, q')`` on the manifold, from the configuration given.
-
-    Raises
-    ------
-    BuildError
-        When the conditions do not hold at the given configuration (residual above
-        :data:`START_TOL` of the length scale): the message names every violated joint and
-        its residual [m], the key is the first one's.
-    """
+    """The start ``(q, q')`` on the manifold, from the configuration given: refused by
+    :func:`sdsm.assembly.planar.check_start` (a BuildError naming every violated joint and its
+    residual [m]) when the conditions do not hold there, else projected (:func:`project`)."""
     q0, qd0 = np.asarray(q0, dtype=float), np.asarray(qd0, dtype=float)
     if system.m == 0:
         return q0, qd0
-    g = system.conditions(q0, t0)
-    limit = START_TOL * length_scale(system)
-    bad = np.nonzero(np.abs(g) > limit)[0]
-    if bad.size:
-        worst: dict = {}
-        for i in bad:
-            worst[system.row_names[i]] = max(worst.get(system.row_names[i], 0.0), abs(g[i]))
-        parts = [f"{key_text(k) if isinstance(k, tuple) else k} (residual {v:.3g} m)"
-                 for k, v in worst.items()]
-        first = next(iter(worst))
-        raise BuildError(f"the matching conditions cannot be satisfied at the start "
-                         f"(t = {t0:g} s, more than {limit:.3g} m off): {', '.join(parts)}; "
-                         "give body positions and angles that meet the joints",
-                         key=first if isinstance(first, tuple) else None)
+    check_start(system, t0, q0)
     q, qd, _ = project(system, t0, q0, qd0)
     return q, qd
 
@@ -287,10 +293,11 @@ class _Nonlinear:
         self.load = None if load is None else np.asarray(load, dtype=float)
         self.factors = 0
 
-    def acceleration(self, t, y):
+    def acceleration(self, t, y, factor=None):
         n = self.n
-        self.factors += 1
-        return accelerations(self.system, t, y[:n], y[n:], self.load)[0]
+        self.factors += factor is None
+        acc, self.last = accelerations(self.system, t, y[:n], y[n:], self.load, factor)
+        return acc
 
 
 @dataclass
@@ -377,9 +384,10 @@ class ProjectedRK45:
                       else self._initial_step())
 
     # the right-hand side -------------------------------------------------------------
-    def _fun(self, t, y):
+    def _fun(self, t, y, factor=None):
         self.nfev += 1
-        acc = self.dyn.acceleration(t, y)
+        acc = (self.dyn.acceleration(t, y) if factor is None
+               else self.dyn.acceleration(t, y, factor))
         return np.concatenate([y[self.n:], acc])
 
     def _norm(self, x):
@@ -434,12 +442,12 @@ class ProjectedRK45:
         f_new = K[6]
         if self.system is not None:
             n = self.n
-            self.watch.drift = max(self.watch.drift,
-                                   float(np.abs(self.system.conditions(y_new[:n], t_new)).max()))
-            q, qd, k = project(self.system, t_new, y_new[:n], y_new[n:])
+            q, qd, k, drift, F = _project(self.system, t_new, y_new[:n], y_new[n:])
+            self.watch.drift = max(self.watch.drift, drift)
             self.watch.projections += k
             y_new = np.concatenate([q, qd])
-            f_new = self._fun(t_new, y_new)
+            self.dyn.factors += 1
+            f_new = self._fun(t_new, y_new, F)
         self.t_old, self.y_old, self.f_old = t, y, f
         self.t, self.y, self.f = t_new, y_new, f_new
         self.h_abs = h_next
@@ -490,7 +498,7 @@ class ProjectedRK45:
     def _check_singular(self) -> None:
         w, system, n = self.watch, self.system, self.n
         q = self.y[:n]
-        F = Factor.of(system.jacobian(q, self.t))
+        F = self.dyn.last  # the factors at the projected configuration
         w.ratio_min = min(w.ratio_min, F.ratio)
         if F.rank != w.rank:
             raise singular_error(system, self.t, q, f"the conditions' rank changed from "
@@ -546,22 +554,106 @@ class ProjectedRK45:
 # --------------------------------------------------------------------------- a whole run
 @dataclass(frozen=True)
 class DaeResult:
-    """A run of a :class:`~sdsm.assembly.nonlinear.NonlinearSystem` at the output ``time``
-    [s]: coordinates ``q`` ``(nt, n)`` [m, rad] and their rates ``qd`` and accelerations
-    ``qdd``, the multipliers ``lam`` ``(nt, m)`` [N] (the force of joint ``k`` on its first
-    body is ``-lam[:, 2k:2k+2]``), the largest condition residual ``residual`` ``(nt,)`` [m],
-    the energy ``energy`` ``(nt,)`` [J] and the solver statistics (those of
-    :meth:`ProjectedRK45.statistics` included)."""
+    """A run of a :class:`~sdsm.assembly.nonlinear.NonlinearSystem` ``model`` at the output
+    ``time`` [s]: every coordinate ``z = q`` ``(nt, n)`` [m, rad] and its rate ``zdot = q'``
+    (on the DAE path the state is all of ``q``: no fixed subset is independent), the solver
+    statistics (those of :meth:`ProjectedRK45.statistics` included). Derived at the same times:
+    the accelerations ``qdd``, the multipliers ``lam`` ``(nt, m)`` [N] (the force of joint
+    ``k`` on its first body is ``-lam[:, 2k:2k+2]``), the largest condition residual
+    ``residual`` ``(nt,)`` [m] and the energy ``energy`` ``(nt,)`` [J].
 
-    system: object
+    The interface of :class:`sdsm.solve.result.Result` the writer reads: ``coordinates()``,
+    ``fields()`` (none: no distributed components), ``bodies()`` and ``series()`` (the joint
+    forces and the conditions' residual and energy, ``/mechanism`` of the result file)."""
+
+    model: object
     time: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    qdd: np.ndarray
-    lam: np.ndarray
-    residual: np.ndarray
-    energy: np.ndarray
-    stats: dict
+    z: np.ndarray
+    zdot: np.ndarray
+    stats: dict = field(default_factory=dict)
+    inputs: tuple = ()
+
+    @property
+    def system(self):
+        return self.model
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.z
+
+    @property
+    def qd(self) -> np.ndarray:
+        return self.zdot
+
+    @functools.cached_property
+    def _derived(self):
+        system, n = self.model, self.model.n
+        nt = self.time.size
+        qdd, lam = np.empty((nt, n)), np.empty((nt, system.m))
+        residual, energy = np.empty(nt), np.empty(nt)
+        for k, t in enumerate(self.time.tolist()):
+            q, qd = self.z[k], self.zdot[k]
+            qdd[k] = accelerations(system, t, q, qd)[0]
+            lam[k] = multipliers(system, t, q, qd, qdd[k])
+            g = system.conditions(q, t)
+            residual[k] = float(np.abs(g).max()) if g.size else 0.0
+            energy[k] = system.energy(q, qd)
+        return qdd, lam, residual, energy
+
+    @property
+    def qdd(self) -> np.ndarray:
+        return self._derived[0]
+
+    @property
+    def lam(self) -> np.ndarray:
+        return self._derived[1]
+
+    @property
+    def residual(self) -> np.ndarray:
+        return self._derived[2]
+
+    @property
+    def energy(self) -> np.ndarray:
+        return self._derived[3]
+
+    def coordinates(self):
+        """``(q, q', q'')`` ``(nt, n)`` each."""
+        return self.z, self.zdot, self.qdd
+
+    def fields(self, xi, coordinates=None) -> dict:
+        """No distributed components on the DAE path yet: ``{}``."""
+        return {}
+
+    def bodies(self, coordinates=None) -> dict:
+        """Per planar body: ``x`` and ``y`` (its centre of mass: ``position`` [m],
+        ``velocity``, ``acceleration``) and ``rotation`` (``angle`` theta [rad],
+        counterclockwise, exact for any angle; ``velocity``, ``acceleration``)."""
+        q, qd, qdd = coordinates if coordinates is not None else self.coordinates()
+        out = {}
+        for i, body in enumerate(self.model.bodies):
+            c = 3 * i
+            out[body.id] = {
+                axis: {"position" if axis != "rotation" else "angle": q[:, c + j],
+                       "velocity": qd[:, c + j], "acceleration": qdd[:, c + j]}
+                for j, axis in enumerate(("x", "y", "rotation"))}
+        return out
+
+    def series(self) -> tuple:
+        """``(path, values, units, description)`` of the time series beyond the bodies':
+        per joint its force on the first body, the conditions' largest residual and the
+        energy."""
+        out = []
+        for k, joint in enumerate(self.model.joints):
+            out.append((f"mechanism/joints/{joint.name}/force", -self.lam[:, 2 * k: 2 * k + 2],
+                        "N", f"force (x, y) the joint '{joint.name}' exerts on its first body "
+                        f"'{joint.first[0]}' (the second gets the opposite; redundant joints "
+                        "share a reaction, the minimum-norm one)"))
+        out.append(("mechanism/residual", self.residual, "m",
+                    "largest |g| of the matching conditions at the output time (projected "
+                    "onto them)"))
+        out.append(("mechanism/energy", self.energy, "J",
+                    "kinetic plus potential energy of gravity and the linear springs"))
+        return tuple(out)
 
 
 class _Rows:
@@ -577,11 +669,13 @@ def run_system(system, settings, q0, qd0, *, stop=None, progress=None) -> DaeRes
     """Integrate ``system`` from ``(q0, qd0)`` (checked and projected by
     :func:`consistent_start`) with ``settings`` (a :class:`~sdsm.case.schema.Solver`,
     method ``dae_RK45``) through the integrator contract and its loop
-    (:func:`sdsm.solve.integrate.advance`), and recover ``q''``, ``lam``, the residual and the
-    energy at every output time.
+    (:func:`sdsm.solve.integrate.advance`).
 
     Raises BuildError when the conditions do not hold at the start, PhysicsError (with the
-    time and the bodies) at a singular configuration: nothing is returned half-done."""
+    time and the bodies) at a singular configuration, its ``partial`` the result up to the
+    last output time before it."""
+    import time as _time
+
     from sdsm.solve import integrators
     from sdsm.solve.integrate import advance
     from sdsm.solve.timeline import output_times
@@ -590,32 +684,33 @@ def run_system(system, settings, q0, qd0, *, stop=None, progress=None) -> DaeRes
         raise BuildError(f"planar bodies and joints are integrated by dae_RK45 (the null-space "
                          f"method with projection), not {settings.method}",
                          key=("solver", "method"))
+    wall = _time.perf_counter()
     t0 = float(settings.start_time)
     times = output_times(t0, settings.end_time, settings.output_step)
     q, qd = consistent_start(system, t0, q0, qd0)
     rows = _Rows(times, 2 * system.n)
     rows.y[0] = np.concatenate([q, qd])
     integrator = integrators.create(system, settings, t0, rows.y[0], times[-1])
-    advance(integrator, times, rows, settings.method, progress,
-            stop if stop is not None else (lambda: False), settings.max_steps)
     n = system.n
-    Y = rows.y
-    qdd = np.empty((times.size, n))
-    lam = np.empty((times.size, system.m))
-    residual = np.empty(times.size)
-    energy = np.empty(times.size)
-    for k, t in enumerate(times):
-        qq, vv = Y[k, :n], Y[k, n:]
-        qdd[k] = accelerations(system, t, qq, vv)[0]
-        lam[k] = multipliers(system, t, qq, vv, qdd[k])
-        g = system.conditions(qq, t)
-        residual[k] = float(np.abs(g).max()) if g.size else 0.0
-        energy[k] = system.energy(qq, vv)
-    stats = dict(method=settings.method, rtol=settings.rtol, atol=settings.atol,
-                 **rows.counts, **integrator.statistics())
-    stats["residual_max"] = float(residual.max())
-    return DaeResult(system, times, Y[:, :n].copy(), Y[:, n:].copy(), qdd, lam, residual,
-                     energy, stats)
+
+    def result(k, status=0, message="completed", outcome="completed"):
+        stats = dict(method=settings.method, rtol=settings.rtol, atol=settings.atol,
+                     **rows.counts, **integrator.statistics(),
+                     wall_time=_time.perf_counter() - wall, n_coordinates=n, status=status,
+                     message=message, outcome=outcome, start_time=float(times[0]),
+                     end_time=float(times[-1]))
+        return DaeResult(system, times[:k], rows.y[:k, :n].copy(), rows.y[:k, n:].copy(),
+                         stats)
+
+    try:
+        advance(integrator, times, rows, settings.method, progress,
+                stop if stop is not None else (lambda: False), settings.max_steps)
+    except PhysicsError as exc:
+        exc.partial = result(rows.k, PhysicsError.exit_code, str(exc), "failed")
+        raise
+    out = result(rows.k)
+    out.stats["residual_max"] = float(out.residual.max())
+    return out
 
 
 __all__ = ["DaeResult", "Factor", "ProjectedRK45", "accelerations", "align",

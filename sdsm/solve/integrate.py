@@ -17,6 +17,7 @@ import numpy as np
 import scipy.linalg
 
 from sdsm.assembly.model import Model
+from sdsm.assembly.nonlinear import NonlinearSystem
 from sdsm.case.schema import CoordinatesInitial, QuasiStaticInitial, RestInitial
 from sdsm.case.methods import FIXED_STEP, METHODS
 from sdsm.errors import BuildError, CaseError, Interrupted, PhysicsError, SdsmError
@@ -28,14 +29,27 @@ from sdsm.solve.timeline import check_configuration, output_times  # noqa: F401 
 
 
 
+def _run_dae(system: NonlinearSystem, settings, progress, resume_from):
+    """The run of planar bodies on the DAE path (:func:`sdsm.solve.dae.run_system`) from the
+    case's start (``system.start``). It keeps no checkpoint: a stop request is not asked
+    between its steps (these runs take seconds), and it cannot be resumed."""
+    from sdsm.solve.dae import run_system
+
+    if resume_from is not None:
+        raise CaseError("a dae_RK45 run of planar bodies keeps no checkpoint to continue from; "
+                        "start again with --force (without --resume)")
+    start = system.start
+    return run_system(system, settings, start.q0, start.qd0, progress=progress)
+
+
 def least_steps(model: Model, settings) -> tuple[float, float] | None:
     """``(steps, omega_max)``: the fewest steps an explicit method can take over the run, from
     the highest natural frequency of the system at the start time (``omega_max^2`` the largest
     eigenvalue of ``M^-1 K``, ``omega_max`` at least the largest of ``M^-1 G``); None for an
     implicit or structural method, or when the matrices give no finite frequency."""
     limit = METHODS[settings.method].stability
-    if limit is None or model.n == 0:
-        return None
+    if limit is None or model.n == 0 or isinstance(model, NonlinearSystem):
+        return None  # planar bodies: no frequencies of the motion (the step follows it)
     M, G, K, _ = model.matrices(settings.start_time)
     try:
         with np.errstate(all="ignore"):
@@ -108,6 +122,8 @@ def run(model: Model, solver=None, *, progress: Callable[[float], None] | None =
     :class:`Checkpoint`, which ``resume_from`` continues from.
     """
     settings = solver if solver is not None else model.meta.solver
+    if isinstance(model, NonlinearSystem):
+        return _run_dae(model, settings, progress, resume_from)
     times = output_times(settings.start_time, settings.end_time, settings.output_step)
     if resume_from is None:
         check_steps(model, settings)

@@ -56,6 +56,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sdsm.assembly.model import Model
+from sdsm.assembly.nonlinear import NonlinearSystem
 from sdsm.errors import BuildError, InputError
 
 TRANSPORT = ("full", "frozen")
@@ -113,6 +114,10 @@ def modes(model: Model, at: float | None = None, count: int | None = None,
     if transport not in TRANSPORT:
         raise InputError(f"transport {transport!r}: expected one of "
                          f"{', '.join(TRANSPORT)}")
+    if isinstance(model, NonlinearSystem):
+        raise BuildError("modal analysis of planar bodies in large motion is not available: "
+                         "their equations are not linear about the motion (the DAE path, "
+                         "dae_RK45); run the case instead")
     t = model.t_span[0] if at is None else float(at)
     count = count or model.meta.modes.count
     if transport == "full":
