@@ -2,7 +2,8 @@
 # A rigid pendulum in large rotation: a uniform bar pinned at one end, released from rest
 # horizontal (90 degrees from the hanging position). Exact period 4 K(1/2) / omega_0 with
 # omega_0^2 = 3 g / (2 L) (K the complete elliptic integral of the first kind): for L = 1 m,
-# g = 9.81 m/s^2, T = 2.6624 s; tests/test_dae_cases.py checks the run against it.
+# g = 9.81 m/s^2, T = 1.93333 s; tests/test_cases.py checks the run against the exact motion
+# (Jacobi elliptic functions) at every output time.
 name: pendulum_90deg
 description: >-
   Uniform bar (L = 1 m, m = 2 kg, I = m L^2 / 12 about its centre) on a revolute joint to the
@@ -24,7 +25,7 @@ interfaces:
     at: [0.0, 0.0]             # m
 solver:
   method: dae_RK45
-  end_time: 5.3248             # s, about two periods
+  end_time: 3.87               # s, just over two periods
   output_step: 0.01            # s
   rtol: 1.0e-10
   atol: 1.0e-12

@@ -14,7 +14,9 @@ import pytest
 
 import sdsm
 import sdsm.reference as ref
+from sdsm.case.kinds import is_planar
 from sdsm.case.schema import Spring
+from sdsm.errors import BuildError
 from sdsm.laws import make_law
 
 CASES_DIR = Path(__file__).resolve().parents[1] / "cases"
@@ -80,6 +82,11 @@ def test_case_validates_and_runs(path):
     fields = result.fields(np.linspace(0.0, 1.0, case.output.grid_points), (q, qd, qdd))
     for f in fields.values():
         assert all(np.all(np.isfinite(v)) for v in f.values())
+    if is_planar(case):  # large motion on the DAE path: the joints hold, no modes about it
+        assert result.residual.max() < 1e-9
+        with pytest.raises(BuildError, match="modal analysis of planar bodies"):
+            sdsm.modes(model)
+        return
     modes = sdsm.modes(model)
     assert modes.omega.size == case.modes.count
     assert np.all(np.diff(modes.omega) > 0.0) and modes.omega[0] > 0.0
@@ -96,6 +103,35 @@ def test_case_matches_the_json_schema(path):
     schema_file = (path.parent / SCHEMA_LINE.split("$schema=", 1)[1]).resolve()
     data, _ = parse_yaml(path.read_text(encoding="utf-8"), str(path))
     jsonschema.validate(data, json.loads(schema_file.read_text(encoding="utf-8")))
+
+
+# --------------------------------------------------------------------------- pendulum
+def test_pendulum_90deg_follows_the_exact_large_swing():
+    """The bar released at rest horizontal, against the exact motion of the pendulum:
+    with ``phi = theta + pi/2`` from the hanging position, ``sin(phi / 2) = k sn(K - omega_0 t
+    | k^2)``, ``k = sin(phi_0 / 2)``, ``omega_0^2 = m g d / I_O`` (``d`` the pivot to the centre
+    of mass, ``I_O = I + m d^2``; Jacobi's sn, scipy.special.ellipj), period ``4 K(k^2) /
+    omega_0``: the angle to 1e-8 rad at every output time over two periods, the rate to 1e-7
+    rad/s, the energy to 1e-9 of ``m g d``."""
+    from scipy.special import ellipj, ellipk
+
+    doc, model, result, _ = ran("pendulum_90deg")
+    case = doc.case
+    bar = component(case, "bar")
+    d = float(np.hypot(*bar.points["pivot"]))
+    w0 = np.sqrt(bar.mass * case.gravity * d / (bar.inertia + bar.mass * d * d))
+    phi0 = bar.angle + np.pi / 2
+    m = np.sin(phi0 / 2) ** 2
+    K = ellipk(m)
+    t = result.time
+    sn, cn, dn, _ = ellipj(K - w0 * t, m)
+    phi = 2 * np.arcsin(np.sqrt(m) * sn)
+    rate = -2 * np.sqrt(m) * w0 * cn * dn / np.cos(phi / 2)  # d/dt of the line above
+    assert t[-1] > 2 * 4 * K / w0  # two whole periods
+    np.testing.assert_allclose(result.q[:, 2] + np.pi / 2, phi, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(result.qd[:, 2], rate, rtol=0, atol=1e-7)
+    E = result.energy
+    assert np.abs(E - E[0]).max() < 1e-9 * bar.mass * case.gravity * d
 
 
 # --------------------------------------------------------------------------- hanging rope
