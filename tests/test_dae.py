@@ -71,27 +71,27 @@ def test_pendulum_released_at_90_degrees_has_the_exact_period(rtol):
     assert res.stats["rank"] == 2 and res.stats["n_independent"] == 1
 
 
-def test_the_conditions_hold_to_1e_9_over_many_steps():
-    """2000 steps at a loose tolerance (rtol 1e-4, about 20 steps a swing): the drift a step
-    leaves before the projection is far above 1e-9 m, the residual after it below, at every
-    step (10^4 steps of this and of the redundant linkage: tests/bench/dae.py, whose 7 s of
-    CPU is too long for the default run)."""
+def test_the_conditions_hold_to_1e_9_over_ten_thousand_steps():
+    """10^4 steps at a loose tolerance (rtol 1e-4, about 20 steps a swing, some 500 swings):
+    the drift a step leaves before the projection is far above 1e-9 m, the residual after it
+    below 1e-12 m, at every step."""
     system = _pendulum()
     settings = _solver(1e6, 1.0, rtol=1e-4)
     it = ProjectedRK45(system, settings, 0.0, np.array([0.5, 0, 0, 0, 0, 0.0]), 1e6)
     worst = 0.0
-    for _ in range(2000):
+    for _ in range(10_000):
         assert it.step() is None
         worst = max(worst, np.abs(system.conditions(it.y[:3], it.t)).max())
-    assert it.nsteps == 2000
-    assert worst < 1e-9 < it.statistics()["drift_max"]
+    assert it.nsteps == 10_000 and it.t > 500 * 1.93
+    assert worst < 1e-12 and it.statistics()["drift_max"] > 1e-7
 
 
 def test_the_null_space_basis_is_continuous_along_the_motion():
     """The rule of sdsm.solve.dae.align: from step to step the basis turns by a small angle,
     never flips, through a whole swing; the QR decomposition alone gives either sign."""
     system = _pendulum()
-    it = ProjectedRK45(system, _solver(2.0, 0.1), 0.0, np.array([0.5, 0, 0, 0, 0, 0.0]), 2.0)
+    it = ProjectedRK45(system, _solver(2.0, 0.1, rtol=1e-6), 0.0,
+                       np.array([0.5, 0, 0, 0, 0, 0.0]), 2.0)
     previous = it.watch.N
     raw_signs = set()
     while it.status == "running":

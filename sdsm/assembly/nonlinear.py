@@ -173,20 +173,19 @@ class NonlinearSystem:
         return len(self.row_names)
 
     def _sides(self, q):
-        """Every joint side's ``A s`` at ``q``: its x and y components ``(k,)`` each."""
+        """Every joint side's ``A s`` at ``q`` as complex numbers ``a_x + i a_y`` ``(k,)``
+        (``A(theta) s = exp(i theta) (s_x + i s_y)``: one exponential for the rotation)."""
         k = self.kin
-        th = q[k.theta]
-        c, s = np.cos(th), np.sin(th)
-        return c * k.sx - s * k.sy, s * k.sx + c * k.sy
+        return np.exp(1j * q[k.theta]) * k.sc
 
     def conditions(self, q: np.ndarray, t: float) -> np.ndarray:
         """``g(q, t)`` ``(m,)`` [m for joints, the units of ``b`` for linear rows]."""
         k = self.kin
-        ax, ay = self._sides(q)
+        pos = k.S @ (self._sides(q) + q[k.cols] + 1j * q[k.cols + 1]) - k.ground_c
         g = np.empty(self.m)
         r = 2 * len(self.refs)
-        g[0:r:2] = k.S @ (ax + q[k.cols]) - k.ground[:, 0]
-        g[1:r:2] = k.S @ (ay + q[k.cols + 1]) - k.ground[:, 1]
+        g[0:r:2] = pos.real
+        g[1:r:2] = pos.imag
         for lc in self.linear:
             rows = lc.A.shape[0]
             g[r: r + rows] = lc.A @ q - lc.b
@@ -195,29 +194,30 @@ class NonlinearSystem:
 
     def jacobian(self, q: np.ndarray, t: float) -> np.ndarray:
         """``J = dg/dq`` ``(m, n)``."""
-        return self._jacobian(*self._sides(q))
+        return self._jacobian(self._sides(q))
 
-    def _jacobian(self, ax, ay):
+    def _jacobian(self, a):
         # the translational entries and the linear rows are constant (kin.J0); only the
         # theta columns, d(A s)/dtheta = E A s = (-a_y, a_x), change with q
         k = self.kin
         J = k.J0.copy()
         flat = J.reshape(-1)
-        flat[k.at_x] = -k.sign * ay
-        flat[k.at_y] = k.sign * ax
+        signed = k.sign * a
+        flat[k.at_x] = -signed.imag
+        flat[k.at_y] = signed.real
         return J
 
     def velocity_terms(self, q: np.ndarray, qd: np.ndarray, t: float):
         """``(J, gamma)`` together (one evaluation of the joint sides)."""
         k = self.kin
-        ax, ay = self._sides(q)
+        a = self._sides(q)
         w = qd[k.theta]
-        w2 = w * w
+        acc = k.S @ (a * (w * w))
         g = np.zeros(self.m)
         r = 2 * len(self.refs)
-        g[0:r:2] = k.S @ (ax * w2)
-        g[1:r:2] = k.S @ (ay * w2)
-        return self._jacobian(ax, ay), g
+        g[0:r:2] = acc.real
+        g[1:r:2] = acc.imag
+        return self._jacobian(a), g
 
     def rate(self, q: np.ndarray, t: float) -> np.ndarray:
         """``dg/dt`` at fixed ``q`` (zero: the joints and linear rows do not move in time)."""
@@ -268,6 +268,10 @@ class _Kinematics:
     J0: np.ndarray
     at_x: np.ndarray
     at_y: np.ndarray
+    sc: np.ndarray
+    """The offsets as complex numbers ``s_x + i s_y``."""
+    ground_c: np.ndarray
+    """The fixed points as complex numbers."""
 
     @property
     def s(self) -> np.ndarray:
@@ -303,7 +307,8 @@ def _kinematics(refs, n: int, linear=()) -> _Kinematics:
         J0[r: r + A.shape[0]] = A
         r += A.shape[0]
     return _Kinematics(cols, cols + 2, s[:, 0].copy(), s[:, 1].copy(), sign, rows, S, ground,
-                       J0, rows * n + cols + 2, (rows + 1) * n + cols + 2)
+                       J0, rows * n + cols + 2, (rows + 1) * n + cols + 2,
+                       s[:, 0] + 1j * s[:, 1], ground[:, 0] + 1j * ground[:, 1])
 
 
 def planar_system(bodies, joints, *, gravity=(0.0, 0.0), linear=(), forces=None,

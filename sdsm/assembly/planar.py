@@ -77,7 +77,7 @@ def build_planar(case):
 def length_scale(system) -> float:
     """The largest body-point offset or ground point of the joints [m], at least 1."""
     kin = system.kin
-    sizes = [float(np.abs(kin.s).max()) if kin.s.size else 0.0,
+    sizes = [float(np.abs(kin.sx).max(initial=0.0)), float(np.abs(kin.sy).max(initial=0.0)),
              float(np.abs(kin.ground).max()) if kin.ground.size else 0.0]
     return max([1.0] + sizes)
 

@@ -111,7 +111,9 @@ class Factor:
     rows: np.ndarray | None = None
 
     @classmethod
-    def of(cls, J: np.ndarray) -> "Factor":
+    def of(cls, J: np.ndarray, rank: int | None = None) -> "Factor":
+        """The factors of ``J^T``; ``rank``: the rank decided at a configuration on the
+        conditions (module doc), else from the diagonal of ``R``."""
         n, m = J.shape[1], J.shape[0]
         if m == 0:
             return cls(np.eye(n), np.zeros((n, 0)), np.zeros(0, dtype=int), 0)
@@ -122,7 +124,7 @@ class Factor:
         Qf = _lapack("dorgqr")(full, tau, overwrite_a=1)[0]
         R = qr[:k]  # below the diagonal: the reflectors, never read (upper-triangular solves)
         piv = jpvt - 1
-        r = _rank(R.diagonal())
+        r = _rank(R.diagonal()) if rank is None else rank
         return cls(Qf, R, piv, r, np.asfortranarray(R[:r, :r]), piv[:r])
 
     @property
@@ -151,9 +153,9 @@ def align(N: np.ndarray, previous: np.ndarray | None) -> np.ndarray:
     """``N W`` with ``W`` orthogonal, closest to ``previous`` (the continuity rule of the
     module doc: the orthogonal Procrustes rotation of ``N`` onto ``previous``).
 
-    >>> N = np.array([[0.0], [-1.0]])
-    >>> align(N, np.array([[0.1], [0.99]])).ravel().tolist()
-    [0.0, 1.0]
+    >>> N = np.array([[0.6], [-0.8]])
+    >>> align(N, np.array([[-0.5], [0.86]])).ravel().tolist()
+    [-0.6, 0.8]
     """
     if previous is None or previous.shape != N.shape or N.shape[1] == 0:
         return N
@@ -164,11 +166,12 @@ def align(N: np.ndarray, previous: np.ndarray | None) -> np.ndarray:
 
 
 def accelerations(system, t: float, q: np.ndarray, qd: np.ndarray, load=None,
-                  factor: Factor | None = None):
+                  factor: Factor | None = None, rank: int | None = None):
     """``(q'', factor)``: the accelerations of the reduced equations (module doc) and the QR
-    factors of ``J^T`` they used (``factor``: those already taken at this ``q``)."""
+    factors of ``J^T`` they used (``factor``: those already taken at this ``q``; ``rank``: the
+    rank to use, :meth:`Factor.of`)."""
     J, gamma = system.velocity_terms(q, qd, t)
-    F = Factor.of(J) if factor is None else factor
+    F = Factor.of(J, rank) if factor is None else factor
     Q = system.applied(t, q, qd)
     if load is not None:
         Q = Q + load
@@ -178,9 +181,10 @@ def accelerations(system, t: float, q: np.ndarray, qd: np.ndarray, load=None,
     NtM = N.T * diagonal if diagonal is not None else N.T @ system.M
     A = NtM @ N
     b = N.T @ Q - NtM @ w
-    if A.shape[0] == 1 and A[0, 0] > 0.0:
-        return w + N[:, 0] * (b[0] / A[0, 0]), F
-    if A.shape[0] == 0:
+    k = A.shape[0]
+    if k == 1 and A[0, 0] > 0.0:
+        return w + N[:, 0] * (float(b[0]) / float(A[0, 0])), F
+    if k == 0:
         return w, F
     _, v, info = _lapack("dposv")(A, b)
     if info != 0:  # N^T M N is positive definite for a positive definite M
@@ -214,20 +218,29 @@ def project(system, t: float, q: np.ndarray, qd: np.ndarray, tol: float | None =
     return _project(system, t, q, qd, tol, iterations)[:3]
 
 
-def _project(system, t, q, qd, tol=None, iterations=20):
-    """:func:`project`, with the residual before it and the factors of ``J^T`` after it."""
+def _project(system, t, q, qd, tol=None, iterations=20, factor=None):
+    """:func:`project`, with the residual before it and the factors of ``J^T`` after it.
+
+    ``factor``: those of ``J^T`` at the given ``q`` when already taken (the last stage of the
+    step). The iterations keep one factorization while the residual falls tenfold or more
+    each time (the chord method; the drift of a step is small, so it converges in two or three)
+    and take a new one when it does not."""
     q, qd = np.array(q, dtype=float), np.array(qd, dtype=float)
     if system.m == 0:
         return q, qd, 0, 0.0, None
     tol = residual_tol(system) if tol is None else tol
-    first = None
+    first = previous = None
+    F = factor
     for k in range(iterations):
         g = system.conditions(q, t)
         size = float(np.abs(g).max())
         first = size if first is None else first
         if size <= tol:
             break
-        q -= Factor.of(system.jacobian(q, t)).min_norm(g)
+        if F is None or (previous is not None and size > 0.1 * previous):
+            F = Factor.of(system.jacobian(q, t))
+        previous = size
+        q -= F.min_norm(g)
     else:
         worst = int(np.argmax(np.abs(g)))
         raise PhysicsError(f"the matching conditions cannot be met at t = {t:.6g} s (residual "
@@ -293,10 +306,16 @@ class _Nonlinear:
         self.load = None if load is None else np.asarray(load, dtype=float)
         self.factors = 0
 
+    rank = None
+    """The rank decided at the last projected configuration: the stage evaluations of a step,
+    slightly off the conditions, keep it (a redundant condition there is dependent only to
+    the drift, which a rank decided from ``R`` alone could count as independent)."""
+
     def acceleration(self, t, y, factor=None):
         n = self.n
         self.factors += factor is None
-        acc, self.last = accelerations(self.system, t, y[:n], y[n:], self.load, factor)
+        acc, self.last = accelerations(self.system, t, y[:n], y[n:], self.load, factor,
+                                       self.rank)
         return acc
 
 
@@ -370,11 +389,13 @@ class ProjectedRK45:
         self.nfev = self.njev = self.nlu = self.nsteps = 0
         self.watch = None
         if self.system is not None:
-            q, qd, _ = project(model, self.t, y[:n], y[n:])
+            self.tol = residual_tol(model)
+            q, qd, _ = project(model, self.t, y[:n], y[n:], self.tol)
             y = np.concatenate([q, qd])
             F = Factor.of(model.jacobian(q, self.t))
             self.watch = _Watch(F.rank, np.sort(F.piv[:F.rank]), F.null, 0.0,
                                 ratio_min=F.ratio)
+            self.dyn.rank = F.rank
             self.watch.sign = self._sign(q, F.null)
         self.y = y
         self.f = self._fun(self.t, y)
@@ -442,7 +463,8 @@ class ProjectedRK45:
         f_new = K[6]
         if self.system is not None:
             n = self.n
-            q, qd, k, drift, F = _project(self.system, t_new, y_new[:n], y_new[n:])
+            q, qd, k, drift, F = _project(self.system, t_new, y_new[:n], y_new[n:], self.tol,
+                                          factor=self.dyn.last)
             self.watch.drift = max(self.watch.drift, drift)
             self.watch.projections += k
             y_new = np.concatenate([q, qd])
@@ -476,7 +498,7 @@ class ProjectedRK45:
             if s == self.t:
                 out[i] = self.y
             elif self.system is not None:
-                qq, vv, _ = project(self.system, float(s), q[i], v[i])
+                qq, vv, _ = project(self.system, float(s), q[i], v[i], self.tol)
                 out[i] = np.concatenate([qq, vv])
         if self.system is not None and out.shape[0]:
             n = self.n

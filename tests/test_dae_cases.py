@@ -1,0 +1,90 @@
+"""Planar bodies from case files (sdsm.assembly.planar): the pendulum case through `sdsm run`'s
+path to the result file, and its bad input as one-line errors naming the key path.
+
+The physics of the full pendulum case (two periods against the exact large swing) is in
+tests/test_cases.py; here a shortened run (end_time 0.5 s) checks the file layout.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+import sdsm
+from sdsm.digest import verify
+from sdsm.errors import CaseError
+
+from test_cli import assert_one_line_error, assert_only, invoke
+
+CASE = Path(__file__).resolve().parents[1] / "cases" / "pendulum_90deg.yaml"
+
+
+def _text(**changes) -> str:
+    text = CASE.read_text(encoding="utf-8")
+    for old, new in changes.values():
+        assert text.count(old) == 1, old
+        text = text.replace(old, new)
+    return text
+
+
+def test_the_pendulum_case_writes_the_usual_layout(tmp_path):
+    """`sdsm run`'s path (sdsm.run_case): bodies/<id>/{x,y,rotation} with units, /mechanism
+    (joint force, residual, energy), the solver statistics of the DAE path; the file verifies
+    (`sdsm check`) and its numbers are the run's: the pivot force balances the bar
+    (m a = m g + F), the energy is conserved."""
+    doc = sdsm.load_case(CASE, overrides=["solver.end_time=0.5"])
+    path, result = sdsm.run_case(doc, tmp_path / "p.h5", handle_signals=False)
+    bar = doc.case.components[0]
+    with h5py.File(path, "r") as f:
+        assert f.attrs["complete"] and verify(f) == ""
+        assert f.attrs["solver_method"] == "dae_RK45" and f.attrs["solver_rank"] == 2
+        assert f.attrs["solver_residual_max"] < 1e-9
+        units = {name: f[name].attrs["units"] for name in (
+            "bodies/bar/x/position", "bodies/bar/y/acceleration", "bodies/bar/rotation/angle",
+            "bodies/bar/rotation/velocity", "mechanism/joints/pin/force", "mechanism/residual",
+            "mechanism/energy")}
+        assert units == {"bodies/bar/x/position": "m", "bodies/bar/y/acceleration": "m/s^2",
+                         "bodies/bar/rotation/angle": "rad",
+                         "bodies/bar/rotation/velocity": "rad/s",
+                         "mechanism/joints/pin/force": "N", "mechanism/residual": "m",
+                         "mechanism/energy": "J"}
+        time = f["time"][()]
+        np.testing.assert_array_equal(f["bodies/bar/rotation/angle"][()], result.q[:, 2])
+        force = f["mechanism/joints/pin/force"][()]
+        acc = np.column_stack([f["bodies/bar/x/acceleration"][()],
+                               f["bodies/bar/y/acceleration"][()]])
+        energy = f["mechanism/energy"][()]
+    assert time[-1] == pytest.approx(0.5) and force.shape == (time.size, 2)
+    weight = np.array([0.0, -bar.mass * doc.case.gravity])
+    np.testing.assert_allclose(bar.mass * acc, weight + force, rtol=0, atol=1e-8)
+    assert np.abs(energy - energy[0]).max() < 1e-9 * bar.mass * doc.case.gravity
+
+
+@pytest.mark.parametrize("command", ["validate", "run"])
+def test_joints_not_met_at_the_start_are_named_with_their_residual(tmp_path, command):
+    """`sdsm validate` and `sdsm run`: exit 2, one line naming the file, the joint's line and
+    key path and its residual; nothing written."""
+    case = tmp_path / "p.yaml"
+    case.write_text(_text(pos=("position: [0.5, 0.0]", "position: [0.5, 0.03]")),
+                    encoding="utf-8")
+    res = invoke(command, case)
+    assert_one_line_error(res, 2, "p.yaml:", ": interfaces.pin: ",
+                          "cannot be satisfied at the start", "(residual 0.03 m)")
+    assert_only(tmp_path, "p.yaml")
+
+
+@pytest.mark.parametrize("old, new, expected", [
+    ("method: dae_RK45", "method: DOP853", "solver.method: planar bodies need dae_RK45"),
+    ("points: [bar.pivot, ground]", "points: [bar.hinge, ground]",
+     "interfaces.pin.points[0]: unknown point 'bar.hinge': planar body 'bar' has no point "
+     "'hinge' (known points: pivot)"),
+    ("    at: [0.0, 0.0]             # m\n", "",
+     "interfaces.pin.at: required with `ground`: the ground point [x, y] [m]"),
+])
+def test_bad_planar_input_is_one_line_naming_the_key(old, new, expected):
+    with pytest.raises(CaseError) as err:
+        sdsm.case_from_text(_text(x=(old, new)), name="p.yaml")
+    msg = str(err.value)
+    assert "\n" not in msg.strip() and expected in msg, msg
