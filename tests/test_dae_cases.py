@@ -88,3 +88,49 @@ def test_bad_planar_input_is_one_line_naming_the_key(old, new, expected):
         sdsm.case_from_text(_text(x=(old, new)), name="p.yaml")
     msg = str(err.value)
     assert "\n" not in msg.strip() and expected in msg, msg
+
+
+FOLD = """\
+name: fold
+description: two-crank parallelogram released at 30 degrees, falling through the aligned position
+gravity: 9.81
+components:
+  - {type: planar_body, id: crank0, mass: 1.0, inertia: 0.013333333333333334,
+     position: [0.17320508075688773, 0.1], angle: 0.5235987755982988,
+     points: {base: [-0.2, 0.0], tip: [0.2, 0.0]}}
+  - {type: planar_body, id: crank1, mass: 1.5, inertia: 0.02,
+     position: [0.7732050807568877, 0.1], angle: 0.5235987755982988,
+     points: {base: [-0.2, 0.0], tip: [0.2, 0.0]}}
+  - {type: planar_body, id: coupler, mass: 3.0, inertia: 0.36,
+     position: [0.6464101615137755, 0.2], points: {p0: [-0.3, 0.0], p1: [0.3, 0.0]}}
+interfaces:
+  - {type: revolute, id: ground0, points: [crank0.base, ground], at: [0.0, 0.0]}
+  - {type: revolute, id: ground1, points: [crank1.base, ground], at: [0.6, 0.0]}
+  - {type: revolute, id: pin0, points: [crank0.tip, coupler.p0]}
+  - {type: revolute, id: pin1, points: [crank1.tip, coupler.p1]}
+solver: {method: dae_RK45, end_time: 1.0, output_step: 0.01, rtol: 1.0e-8, atol: 1.0e-10}
+"""
+
+
+def test_a_singular_configuration_stops_sdsm_run_with_the_time_and_the_bodies(tmp_path):
+    """The two-crank parallelogram (cranks 0.4 m, ground pivots 0.6 m apart) released at 30
+    degrees: `sdsm run` exits 3 with one line giving the time of the aligned position (the
+    crank angle's Lagrange equation, tests/test_dae.py, to 1e-4 s) and the bodies; the result
+    up to it is kept, complete = false."""
+    from test_dae import _lagrange
+
+    case = tmp_path / "fold.yaml"
+    case.write_text(FOLD, encoding="utf-8")
+    out = tmp_path / "fold.h5"
+    res = invoke("run", case, "-o", out)
+    assert res.exit_code == 3, res.output
+    lines = res.stderr.splitlines()
+    assert len(lines) == 1 and "singular configuration at t = " in lines[0], res.stderr
+    assert "bodies coupler, crank0, crank1" in lines[0]
+    t_stop = float(lines[0].split("t = ", 1)[1].split(" s", 1)[0])
+    times = np.linspace(0.0, 0.5, 10001)
+    phi, _ = _lagrange(0.4, (1.0, 1.5), 3.0, np.pi / 6, times)
+    assert abs(t_stop - times[np.nonzero(phi < 0)[0][0]]) < 1e-4
+    with h5py.File(out, "r") as f:
+        assert not f.attrs["complete"] and f.attrs["outcome"] == "failed"
+        assert verify(f) == "" and f["time"][-1] < t_stop
