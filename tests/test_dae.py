@@ -6,8 +6,9 @@ projection after every step.
   elliptic integral, scipy.special.ellipk) and the exact pivot force at the bottom; energy to the
   integrator's tolerance;
 - the residual of the conditions over 10^4 steps, while the unprojected drift is far larger;
-- a parallelogram linkage with a third crank (one redundant condition) against the 1-DOF
-  Lagrange equation of the crank angle integrated by scipy;
+- a parallelogram four-bar with a third crank (one redundant condition) against the 1-DOF
+  Lagrange equation of the crank angle integrated by scipy, and a general crank-rocker
+  four-bar (large coupler and rocker rotations) against its own;
 - conditions that are all linear give the numbers of the linear path
   (sdsm.assembly.constraints.eliminate, the reduced ODE through sdsm's own kernel);
 - conditions not met at the start, and a singular configuration reached during the run.
@@ -163,6 +164,108 @@ def test_parallelogram_with_a_redundant_crank_follows_its_lagrange_equation():
         J = system.jacobian(res.q[k], res.time[k])
         Q = system.applied(res.time[k], res.q[k], res.qd[k])
         np.testing.assert_allclose(system.M @ res.qdd[k], Q - J.T @ res.lam[k], atol=1e-8)
+
+
+class _FourBar:
+    """The crank-rocker four-bar in its one coordinate, the crank angle ``phi``: ground pivots
+    at 0 and ``d``, crank ``a``, coupler ``b``, rocker ``c`` (uniform bars, masses ``m``), the
+    loop ``a e^{i phi} + b e^{i t3} - c e^{i t4} - d = 0`` closed in the open branch; the
+    derivatives of ``t3, t4`` with respect to ``phi`` from the loop differentiated once and
+    twice (2 x 2 real systems)."""
+
+    def __init__(self, a=0.2, b=0.6, c=0.45, d=0.5, m=(1.0, 2.0, 1.5)):
+        self.a, self.b, self.c, self.d, self.m = a, b, c, d, m
+        self.I = [mk * L * L / 12 for mk, L in zip(m, (a, b, c))]
+
+    def angles(self, phi):
+        a, b, c, d = self.a, self.b, self.c, self.d
+        A = a * np.exp(1j * phi)
+        D = d - A
+        cos_alpha = (b * b + abs(D) ** 2 - c * c) / (2 * b * abs(D))
+        t3 = np.angle(D) + np.arccos(cos_alpha)
+        B = A + b * np.exp(1j * t3)
+        return np.array([phi, t3, np.angle(B - d)])
+
+    def rates(self, t):
+        """``t' = dt/dphi`` and ``t'' = d2t/dphi2`` of the three angles."""
+        e = np.exp(1j * t)
+        L = np.array([self.a, self.b, -self.c])  # loop: sum L_k e^{i t_k} = d
+        # sum i L e t' = 0 and sum (i L e t'' - L e t'^2) = 0, t_1' = 1, t_1'' = 0
+        K = np.array([[(1j * L[k] * e[k]).real for k in (1, 2)],
+                      [(1j * L[k] * e[k]).imag for k in (1, 2)]])
+        r = -(1j * L[0] * e[0])
+        t1 = np.concatenate([[1.0], np.linalg.solve(K, [r.real, r.imag])])
+        r = np.sum(L * e * t1 ** 2)
+        t2 = np.concatenate([[0.0], np.linalg.solve(K, [r.real, r.imag])])
+        return t1, t2
+
+    def centres(self, t, t1, t2):
+        """Centres ``r_k``, ``dr_k/dphi``, ``d2r_k/dphi2`` (complex) of crank, coupler, rocker."""
+        a, b, c, d = self.a, self.b, self.c, self.d
+        e = np.exp(1j * t)
+        r = np.array([a / 2 * e[0], a * e[0] + b / 2 * e[1], d + c / 2 * e[2]])
+        lever = [[a / 2, 0, 0], [a, b / 2, 0], [0, 0, c / 2]]
+        r1 = np.array([sum(1j * lever[k][j] * e[j] * t1[j] for j in range(3))
+                       for k in range(3)])
+        r2 = np.array([sum(lever[k][j] * e[j] * (1j * t2[j] - t1[j] ** 2) for j in range(3))
+                       for k in range(3)])
+        return r, r1, r2
+
+    def rhs(self, _, y):
+        """Lagrange's equation ``d/dt dT/dphi' - dT/dphi = Q``: ``mu(phi) phi'' +
+        phi'^2 sum (m r'.r'' + I t' t'') = -g sum m Im r'``, ``mu = sum m |r'|^2 + I t'^2``."""
+        phi, w = y
+        t = self.angles(phi)
+        t1, t2 = self.rates(t)
+        _, r1, r2 = self.centres(t, t1, t2)
+        m, I = np.array(self.m), np.array(self.I)
+        mu = np.sum(m * abs(r1) ** 2 + I * t1 ** 2)
+        coriolis = np.sum(m * (r1.conj() * r2).real + I * t1 * t2)
+        force = -G * np.sum(m * r1.imag)
+        return [w, (force - coriolis * w * w) / mu]
+
+    def system(self):
+        a, b, c, d = self.a, self.b, self.c, self.d
+        bodies = [PlanarBody(name, mk, Ik, {"p": (-L / 2, 0.0), "q": (L / 2, 0.0)})
+                  for name, mk, Ik, L in zip(("crank", "coupler", "rocker"), self.m, self.I,
+                                             (a, b, c))]
+        joints = [Revolute("O2", ("crank", "p"), ("ground", (0.0, 0.0))),
+                  Revolute("A", ("crank", "q"), ("coupler", "p")),
+                  Revolute("B", ("coupler", "q"), ("rocker", "q")),
+                  Revolute("O4", ("rocker", "p"), ("ground", (d, 0.0)))]
+        return planar_system(bodies, joints, gravity=(0.0, -G))
+
+    def state(self, phi, w):
+        """``(q, q')`` of the three bodies at crank angle ``phi`` and rate ``w``."""
+        t = self.angles(phi)
+        t1, t2 = self.rates(t)
+        r, r1, _ = self.centres(t, t1, t2)
+        q = np.ravel([[r[k].real, r[k].imag, t[k]] for k in range(3)])
+        qd = np.ravel([[r1[k].real * w, r1[k].imag * w, t1[k] * w] for k in range(3)])
+        return q, qd
+
+
+def test_crank_rocker_four_bar_follows_its_lagrange_equation():
+    """A Grashof crank-rocker (crank 0.2 m, coupler 0.6 m, rocker 0.45 m, ground 0.5 m;
+    nine coordinates, eight conditions, one degree of freedom) started with the crank at 0 and
+    8 rad/s: under gravity the crank turns full circles while the coupler and rocker swing
+    with large, nonlinear angles. Against the crank-angle equation integrated by scipy's
+    DOP853 at rtol 1e-13 (closed-form loop closure, no multipliers): the three angles to
+    1e-8 rad and the crank rate to 1e-7 rad/s (measured: 2e-10 and 2e-9 at rtol 1e-10)."""
+    fb = _FourBar()
+    system = fb.system()
+    q0, qd0 = fb.state(0.0, 8.0)
+    assert np.abs(system.conditions(q0, 0.0)).max() < 1e-14
+    res = run_system(system, _solver(1.0, 0.05), q0, qd0)
+    ref = scipy.integrate.solve_ivp(fb.rhs, (0.0, 1.0), [0.0, 8.0], method="DOP853",
+                                    rtol=1e-13, atol=1e-14, t_eval=res.time)
+    angles = np.array([fb.angles(phi) for phi in ref.y[0]])
+    assert ref.y[0, -1] > 2 * np.pi  # at least one full turn of the crank
+    assert np.ptp(angles[:, 2]) > 0.5  # the rocker swings through a large angle
+    np.testing.assert_allclose(res.q[:, [2, 5, 8]], angles, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(res.qd[:, 2], ref.y[1], rtol=0, atol=1e-7)
+    assert res.stats["rank"] == 8 and res.stats["n_independent"] == 1
+    assert res.residual.max() < 1e-9
 
 
 # --------------------------------------------------------------------------- linear path
