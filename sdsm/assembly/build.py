@@ -19,13 +19,13 @@ from sdsm.assembly.dofs import (
 from sdsm.assembly.guides import check_guides, guiding_ropes
 from sdsm.assembly.model import Model, RunInfo, Stack
 from sdsm.assembly.nominal import nominal_motions
+from sdsm.assembly.planar import build_planar
 from sdsm.assembly.plausibility import plausibility
 from sdsm.assembly.rail import rail_law
 from sdsm.assembly.reactions import contacts, drives, nominal_inertia, torque_drives
 from sdsm.assembly.slopes import pinned_beam_ends, with_physical_slopes
 from sdsm.basis.hermite import beam_basis
 from sdsm.basis.sine import sine_basis
-from sdsm.assembly.planar import build_planar
 from sdsm.case.kinds import body_points, is_planar
 from sdsm.case.locate import located
 from sdsm.case.results import tangent_rope_ends
@@ -189,7 +189,9 @@ def _prepare(case, base_dir):
 def check_build(case, base_dir: Path | None = None) -> Checked:
     """The errors :func:`build` would raise, without assembling (numpy only, no scipy: what
     ``sdsm validate`` needs); the matching conditions are checked by
-    :func:`sdsm.assembly.constraints.check_conditions`."""
+    :func:`sdsm.assembly.constraints.check_conditions`. A case of planar bodies is built
+    whole (:func:`sdsm.assembly.planar.build_planar`, numpy only: its joints checked at the
+    start), leaving no distributed components."""
     doc, case, base_dir = _document(case, base_dir)
     if is_planar(case):
         with located(doc):

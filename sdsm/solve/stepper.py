@@ -34,8 +34,9 @@ import numpy as np
 
 from sdsm.assembly.actuators import Control
 from sdsm.assembly.model import Model
+from sdsm.assembly.nonlinear import NonlinearSystem
 from sdsm.case.methods import METHODS
-from sdsm.errors import ChannelError, InputError
+from sdsm.errors import BuildError, ChannelError, InputError
 from sdsm.solve import integrators
 from sdsm.solve.integrate import advance, check_configuration, initial_state, output_times
 from sdsm.solve.result import InputSeries, Result
@@ -67,6 +68,9 @@ class Simulation:
     """
 
     def __init__(self, model: Model, solver=None, *, state=None):
+        if isinstance(model, NonlinearSystem):
+            raise BuildError("a Simulation steps a linear model with actuators; planar bodies "
+                             "(the DAE path) run whole: sdsm.run(model)")
         settings = solver if solver is not None else model.meta.solver
         self.model, self.settings = model, settings
         self.start_time, self.end_time = float(settings.start_time), float(settings.end_time)
