@@ -119,6 +119,11 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
                 written = write_result(result, doc, target, modes=frozen,
                                        extra_attrs=extra_attrs, force=force)
         except _stop.Terminated as exc:
+            if result.stats.get("method") == "dae_RK45":  # planar bodies: no checkpoint
+                raise Interrupted(f"terminated ({signal.Signals(exc.signum).name}) while "
+                                  f"writing the result of the finished run: nothing written to "
+                                  f"{target}; a dae_RK45 run keeps no checkpoint, run it again",
+                                  time=float(result.time[-1]), partial=None) from None
             ckpt = finished(result)
             _save_now(ckpt, ckpt_path, doc, force)
             raise Interrupted(f"terminated ({signal.Signals(exc.signum).name}) while writing "
@@ -143,13 +148,17 @@ def _interrupted(exc: Interrupted, doc, target: Path, ckpt_path: Path, extra_att
     further signal stops, the checkpoint being kept); the error saying what is where."""
     from sdsm.output.hdf5 import write_result
 
-    _save_now(exc.checkpoint, ckpt_path, doc, force)
+    if exc.checkpoint is not None:
+        _save_now(exc.checkpoint, ckpt_path, doc, force)
     partial = f"partial result {target} (complete = false)"
     try:
         with _stop.deferred():
             write_result(exc.partial, doc, target, extra_attrs=extra_attrs, force=force)
     except (_stop.Terminated, KeyboardInterrupt):
         partial = "no partial result (stopped again while it was written)"
+    if exc.checkpoint is None:  # a run that keeps none (dae_RK45): its message says so
+        return Interrupted(f"{exc}; {partial}; run it again", time=exc.time,
+                           partial=exc.partial, checkpoint=None)
     return Interrupted(f"{exc}; checkpoint {ckpt_path}, {partial}; continue with --resume",
                        time=exc.time, partial=exc.partial, checkpoint=exc.checkpoint)
 

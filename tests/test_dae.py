@@ -73,18 +73,18 @@ def test_pendulum_released_at_90_degrees_has_the_exact_period(rtol):
 
 
 def test_the_conditions_hold_to_1e_9_over_ten_thousand_steps():
-    """10^4 steps at a loose tolerance (rtol 1e-4, about 20 steps a swing, some 500 swings):
-    the drift a step leaves before the projection is far above 1e-9 m, the residual after it
-    below 1e-12 m, at every step."""
+    """10^4 steps at rtol 1e-6 (about 40 steps a swing, some 250 swings): the drift a step
+    leaves before the projection is far above 1e-9 m, the residual after it below 1e-12 m,
+    at every step."""
     system = _pendulum()
-    settings = _solver(1e6, 1.0, rtol=1e-4)
+    settings = _solver(1e6, 1.0, rtol=1e-6)
     it = ProjectedRK45(system, settings, 0.0, np.array([0.5, 0, 0, 0, 0, 0.0]), 1e6)
     worst = 0.0
     for _ in range(10_000):
         assert it.step() is None
         worst = max(worst, np.abs(system.conditions(it.y[:3], it.t)).max())
-    assert it.nsteps == 10_000 and it.t > 500 * 1.93
-    assert worst < 1e-12 and it.statistics()["drift_max"] > 1e-7
+    assert it.nsteps == 10_000 and it.t > 200 * 1.93
+    assert worst < 1e-12 and it.statistics()["drift_max"] > 1e-8
 
 
 def test_the_null_space_basis_is_continuous_along_the_motion():

@@ -134,3 +134,23 @@ def test_a_singular_configuration_stops_sdsm_run_with_the_time_and_the_bodies(tm
     with h5py.File(out, "r") as f:
         assert not f.attrs["complete"] and f.attrs["outcome"] == "failed"
         assert verify(f) == "" and f["time"][-1] < t_stop
+
+
+def test_a_stop_request_ends_the_run_with_the_result_so_far(tmp_path):
+    """A stop between two steps (SIGTERM in `sdsm run`): Interrupted with the result so far,
+    written complete = false, and no checkpoint (a dae_RK45 run keeps none)."""
+    from sdsm.errors import Interrupted
+
+    doc = sdsm.load_case(CASE, overrides=["solver.end_time=0.5"])
+    calls = iter(range(30))
+    with pytest.raises(Interrupted) as err:
+        sdsm.run(sdsm.build(doc), stop=lambda: next(calls, None) is None)
+    exc = err.value
+    assert "\n" not in str(exc) and "keeps no checkpoint" in str(exc)
+    assert exc.checkpoint is None and 0.0 < exc.time < 0.5
+    partial = exc.partial
+    assert partial.stats["outcome"] == "interrupted" and partial.time[-1] <= exc.time
+    path = sdsm.write(partial, doc, tmp_path / "p.h5")
+    with h5py.File(path, "r") as f:
+        assert not f.attrs["complete"] and verify(f) == ""
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.h5"]

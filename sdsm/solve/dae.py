@@ -70,7 +70,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sdsm.assembly.planar import check_start, length_scale
-from sdsm.errors import BuildError, PhysicsError, key_text
+from sdsm.errors import BuildError, Interrupted, PhysicsError, key_text
 
 RANK_TOL = 1e-10
 """Relative size of a diagonal of ``R`` below which a condition counts as redundant [-]."""
@@ -695,7 +695,8 @@ def run_system(system, settings, q0, qd0, *, stop=None, progress=None) -> DaeRes
 
     Raises BuildError when the conditions do not hold at the start, PhysicsError (with the
     time and the bodies) at a singular configuration, its ``partial`` the result up to the
-    last output time before it."""
+    last output time before it; ``stop()`` true between two steps raises Interrupted with the
+    result so far and no checkpoint."""
     import time as _time
 
     from sdsm.solve import integrators
@@ -724,9 +725,18 @@ def run_system(system, settings, q0, qd0, *, stop=None, progress=None) -> DaeRes
         return DaeResult(system, times[:k], rows.y[:k, :n].copy(), rows.y[:k, n:].copy(),
                          stats)
 
+    def asked() -> bool:
+        # a stop request ends the run between two steps with the result so far; it keeps no
+        # checkpoint (these runs take seconds: run again)
+        if stop is None or not stop():
+            return False
+        message = (f"interrupted at t = {integrator.t:.6g} s of {times[-1]:g} s (a dae_RK45 "
+                   "run keeps no checkpoint)")
+        raise Interrupted(message, time=float(integrator.t), partial=result(
+            rows.k, Interrupted.exit_code, message, "interrupted"), checkpoint=None)
+
     try:
-        advance(integrator, times, rows, settings.method, progress,
-                stop if stop is not None else (lambda: False), settings.max_steps)
+        advance(integrator, times, rows, settings.method, progress, asked, settings.max_steps)
     except PhysicsError as exc:
         exc.partial = result(rows.k, PhysicsError.exit_code, str(exc), "failed")
         raise

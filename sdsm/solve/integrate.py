@@ -29,17 +29,17 @@ from sdsm.solve.timeline import check_configuration, output_times  # noqa: F401 
 
 
 
-def _run_dae(system: NonlinearSystem, settings, progress, resume_from):
+def _run_dae(system: NonlinearSystem, settings, progress, stop, resume_from):
     """The run of planar bodies on the DAE path (:func:`sdsm.solve.dae.run_system`) from the
-    case's start (``system.start``). It keeps no checkpoint: a stop request is not asked
-    between its steps (these runs take seconds), and it cannot be resumed."""
+    case's start (``system.start``). A stop request ends it with the result so far but no
+    checkpoint (these runs take seconds), so it cannot be resumed."""
     from sdsm.solve.dae import run_system
 
     if resume_from is not None:
         raise CaseError("a dae_RK45 run of planar bodies keeps no checkpoint to continue from; "
                         "start again with --force (without --resume)")
     start = system.start
-    return run_system(system, settings, start.q0, start.qd0, progress=progress)
+    return run_system(system, settings, start.q0, start.qd0, stop=stop, progress=progress)
 
 
 def least_steps(model: Model, settings) -> tuple[float, float] | None:
@@ -123,7 +123,8 @@ def run(model: Model, solver=None, *, progress: Callable[[float], None] | None =
     """
     settings = solver if solver is not None else model.meta.solver
     if isinstance(model, NonlinearSystem):
-        return _run_dae(model, settings, progress, resume_from)
+        return _run_dae(model, settings, progress, stop if stop is not None else _stop.requested,
+                        resume_from)
     times = output_times(settings.start_time, settings.end_time, settings.output_step)
     if resume_from is None:
         check_steps(model, settings)
