@@ -46,6 +46,11 @@ corrections ``dq = -J^+ g`` (the dependent coordinates follow the independent mo
 order of the step's local error, so the projection keeps the order of the scheme; the
 conditions hold to ``residual_tol`` at every step and at every output time (the dense output,
 a quintic Hermite interpolant of ``q, q', q''`` at the ends of the step, is projected too).
+The Gauss-Newton iterations keep the factors of ``J`` at the step's end while the residual
+falls at least tenfold per iteration (the chord method), and the stage evaluations inside a
+step keep the rank ``r`` decided at its projected start: off the manifold by the drift, a
+redundant condition is dependent only up to the drift, which the diagonal of ``R`` could count
+as an independent one.
 
 Singular configurations
 -----------------------
