@@ -19,7 +19,7 @@ import scipy.integrate
 from scipy.special import ellipk
 
 from sdsm.assembly.nonlinear import (
-    LinearCondition, LinearForces, PlanarBody, Revolute, planar_system,
+    HubPoint, LinearCondition, LinearForces, PlanarBody, Revolute, planar_system,
 )
 from sdsm.case.schema import Solver
 from sdsm.errors import BuildError, PhysicsError
@@ -266,6 +266,52 @@ def test_crank_rocker_four_bar_follows_its_lagrange_equation():
     np.testing.assert_allclose(res.qd[:, 2], ref.y[1], rtol=0, atol=1e-7)
     assert res.stats["rank"] == 8 and res.stats["n_independent"] == 1
     assert res.residual.max() < 1e-9
+
+
+class _SpinUp:
+    """``phi = w0 t + alpha t^2 / 2`` as a law's rows ``phi, phi', phi''``."""
+
+    def __init__(self, w0, alpha):
+        self.w0, self.alpha = w0, alpha
+
+    def evaluate(self, t):
+        t = np.asarray(t, dtype=float)
+        return np.array([self.w0 * t + 0.5 * self.alpha * t * t, self.w0 + self.alpha * t,
+                         np.full_like(t, self.alpha)])
+
+
+def test_a_bar_hung_from_a_spinning_hub_follows_its_equation():
+    """A rheonomic condition: the bar (L = 1 m, m = 2 kg) pinned at its end to a point of a
+    hub of radius 0.3 m spun up from 2 rad/s at 1.5 rad/s^2 (HubPoint). The hub point
+    ``p(t)`` moves the pivot; the bar angle obeys ``(I + m d^2) theta'' = m d Re(i
+    e^{-i theta} p'') - m g d cos theta`` (d = L/2). Against it integrated by scipy's DOP853
+    at rtol 1e-13: theta to 1e-8 rad over 2 s, the pivot on the hub point to 2e-12 m (the
+    projection holds each component to 1e-12 m)."""
+    L, m, R = 1.0, 2.0, 0.3
+    hub = HubPoint((0.0, 0.0), R, _SpinUp(2.0, 1.5))
+    bar = PlanarBody("bar", m, m * L * L / 12, {"pivot": (-L / 2, 0.0)})
+    system = planar_system([bar], [Revolute("hub", ("bar", "pivot"), ("ground", hub))],
+                           gravity=(0.0, -G))
+    d, I = L / 2, m * L * L / 12
+    p0, v0, _ = hub.motion(0.0)
+    theta0 = -np.pi / 2
+    q0 = np.array([p0.real, p0.imag - d, theta0])
+    qd0 = np.array([v0.real, v0.imag, 0.0])
+    res = run_system(system, _solver(2.0, 0.05), q0, qd0)
+
+    def rhs(t, y):
+        a = hub.motion(t)[2]
+        return [y[1], (m * d * (1j * np.exp(-1j * y[0]) * a).real
+                       - m * G * d * np.cos(y[0])) / (I + m * d * d)]
+
+    ref = scipy.integrate.solve_ivp(rhs, (0.0, 2.0), [theta0, 0.0], method="DOP853",
+                                    rtol=1e-13, atol=1e-14, t_eval=res.time)
+    assert np.ptp(ref.y[0]) > 1.0  # the hub drives a large swing
+    np.testing.assert_allclose(res.q[:, 2], ref.y[0], rtol=0, atol=1e-8)
+    np.testing.assert_allclose(res.qd[:, 2], ref.y[1], rtol=0, atol=1e-7)
+    pivots = [system.point(q, "bar", "pivot") for q in res.q]
+    hubs = [hub.motion(t)[0] for t in res.time]
+    np.testing.assert_allclose([complex(*p) for p in pivots], hubs, rtol=0, atol=2e-12)
 
 
 # --------------------------------------------------------------------------- linear path

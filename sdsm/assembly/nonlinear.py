@@ -37,6 +37,10 @@ A point ``s_i`` of body ``i`` coincides with a point ``s_j`` of body ``j`` (or a
 
 The force the joint exerts on body ``i`` is ``-lam`` (on ``j``: ``+lam``) [N].
 
+A ground point may move by a prescribed law (:class:`HubPoint`, a point on a hub turning by
+``phi(t)``): the conditions then depend on time, ``g = r_i + A_i s_i - p(t)``, with
+``g_t = -p'`` and ``gamma = A_i s_i theta_i'^2 + p''``.
+
 Linear conditions
 -----------------
 ``A q = b`` (rows of a linear interface among coordinates), ``J = A``, ``gamma = 0``: the
@@ -76,9 +80,31 @@ class PlanarBody:
 
 
 @dataclass(frozen=True)
+class HubPoint:
+    """A point of a hub turning by a prescribed angle: at ``centre + radius e^{i (phi(t) +
+    phase)}`` [m] (complex plane ``x + i y``), ``angle`` a law whose ``evaluate(t)`` gives
+    ``phi, phi', phi''`` [rad, rad/s, rad/s^2] as its first rows (:mod:`sdsm.laws`). As the
+    ground side of a revolute joint it makes the conditions depend on time (rheonomic):
+    ``g_t = -p'(t)`` and ``gamma`` gains ``p''(t)``."""
+
+    centre: tuple
+    radius: float
+    angle: object
+    phase: float = 0.0
+
+    def motion(self, t: float) -> tuple[complex, complex, complex]:
+        """``(p, p', p'')`` at ``t`` as complex numbers [m, m/s, m/s^2]."""
+        phi, w, alpha = (float(v) for v in np.asarray(self.angle.evaluate(
+            np.array([float(t)])), dtype=float)[:3, 0])
+        arm = self.radius * np.exp(1j * (phi + self.phase))
+        return (complex(*self.centre) + arm, 1j * w * arm, (1j * alpha - w * w) * arm)
+
+
+@dataclass(frozen=True)
 class Revolute:
     """A revolute joint between ``(body, point)`` and ``(body, point)``; the second may be
-    ``("ground", (x, y))``, a fixed point [m]."""
+    ``("ground", (x, y))``, a fixed point [m], or ``("ground", HubPoint(...))``, a point moving
+    by a prescribed law."""
 
     name: str
     first: tuple
@@ -153,6 +179,8 @@ class NonlinearSystem:
     """The start configuration a case gives (:class:`sdsm.assembly.planar.PlanarStart`)."""
     warnings: tuple = ()
     """Plausibility warnings (none yet for planar bodies)."""
+    moving: tuple = ()
+    """``(joint, sign, HubPoint)`` of the joints to a moving ground point (rheonomic)."""
     mass_diagonal: np.ndarray | None = None
     """The diagonal of ``M`` when ``M`` is diagonal (planar bodies: ``m, m, I`` each)."""
 
@@ -182,6 +210,8 @@ class NonlinearSystem:
         """``g(q, t)`` ``(m,)`` [m for joints, the units of ``b`` for linear rows]."""
         k = self.kin
         pos = k.S @ (self._sides(q) + q[k.cols] + 1j * q[k.cols + 1]) - k.ground_c
+        if self.moving:
+            pos = pos + self._moving(t, 0)
         g = np.empty(self.m)
         r = 2 * len(self.refs)
         g[0:r:2] = pos.real
@@ -213,6 +243,8 @@ class NonlinearSystem:
         a = self._sides(q)
         w = qd[k.theta]
         acc = k.S @ (a * (w * w))
+        if self.moving:
+            acc = acc - self._moving(t, 2)
         g = np.zeros(self.m)
         r = 2 * len(self.refs)
         g[0:r:2] = acc.real
@@ -220,8 +252,21 @@ class NonlinearSystem:
         return self._jacobian(a), g
 
     def rate(self, q: np.ndarray, t: float) -> np.ndarray:
-        """``dg/dt`` at fixed ``q`` (zero: the joints and linear rows do not move in time)."""
-        return np.zeros(self.m)
+        """``dg/dt`` at fixed ``q``: zero but for the joints to a moving ground point."""
+        out = np.zeros(self.m)
+        if self.moving:
+            v = self._moving(t, 1)
+            r = 2 * len(self.refs)
+            out[0:r:2], out[1:r:2] = v.real, v.imag
+        return out
+
+    def _moving(self, t: float, order: int) -> np.ndarray:
+        """Per joint, ``sign d^order p / dt^order`` of its moving ground points (complex):
+        what they add to ``g`` (order 0), ``g_t`` (1) and ``-gamma`` (2)."""
+        out = np.zeros(len(self.refs), dtype=complex)
+        for joint, sign, hub in self.moving:
+            out[joint] += sign * hub.motion(t)[order]
+        return out
 
     def gamma(self, q: np.ndarray, qd: np.ndarray, t: float) -> np.ndarray:
         """``gamma`` of ``J q'' = gamma`` (``-J' q'``, module doc)."""
@@ -326,12 +371,15 @@ def planar_system(bodies, joints, *, gravity=(0.0, 0.0), linear=(), forces=None,
     index = {b.id: 3 * i for i, b in enumerate(bodies)}
     labels = tuple(f"{b.id}.{c}" for b in bodies for c in ("x", "y", "theta"))
     M = np.diag([v for b in bodies for v in (b.mass, b.mass, b.inertia)]).astype(float)
-    refs, row_names, row_bodies = [], [], []
+    refs, row_names, row_bodies, moving = [], [], [], []
     for joint in joints:
         pair = []
         for side in (joint.first, joint.second):
             body, point = side
             if body == GROUND:
+                if isinstance(point, HubPoint):
+                    moving.append((len(refs), 1.0 if not pair else -1.0, point))
+                    point = (0.0, 0.0)
                 pair.append(_Ref(None, np.asarray(point, dtype=float), GROUND))
                 continue
             if body not in index:
@@ -365,8 +413,9 @@ def planar_system(bodies, joints, *, gravity=(0.0, 0.0), linear=(), forces=None,
                            kin=_kinematics(refs, M.shape[0], linear), weight=np.array(
                                [v for b in bodies for v in (b.mass * float(gravity[0]),
                                                             b.mass * float(gravity[1]), 0.0)]),
-                           t_span=tuple(t_span), meta=meta, mass_diagonal=np.diag(M).copy())
+                           t_span=tuple(t_span), meta=meta, moving=tuple(moving),
+                           mass_diagonal=np.diag(M).copy())
 
 
-__all__ = ["GROUND", "LinearCondition", "LinearForces", "NonlinearSystem", "PlanarBody",
+__all__ = ["GROUND", "HubPoint", "LinearCondition", "LinearForces", "NonlinearSystem", "PlanarBody",
            "Revolute", "planar_system"]
