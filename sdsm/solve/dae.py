@@ -507,7 +507,7 @@ class ProjectedRK45:
                 out[i] = np.concatenate([qq, vv])
         if self.system is not None and out.shape[0]:
             n = self.n
-            res = max(float(np.abs(self.system.conditions(row[:n], float(s))).max())
+            res = max(float(np.abs(self.system.conditions(row[:n], float(s))).max(initial=0.0))
                       for row, s in zip(out, times))
             self.watch.residual = max(self.watch.residual, res)
         return out.T
