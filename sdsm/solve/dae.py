@@ -114,6 +114,8 @@ class Factor:
     rank: int
     R11: np.ndarray | None = None
     rows: np.ndarray | None = None
+    J: np.ndarray | None = None
+    """The Jacobian factored."""
 
     @classmethod
     def of(cls, J: np.ndarray, rank: int | None = None) -> "Factor":
@@ -130,7 +132,7 @@ class Factor:
         R = qr[:k]  # below the diagonal: the reflectors, never read (upper-triangular solves)
         piv = jpvt - 1
         r = _rank(R.diagonal()) if rank is None else rank
-        return cls(Qf, R, piv, r, np.asfortranarray(R[:r, :r]), piv[:r])
+        return cls(Qf, R, piv, r, np.asfortranarray(R[:r, :r]), piv[:r], J)
 
     @property
     def null(self) -> np.ndarray:
@@ -518,8 +520,8 @@ class ProjectedRK45:
         return np.array(self.y)
 
     # singular configurations ---------------------------------------------------------
-    def _sign(self, q, N) -> float:
-        J = self.system.jacobian(q, self.t)[self.watch.rows]
+    def _sign(self, q, N, J=None) -> float:
+        J = (self.system.jacobian(q, self.t) if J is None else J)[self.watch.rows]
         return float(np.sign(np.linalg.det(np.vstack([J, N.T])))) if J.size else 1.0
 
     def _check_singular(self) -> None:
@@ -534,7 +536,7 @@ class ProjectedRK45:
             raise singular_error(system, self.t, q, f"conditioning {F.ratio:.3g} below "
                                  f"{SINGULAR_TOL:g}")
         N = align(F.null, w.N)
-        sign = self._sign(q, N)
+        sign = self._sign(q, N, F.J)
         if sign != w.sign and w.rank > 0:
             t_star, q_star = self._crossing(w)
             s = np.linalg.svd(system.jacobian(q_star, t_star), compute_uv=False)
