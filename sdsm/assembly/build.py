@@ -19,6 +19,7 @@ from sdsm.assembly.dofs import (
 from sdsm.assembly.guides import check_guides, guiding_ropes
 from sdsm.assembly.model import Model, RunInfo, Stack
 from sdsm.assembly.nominal import nominal_motions
+from sdsm.assembly.planar import build_planar
 from sdsm.assembly.plausibility import plausibility
 from sdsm.assembly.rail import rail_law
 from sdsm.assembly.reactions import (contacts, drives, end_moments, nominal_inertia,
@@ -26,7 +27,7 @@ from sdsm.assembly.reactions import (contacts, drives, end_moments, nominal_iner
 from sdsm.assembly.slopes import pinned_beam_ends, with_physical_slopes
 from sdsm.basis.hermite import beam_basis
 from sdsm.basis.sine import sine_basis
-from sdsm.case.kinds import body_points
+from sdsm.case.kinds import body_points, is_planar
 from sdsm.case.locate import located
 from sdsm.case.results import tangent_rope_ends
 from sdsm.case.schema import (
@@ -247,8 +248,14 @@ def _prepare(case, base_dir):
 def check_build(case, base_dir: Path | None = None) -> Checked:
     """The errors :func:`build` would raise, without assembling (numpy only, no scipy: what
     ``sdsm validate`` needs); the matching conditions are checked by
-    :func:`sdsm.assembly.constraints.check_conditions`."""
+    :func:`sdsm.assembly.constraints.check_conditions`. A case of planar bodies is built
+    whole (:func:`sdsm.assembly.planar.build_planar`, numpy only: its joints checked at the
+    start), leaving no distributed components."""
     doc, case, base_dir = _document(case, base_dir)
+    if is_planar(case):
+        with located(doc):
+            system = build_planar(case)
+        return Checked((), system.t_span, RunInfo(solver=case.solver), ())
     with located(doc):
         case, t_span, _, distributed, dofs, rows, _, _, _, _, A, B, _ = _prepare(case,
                                                                                  base_dir)
@@ -267,9 +274,15 @@ def build(case, base_dir: Path | None = None) -> Model:
     :mod:`sdsm.case.locate`). The model's ``warnings`` are the case's plausibility warnings
     (:func:`sdsm.assembly.plausibility.plausibility`: implausible magnitudes, a stiff model
     under an explicit method).
+
+    A case of planar bodies and revolute joints (:func:`sdsm.case.kinds.is_planar`) gives
+    instead its :class:`~sdsm.assembly.nonlinear.NonlinearSystem`
+    (:func:`sdsm.assembly.planar.build_planar`), integrated on the DAE path.
     """
     doc, case, base_dir = _document(case, base_dir)
     with located(doc):
+        if is_planar(case):
+            return build_planar(case)
         return _build(case, base_dir)
 
 

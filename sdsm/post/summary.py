@@ -36,6 +36,12 @@ and print nothing. The lines, in order:
 * per ``results.traction`` entry: ``min traction margin`` [-] ``1 - ratio / exp(f alpha)``
   (:func:`sdsm.post.traction_results.traction_group`), checked ``>= 0`` (below: traction lost).
 
+A run of planar bodies on the DAE path (:class:`sdsm.solve.dae.DaeResult`) has instead
+``max condition residual`` [m] (the largest ``|g|`` of the joints over the output times),
+``max energy change`` [J] (``max_t |E(t) - E(t0)|``, zero up to the integrator's tolerance
+without dampers or loads) and per joint ``peak joint force`` [N] (the largest magnitude of its
+force on its first body).
+
 The values equal those the result file holds (same grids, same recovery), and the checks the
 file's ``safety_ok``, ``compression`` and ``holds`` attributes.
 """
@@ -205,8 +211,11 @@ class SummaryPass:
     def begin(self, model, time, grids) -> None:
         """Start the pass over the run of ``model`` at the output ``time`` [s], with the
         grids ``{component id: xi}`` the blocks' fields are on (:func:`summary_grids`)."""
+        from sdsm.assembly.nonlinear import NonlinearSystem
         from sdsm.case.schema import DISTRIBUTED
 
+        if isinstance(model, NonlinearSystem):
+            return  # planar bodies are summarized from the whole result (run_summary)
         case = self.case
         self.model = model
         self.time = np.asarray(time, dtype=float)
@@ -243,6 +252,8 @@ class SummaryPass:
         component (:meth:`~sdsm.solve.result.Result.coordinates`), ``fields`` per component
         on its grid (:meth:`~sdsm.solve.result.Result.fields`) and ``bodies`` the body motions
         (:meth:`~sdsm.solve.result.Result.bodies`) of those rows."""
+        if not self.begun:
+            return
         stop = start + coords[0].shape[0]
         rows = stop - start
         self.rows += rows
@@ -351,7 +362,11 @@ def run_summary(result, case) -> RunSummary:
     """The :class:`RunSummary` of ``result``, a run of ``case`` (its ``output`` chooses the
     grids as for the result file), recovered in blocks of output times (:class:`SummaryPass`;
     :func:`sdsm.output.hdf5.write_result` gives the same summary from the blocks it writes)."""
+    from sdsm.assembly.nonlinear import NonlinearSystem
+
     model = result.model
+    if isinstance(model, NonlinearSystem):  # planar bodies: a summary of their own
+        return _mechanism_summary(result) if np.asarray(result.time).size else RunSummary()
     grids = summary_grids(case, model)
     nt = np.asarray(result.time).size
     summary = SummaryPass(case)
@@ -367,6 +382,24 @@ def run_summary(result, case) -> RunSummary:
             bodies = part.bodies(coords) if summary.car is not None else {}
             summary.update(start, coords, part.fields(grids, coords), bodies)
     return summary.summary()
+
+
+def _mechanism_summary(result) -> RunSummary:
+    """The summary of a run of planar bodies (module doc)."""
+    time = np.asarray(result.time, dtype=float)
+    k = int(np.argmax(result.residual))
+    lines = [SummaryLine("max condition residual", float(result.residual[k]), "m",
+                         float(time[k]), "joints")]
+    change = np.abs(result.energy - result.energy[0])
+    k = int(np.argmax(change))
+    lines.append(SummaryLine("max energy change", float(change[k]), "J", float(time[k]),
+                             "bodies"))
+    for j, joint in enumerate(result.model.joints):
+        force = np.hypot(result.lam[:, 2 * j], result.lam[:, 2 * j + 1])
+        k = int(np.argmax(force))
+        lines.append(SummaryLine("peak joint force", float(force[k]), "N", float(time[k]),
+                                 joint.name, f"on {joint.first[0]}"))
+    return RunSummary(tuple(lines))
 
 
 __all__ = ["BLOCK_VALUES", "RunSummary", "SummaryLine", "SummaryPass", "car_id", "end_anchors",

@@ -151,7 +151,7 @@ def stackable(method: str) -> bool:
 
 
 def _registry() -> dict[str, Entry]:
-    from sdsm.solve import adaptive_alpha, batched, generalized_alpha, stacked
+    from sdsm.solve import adaptive_alpha, batched, dae, generalized_alpha, stacked
 
     entries = {name: Entry(name, ScipyMethod) for name, m in METHODS.items()
                if m.family in ("explicit", "implicit")}
@@ -161,6 +161,7 @@ def _registry() -> dict[str, Entry]:
         lambda model, load=None: batched.preferred(model, load), batched.RULE,
         stacked.StackedAlpha)
     assert {name for name, e in entries.items() if e.stacked is not None} == STACKED
+    entries["dae_RK45"] = Entry("dae_RK45", dae.ProjectedRK45)
     missing = set(METHODS) - set(entries)
     assert not missing, missing  # every method of the case table has an implementation
     return entries
