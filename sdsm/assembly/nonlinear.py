@@ -191,6 +191,11 @@ class NonlinearSystem:
         return ()
 
     @property
+    def rotating(self) -> tuple:
+        """Rotating Timoshenko beams (none on the DAE path)."""
+        return ()
+
+    @property
     def n(self) -> int:
         """Coordinates (all of them: the independent velocities change along the motion)."""
         return self.M.shape[0]
