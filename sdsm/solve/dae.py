@@ -653,6 +653,10 @@ class DaeResult:
         """No distributed components on the DAE path yet: ``{}``."""
         return {}
 
+    def end_moments(self, coordinates=None) -> dict:
+        """No beams with end-slope coordinates on the DAE path: ``{}``."""
+        return {}
+
     def bodies(self, coordinates=None) -> dict:
         """Per planar body: ``x`` and ``y`` (its centre of mass: ``position`` [m],
         ``velocity``, ``acceleration``) and ``rotation`` (``angle`` theta [rad],
