@@ -577,7 +577,7 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None)
                                    "the start (space-fixed end), 1 at the end", series=False)
         scales[comp.id].make_scale("xi")
     f.create_group("bodies", track_order=True)
-    units_of = coordinate_units(model)
+    units_of = coordinate_units(model) if model.rotating else ()
     for beam, sl in model.rotating:
         xi = grids[beam.id]
         g = f.require_group(ROTATING).create_group(beam.id, track_order=True)
