@@ -47,7 +47,8 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
              progress: Optional[Callable[[float], None]] = None, modes_at: Optional[float] = None,
              extra_attrs: Optional[dict] = None, handle_signals: bool = True,
              strict: bool = False, warn: Optional[Callable[[str], None]] = None,
-             force: bool = False, model=None, integrate: Optional[Callable] = None):
+             force: bool = False, model=None, integrate: Optional[Callable] = None,
+             summary=None):
     """Build, integrate and write the case ``doc``; returns ``(path written, result)``.
 
     Parameters
@@ -82,6 +83,10 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
         in place of :func:`sdsm.solve.integrate.run` (a study's stacked group integrates its
         cases together and hands each one's result or error to this function, so it is written
         the same way).
+    summary : SummaryPass, optional
+        Given the blocks the result is written from (:func:`sdsm.output.hdf5.write_result`),
+        so the run summary (:class:`sdsm.post.summary.SummaryPass`) costs no second
+        recovery of the fields.
     """
     from sdsm.assembly.build import build
     from sdsm.solve import integrate as integration  # .run looked up at call time (tests)
@@ -117,8 +122,13 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
                 frozen = modes(model, at=modes_at) if modes_at is not None else None
                 _stop.poll()
                 written = write_result(result, doc, target, modes=frozen,
-                                       extra_attrs=extra_attrs, force=force)
+                                       extra_attrs=extra_attrs, force=force, summary=summary)
         except _stop.Terminated as exc:
+            if result.stats.get("method") == "dae_RK45":  # planar bodies: no checkpoint
+                raise Interrupted(f"terminated ({signal.Signals(exc.signum).name}) while "
+                                  f"writing the result of the finished run: nothing written to "
+                                  f"{target}; a dae_RK45 run keeps no checkpoint, run it again",
+                                  time=float(result.time[-1]), partial=None) from None
             ckpt = finished(result)
             _save_now(ckpt, ckpt_path, doc, force)
             raise Interrupted(f"terminated ({signal.Signals(exc.signum).name}) while writing "
@@ -143,13 +153,17 @@ def _interrupted(exc: Interrupted, doc, target: Path, ckpt_path: Path, extra_att
     further signal stops, the checkpoint being kept); the error saying what is where."""
     from sdsm.output.hdf5 import write_result
 
-    _save_now(exc.checkpoint, ckpt_path, doc, force)
+    if exc.checkpoint is not None:
+        _save_now(exc.checkpoint, ckpt_path, doc, force)
     partial = f"partial result {target} (complete = false)"
     try:
         with _stop.deferred():
             write_result(exc.partial, doc, target, extra_attrs=extra_attrs, force=force)
     except (_stop.Terminated, KeyboardInterrupt):
         partial = "no partial result (stopped again while it was written)"
+    if exc.checkpoint is None:  # a run that keeps none (dae_RK45): its message says so
+        return Interrupted(f"{exc}; {partial}; run it again", time=exc.time,
+                           partial=exc.partial, checkpoint=None)
     return Interrupted(f"{exc}; checkpoint {ckpt_path}, {partial}; continue with --resume",
                        time=exc.time, partial=exc.partial, checkpoint=exc.checkpoint)
 

@@ -20,13 +20,15 @@ from sdsm.assembly.dofs import (
 from sdsm.assembly.guides import check_guides, guiding_ropes
 from sdsm.assembly.model import Model, RunInfo, Stack
 from sdsm.assembly.nominal import nominal_motions
+from sdsm.assembly.planar import build_planar
 from sdsm.assembly.plausibility import plausibility
 from sdsm.assembly.rail import rail_law
-from sdsm.assembly.reactions import contacts, drives, nominal_inertia, torque_drives
+from sdsm.assembly.reactions import (contacts, drives, end_moments, nominal_inertia,
+                                     torque_drives)
 from sdsm.assembly.slopes import pinned_beam_ends, with_physical_slopes
 from sdsm.basis.hermite import beam_basis
 from sdsm.basis.sine import sine_basis
-from sdsm.case.kinds import body_points
+from sdsm.case.kinds import body_points, is_planar
 from sdsm.case.locate import located
 from sdsm.case.results import tangent_rope_ends
 from sdsm.case.schema import (
@@ -34,17 +36,18 @@ from sdsm.case.schema import (
     Fixed, Join, MembraneComponent, PlateComponent, PlatePatchLoad, PlatePointLoad,
     PlatePointMass, PointMass, RailExcitation, RigidBody,
     RodComponent, RotationExcitation, Sheave, Spring,
-    StringComponent, TorqueExcitation,
+    StringComponent, TimoshenkoBeamComponent, TorqueExcitation,
 )
 from sdsm.components import contribution as contrib
 from sdsm.components.assumed import assumed_modes_basis
 from sdsm.components.assumed_beam import assumed_modes_beam_basis
-from sdsm.components.beam import Beam
+from sdsm.components.beam import Beam, with_boundary_layer
 from sdsm.components.distributed import Distributed, Tension
 from sdsm.components.plate import (
     EDGE_NAMES, Edge as PlateEdgeCondition, Plate, flexural_rigidity, one_blas_thread,
     patch_vector, point_vector,
 )
+from sdsm.components.timoshenko import TimoshenkoBeam
 from sdsm.errors import BuildError, CaseError
 from sdsm.laws import Affine, Law, make_law
 
@@ -95,6 +98,56 @@ def make_distributed(comp, laws: dict, gravity: float, masses: dict) -> Distribu
         return Beam(kind="beam", tension=tension, bending_stiffness=comp.bending_stiffness,
                     lateral_load=comp.lateral_load, **common)
     return Distributed(kind="string", tension=tension, **common)
+
+
+def make_timoshenko(comp, laws: dict) -> TimoshenkoBeam:
+    """The rotating Timoshenko beam of a ``timoshenko_beam`` component."""
+    return TimoshenkoBeam(
+        id=comp.id, length=comp.length, linear_density=comp.linear_density,
+        rotary_inertia=comp.rotary_inertia, axial_stiffness=comp.axial_stiffness,
+        shear_stiffness=comp.shear_stiffness, bending_stiffness=comp.bending_stiffness,
+        hub_radius=comp.hub_radius, speed=signal(comp.hub_speed, laws), trials=comp.trials,
+        plane=comp.plane, discretization=comp.discretization)
+
+
+def check_rotating_beams(rotating: dict, t_span) -> None:
+    """Every rotating beam's matrices are finite, its mass and stiffness positive definite in
+    floating point, and its hub speed stays below the critical speed of its linearized model
+    over the run (sampled at 401 times): above it the linearization about steady rotation has
+    no stable state to vibrate about (numpy only, for ``sdsm validate``)."""
+    times = np.linspace(t_span[0], t_span[1], 401)
+    for cid, beam in rotating.items():
+        where = ("components", cid)
+        values = (f"length {beam.length:g} m, linear_density {beam.linear_density:g} kg/m, "
+                  f"rotary_inertia {beam.rotary_inertia:g} kg m, axial_stiffness "
+                  f"{beam.axial_stiffness:g} N, shear_stiffness {beam.shear_stiffness:g} N, "
+                  f"bending_stiffness {beam.bending_stiffness:g} N m^2, hub_radius "
+                  f"{beam.hub_radius:g} m")
+        with np.errstate(all="ignore"):
+            blocks = [b for kind in beam.blocks() for b in kind]
+        if not all(np.all(np.isfinite(b)) for b in blocks):
+            raise BuildError(f"model coefficients out of floating-point range ({values})",
+                             key=where)
+        try:
+            np.linalg.cholesky(beam.blocks()[0][0])
+            critical = beam.critical_speed()
+        except np.linalg.LinAlgError:
+            raise BuildError("mass or stiffness matrix not positive definite in floating point: "
+                             f"the values are out of range for one another ({values})",
+                             key=where) from None
+        with np.errstate(over="ignore"):
+            speed = np.abs(np.asarray(beam.speed.rows(times)[0], dtype=float) + 0.0 * times)
+        if not np.all(np.isfinite(speed)):
+            raise BuildError("hub speed out of floating-point range during the run",
+                             key=where + ("hub_speed",))
+        if speed.max() >= critical:
+            first = int(np.argmax(speed >= critical))
+            raise BuildError(
+                f"hub speed {speed[first]:.6g} rad/s at t = {times[first]:.6g} s reaches the "
+                f"critical speed {critical:.6g} rad/s of the beam linearized about steady "
+                "rotation (its stiffness K0 + Omega^2 K2 loses positive definiteness: the "
+                "tension-shear or axial instability of sdsm.components.timoshenko); lower the "
+                "speed or stiffen the beam", key=where + ("hub_speed",))
 
 
 def make_plate(comp) -> Plate:
@@ -297,9 +350,16 @@ def _prepare(case, base_dir):
     masses = {c.id: c.mass for c in case.components if isinstance(c, (PointMass, RigidBody))}
     distributed = {c.id: make_distributed(c, laws, case.gravity, masses)
                    for c in case.components if isinstance(c, (StringComponent, RodComponent, BeamComponent))}
+    for c in case.components:  # the layer rates follow the run's range of kappa l
+        if isinstance(c, BeamComponent) and c.boundary_layer is not None:
+            distributed[c.id] = with_boundary_layer(distributed[c.id], t_span,
+                                                    c.boundary_layer.rates)
     distributed = with_physical_slopes(case, distributed)
+    rotating = {c.id: make_timoshenko(c, laws) for c in case.components
+                if isinstance(c, TimoshenkoBeamComponent)}
+    check_rotating_beams(rotating, t_span)
     dirs = point_directions(case, distributed)
-    dofs = number(case, distributed, dirs)
+    dofs = number(case, distributed, dirs, rotating)
     check_forces_targets(case, dofs)
     check_results_targets(case, dofs)
     rows, prescribed_idx = conditions(case, dofs, dirs)
@@ -307,7 +367,7 @@ def _prepare(case, base_dir):
     check_sheaves(case, distributed, t_span)
     check_guides(case, distributed, t_span)
     nominal = nominal_motions(case, distributed, dofs, t_span)
-    parts = _contributions(case, distributed, dofs, laws, nominal) + plate_parts
+    parts = _contributions(case, distributed, dofs, laws, nominal, rotating) + plate_parts
 
     n_q = len(dofs.labels)
     A = np.zeros((len(rows), n_q))
@@ -322,16 +382,23 @@ def _prepare(case, base_dir):
     prescribed = tuple(_prescribed_law(case.excitations[i], laws, base_dir, t_span,
                                        ("excitations", i)) for i in prescribed_idx) + motions
     return (case, t_span, laws, distributed, dofs, rows, prescribed_idx, prescribed, nominal,
-            parts, A, B, plates)
+            parts, A, B, rotating, plates)
 
 
 def check_build(case, base_dir: Path | None = None) -> Checked:
     """The errors :func:`build` would raise, without assembling (numpy only, no scipy: what
     ``sdsm validate`` needs); the matching conditions are checked by
-    :func:`sdsm.assembly.constraints.check_conditions`."""
+    :func:`sdsm.assembly.constraints.check_conditions`. A case of planar bodies is built
+    whole (:func:`sdsm.assembly.planar.build_planar`, numpy only: its joints checked at the
+    start), leaving no distributed components."""
     doc, case, base_dir = _document(case, base_dir)
+    if is_planar(case):
+        with located(doc):
+            system = build_planar(case)
+        return Checked((), system.t_span, RunInfo(solver=case.solver), ())
     with located(doc):
-        case, t_span, _, distributed, dofs, rows, _, _, _, _, A, B, _ = _prepare(case, base_dir)
+        case, t_span, _, distributed, dofs, rows, _, _, _, _, A, B, _, _ = _prepare(case,
+                                                                                    base_dir)
         free = check_conditions(A, B, [name for _, _, name in rows])
         control(case, dofs, free)  # an actuator must act on a free motion
     return Checked(tuple((distributed[c], dofs.slices[c]) for c in distributed), t_span,
@@ -347,15 +414,21 @@ def build(case, base_dir: Path | None = None) -> Model:
     :mod:`sdsm.case.locate`). The model's ``warnings`` are the case's plausibility warnings
     (:func:`sdsm.assembly.plausibility.plausibility`: implausible magnitudes, a stiff model
     under an explicit method).
+
+    A case of planar bodies and revolute joints (:func:`sdsm.case.kinds.is_planar`) gives
+    instead its :class:`~sdsm.assembly.nonlinear.NonlinearSystem`
+    (:func:`sdsm.assembly.planar.build_planar`), integrated on the DAE path.
     """
     doc, case, base_dir = _document(case, base_dir)
     with located(doc):
+        if is_planar(case):
+            return build_planar(case)
         return _build(case, base_dir)
 
 
 def _build(case, base_dir) -> Model:
     (case, t_span, laws, distributed, dofs, rows, prescribed_idx, prescribed, nominal, parts,
-     A, B, plates) = _prepare(case, base_dir)
+     A, B, rotating, plates) = _prepare(case, base_dir)
     n_q = len(dofs.labels)
     # one BLAS thread for a plate's dense factorisations (a few hundred wide, where threads
     # only contend: the QR of the conditions took 20x longer with two on a loaded machine)
@@ -373,6 +446,7 @@ def _build(case, base_dir) -> Model:
         name=case.name, labels=dofs.labels, reduction=reduction, **stacks,
         coefficient_fns=tuple(p.coefficients for p in parts if p.coefficients is not None),
         coefficient_sizes=tuple(p.sizes for p in parts if p.coefficients is not None),
+        rotating=tuple((beam, dofs.slices[cid]) for cid, beam in rotating.items()),
         prescribed=prescribed, components=components, bodies=bodies, t_span=t_span,
         plates=plates,
         warnings=plausibility(case, distributed, t_span),
@@ -383,15 +457,29 @@ def _build(case, base_dir) -> Model:
                      drives=drives(case, parts, reduction, prescribed_idx),
                      contacts=contacts(guiding_ropes(case, distributed), parts, reduction,
                                        dofs),
+                     end_moments=end_moments(distributed, parts, reduction,
+                                             layered_beams(case)),
                      torque_drives=torque_drives(case, signal, laws)),
     )
 
 
-def _contributions(case, distributed, dofs, laws, nominal):
+def layered_beams(case) -> set[str]:
+    """Ids of the beams whose end moments are recovered from the reactions: those with
+    ``boundary_layer`` or ``termination``."""
+    return {c.id for c in case.components if isinstance(c, BeamComponent)
+            and (c.boundary_layer is not None or c.termination is not None)}
+
+
+def _contributions(case, distributed, dofs, laws, nominal, rotating):
     parts = []
     for comp in case.components:
         where = ("components", comp.id)
-        if comp.id in distributed:
+        if comp.id in rotating:
+            sl, beam = dofs.slices[comp.id], rotating[comp.id]
+            M, G, K, F = beam.blocks()
+            parts.append(contrib.Contribution(comp.id, tuple(range(sl.start, sl.stop)), M=M, G=G,
+                                              K=K, F=F, coefficients=beam.coefficients))
+        elif comp.id in distributed:
             sl = dofs.slices[comp.id]
             parts.append(contrib.distributed(distributed[comp.id], tuple(range(sl.start, sl.stop))))
         elif isinstance(comp, PointMass):

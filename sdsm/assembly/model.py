@@ -61,6 +61,9 @@ class RunInfo:
     contacts: tuple = ()
     """The guide ropes whose lateral force on their conveyance is reported
     (:class:`sdsm.assembly.reactions.Contact`)."""
+    end_moments: tuple = ()
+    """The beam ends whose bending moment is recovered from the reaction at the slope
+    coordinate (:class:`sdsm.assembly.reactions.EndMoment`)."""
 
 
 @dataclass(frozen=True)
@@ -101,6 +104,9 @@ class Model:
     plates: tuple = ()
     """``(Plate, slice)`` of every plate and membrane (:class:`sdsm.components.plate.Plate`):
     its coefficients ``c_ij`` are ``Q[slice]``."""
+    rotating: tuple = ()
+    """``(beam, slice)`` of each rotating Timoshenko beam
+    (:class:`sdsm.components.timoshenko.TimoshenkoBeam`) and its coordinates in ``Q``."""
 
     @property
     def n(self) -> int:

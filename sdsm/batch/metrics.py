@@ -58,7 +58,7 @@ def metric_value(f, m: Metric) -> float:
     parts = m.quantity.split(".")
     if parts[0] == "bodies":
         key = f"bodies/{parts[1]}/{parts[2]}/{parts[3]}"
-    else:  # components/<id>/<field> or plates/<id>/<field> (over time, x, y)
+    else:  # components/<id>/<field>, rotating_beams/<id>/<field> or plates/<id>/<field>
         key = f"{parts[0]}/{parts[1]}/{parts[2]}"
     if key not in f:
         raise MetricError(f"metric {m.name}: no dataset /{key} in the result")
@@ -66,7 +66,7 @@ def metric_value(f, m: Metric) -> float:
     time = np.asarray(f["time"][...], dtype=float)
     if data.ndim == 2:
         if m.at is not None:
-            xi = np.asarray(f[f"components/{parts[1]}/xi"][...], dtype=float)
+            xi = np.asarray(f[f"{parts[0]}/{parts[1]}/xi"][...], dtype=float)
             data = np.array([np.interp(m.at, xi, row) for row in data])
     elif parts[0] == "components" and parts[2] not in SERIES_FIELDS and m.at is not None:
         raise MetricError(f"metric {m.name}: /{key} has no grid axis")

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Optional
 
 from sdsm.batch.manifest import Manifest, check_same_study, write_manifest
-from sdsm.batch.study import StudyDocument, plan_study
+from sdsm.batch.study import StudyDocument, one_blas_thread, plan_study
 from sdsm.batch.summary import batch_status, summary_rows, write_summary
 from sdsm.batch.tasks import (DONE, EXIT_INTERNAL, FAILED, INTERRUPTED, RUNNING, SKIPPED,
                               TaskOutcome, TaskSpec, run_group, run_task, stackable, task_state)
@@ -111,26 +111,30 @@ def sweep(doc: StudyDocument, directory: str | Path, *, workers: int = 1,
             pending.append(spec)
     if on_start is not None:
         on_start(len(pending))
-    outcomes = run_specs(pending, workers=workers, executor=executor, scheduler=scheduler)
+    # closed below: a pool's or cluster's work still queued is cancelled
+    units = run_units(pending, workers=workers, executor=executor, scheduler=scheduler)
     try:
-        for outcome in outcomes:
-            report.outcomes.append(outcome)
-            if outcome.status == DONE:
-                report.ran.append(outcome.index)
-            elif outcome.status == INTERRUPTED:
-                report.interrupted.append(outcome.index)
-                if _stop.received():
-                    break  # asked to stop: start no other case
-            elif outcome.status == RUNNING:
-                report.running.append(outcome.index)
-            elif outcome.status == SKIPPED:
-                report.skipped.append(outcome.index)
-            else:
-                report.failed[outcome.index] = outcome
-            if progress is not None:
-                progress(outcome)
+        for unit in units:
+            stopping = False
+            for outcome in unit:  # a stacked group's cases all count, also when stopped
+                report.outcomes.append(outcome)
+                if outcome.status == DONE:
+                    report.ran.append(outcome.index)
+                elif outcome.status == INTERRUPTED:
+                    report.interrupted.append(outcome.index)
+                    stopping = stopping or _stop.received()
+                elif outcome.status == RUNNING:
+                    report.running.append(outcome.index)
+                elif outcome.status == SKIPPED:
+                    report.skipped.append(outcome.index)
+                else:
+                    report.failed[outcome.index] = outcome
+                if progress is not None:
+                    progress(outcome)
+            if stopping:
+                break  # asked to stop: start no other unit
     finally:
-        outcomes.close()
+        units.close()
     report.ran.sort()
     if report.interrupted or _stop.received():
         from sdsm.batch.manifest import ranges
@@ -192,27 +196,25 @@ def run_unit(unit: list[TaskSpec], log_progress: bool = False) -> list[TaskOutco
     A unit runs with one BLAS thread (``threadpoolctl``): a study's parallelism is its worker
     processes, one per core, and a case's matrices are far too small to gain from threads,
     whose wake-ups on a busy machine cost more than the products they split."""
-    with _one_blas_thread():
+    with one_blas_thread():
         if len(unit) == 1:
             return [run_task(unit[0], log_progress)]
         return run_group(unit, log_progress)
-
-
-def _one_blas_thread():
-    """``threadpool_limits(1, 'blas')``, or nothing without ``threadpoolctl``."""
-    import contextlib
-
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # an installation without it runs with the BLAS default
-        return contextlib.nullcontext()
-    return threadpool_limits(limits=1, user_api="blas")
 
 
 def run_specs(specs: list[TaskSpec], *, workers: int = 1, executor: str = "process",
               scheduler: Optional[str] = None):
     """Yield the outcome of every task as it finishes (in completion order; the cases of a
     stacked group together)."""
+    for outcomes in run_units(specs, workers=workers, executor=executor, scheduler=scheduler):
+        yield from outcomes
+
+
+def run_units(specs: list[TaskSpec], *, workers: int = 1, executor: str = "process",
+              scheduler: Optional[str] = None):
+    """Yield the outcomes of every unit of work (:func:`groups`) as it finishes, one list a
+    unit (in completion order): a stacked group's cases come together, so that a stop seen
+    after one of them still reports them all."""
     if not specs:
         return
     units = groups(specs, workers)
@@ -222,11 +224,19 @@ def run_specs(specs: list[TaskSpec], *, workers: int = 1, executor: str = "proce
     if workers <= 1:
         for unit in units:
             outcomes = run_unit(unit)
-            yield from outcomes
+            yield outcomes
             if any(o.status == INTERRUPTED for o in outcomes) or _stop.received():
                 return
         return
     yield from _run_pool(units, workers)
+
+
+POOL_PRELOAD = ("sdsm.batch.sweep", "sdsm.api", "sdsm.output.hdf5", "sdsm.runner",
+                "sdsm.solve.integrate", "sdsm.solve.integrators", "sdsm.solve.stacked",
+                "sdsm.post.evaluate", "sdsm.output.netcdf", "threadpoolctl")
+"""What the pool's fork server imports once for all its workers: every module a unit of work
+imports (else each worker imports the run path on its own, about 0.45 s of CPU each on the
+2-core test machine, serial with the other worker's on a busy machine)."""
 
 
 def _run_pool(units: list[list[TaskSpec]], workers: int):
@@ -238,7 +248,7 @@ def _run_pool(units: list[list[TaskSpec]], workers: int):
     # (fast start, no threads inherited from this process); spawn where it is not available
     try:
         context = multiprocessing.get_context("forkserver")
-        context.set_forkserver_preload(["sdsm.batch.tasks", "sdsm.api", "sdsm.output.hdf5"])
+        context.set_forkserver_preload(list(POOL_PRELOAD))
     except ValueError:
         context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=min(workers, len(units)), mp_context=context) as pool:
@@ -247,14 +257,12 @@ def _run_pool(units: list[list[TaskSpec]], workers: int):
             for future in as_completed(futures):
                 unit = futures[future]
                 try:
-                    yield from future.result()
+                    yield future.result()
                 except BrokenProcessPool:  # not these tasks' failure: they run again
-                    for spec in unit:
-                        yield TaskOutcome(spec.index, INTERRUPTED, f"{LOST}: {_LOST_DETAIL}",
-                                          Interrupted.exit_code)
+                    yield [TaskOutcome(spec.index, INTERRUPTED, f"{LOST}: {_LOST_DETAIL}",
+                                       Interrupted.exit_code) for spec in unit]
                 except Exception as exc:  # noqa: BLE001
-                    for spec in unit:
-                        yield _lost(spec, f"{type(exc).__name__}: {exc}")
+                    yield [_lost(spec, f"{type(exc).__name__}: {exc}") for spec in unit]
         except BaseException:
             for future in futures:
                 future.cancel()
@@ -325,10 +333,9 @@ def _run_dask(units: list[list[TaskSpec]], *, workers: int, scheduler: Optional[
         for future in as_completed(futures):
             unit = by_key[future.key]
             try:
-                yield from future.result()
+                yield future.result()
             except Exception as exc:  # noqa: BLE001 - a lost worker
-                for spec in unit:
-                    yield _lost(spec, f"dask: {type(exc).__name__}: {exc}")
+                yield [_lost(spec, f"dask: {type(exc).__name__}: {exc}") for spec in unit]
     finally:
         client.close()
         if cluster is not None:

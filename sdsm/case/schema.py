@@ -176,6 +176,36 @@ def rope_set_totals(comp) -> dict[str, float]:
     return {k: rs.count * v for k, v in per.items() if v is not None}
 
 
+class BoundaryLayer(_Model):
+    """Boundary-layer terms for a tensioned beam (`sdsm.basis.boundary_layer`): the
+    exponentials `exp(-K xi)` at the start and `exp(-K (1 - xi))` at the end, with
+    `K = l sqrt(P_end / EI)` the end's layer rate (`kappa l`), added to the beam basis so the
+    end bending moment (and the termination bending stress) is right with a few coordinates
+    when `K` is large (hoist ropes: 1e2 to 1e4). The rates are fixed for the run: each end's
+    `rates` spread over the range of `K(t)` the run covers. The end moments are also written
+    as the reactions at the end-slope coordinates (`end_moment_start`, `end_moment_end`),
+    within 1e-3 with 5 rates over a 37-fold range of `K` (a hoist's travel). The layer terms
+    are stiff: integrate with `generalized_alpha` and `spectral_radius: 0`, so that the
+    unresolved layer modes leave no ringing in the reactions."""
+
+    rates: Count = Field(1, ge=1, le=6, description="Exponential terms per end [-]: 1 for a "
+                         "constant length and tension, 3 or 4 when `K = l sqrt(P / EI)` "
+                         "changes by up to a factor 2 during the run, 5 or 6 for a hoist's "
+                         "travel (each term adds a coordinate at each end).")
+
+
+class Termination(_Model):
+    """Wire data for the bending stress at a beam rope's terminations
+    (`sdsm.post.termination`): `sigma_b = E_w (delta / 2) M / EI` in an outer wire, the wires
+    bending with the rope's curvature `M / EI` (Reuleaux's `E_w delta / D` at curvature
+    `2 / D`); written per end with its rainflow table."""
+
+    wire_diameter: Positive = Field(description="Diameter delta of the rope's outer wires [m] "
+                                    "(e.g. 0.6e-3 to 1.0e-3 for 10-16 mm elevator ropes).")
+    wire_modulus: Positive = Field(1.96e11, description="Young's modulus E_w of the wire steel "
+                                   "[Pa] (default 196 GPa, Feyrer).")
+
+
 # --------------------------------------------------------------------------- components
 class _Distributed(_Model):
     id: Id = Field(description="Unique component id.")
@@ -207,6 +237,10 @@ class _Distributed(_Model):
         "to the end-displacement terms, so the series and its slope (end forces) converge "
         "fast; false keeps only the linear end-displacement terms.",
     )
+    boundary_layer: BoundaryLayer | None = Field(
+        None, description="Beams only: add boundary-layer terms exp(-kappa x) at both ends, "
+        "kappa = sqrt(P / EI) [1/m], for an end bending moment within 1e-3 at any kappa l; "
+        "omitted: none.")
     orientation: Literal["down", "up", "horizontal"] = Field(
         "down", description="Direction of increasing x: sets gravity along x (g, -g, 0)."
     )
@@ -274,6 +308,9 @@ class BeamComponent(_Distributed):
     lateral_load: Finite = Field(
         0.0, description="Uniform lateral load q [N/m] along the beam, constant in time."
     )
+    termination: Termination | None = Field(
+        None, description="Wire data: write the wire bending stress [Pa] at both ends and its "
+        "rainflow tables (needs bending_moment among the output fields).")
     curvature_terms: bool = Field(
         True,
         description="Add boundary-induced terms for the end values of d2w/dxi2 and d4w/dxi4 to "
@@ -389,6 +426,50 @@ class Sheave(_Model):
         0.0, description="Mass of the axle translation [kg] (sheave plus frame), used only when "
         "the axle moves (something attaches to the bare id)."
     )
+
+
+class TimoshenkoBeamComponent(_Model):
+    """A planar Timoshenko beam clamped at radius `hub_radius` to a hub turning at the
+    prescribed angular speed `hub_speed` (a helicopter or turbine blade, a robot arm), for
+    modal analysis and response linearized about steady rotation (`sdsm.components.timoshenko`:
+    the slope angle, axial strain and shear strain are the fields, so there is no shear
+    locking; boundary-induced terms carry the root strains, which cannot be prescribed, and
+    internal sines the rest). `plane: chordwise` vibrates in the plane of rotation (Coriolis
+    coupling with the axial motion, in-plane softening), `flapwise` out of it (centrifugal
+    stiffening, rotary-inertia softening). The beam stands alone: its root follows the hub, its
+    tip is free, and it has no points to join. Generalized coordinates (`<id>.theta.end`,
+    `<id>.eps.start`, `<id>.gamma.sin3`, ...): the tip slope angle [rad], the root strains [-],
+    the end curvatures of each field and the internal sine amplitudes."""
+
+    type: Literal["timoshenko_beam"] = Field(description="Component type.")
+    id: Id = Field(description="Unique component id.")
+    description: str = Field("", description="Free text.")
+    length: Positive = Field(description="Length L of the undeformed beam [m].")
+    hub_radius: NonNegative = Field(
+        0.0, description="Radius R of the hub at the clamped root [m].")
+    hub_speed: Signal = Field(
+        description="Angular speed Omega(t) of the hub [rad/s]: a constant, a law name or an "
+        "affine combination of laws (the law's value is the speed, its rate the angular "
+        "acceleration [rad/s^2], e.g. a `ramp` from rest for a spin-up).")
+    plane: Literal["flapwise", "chordwise"] = Field(
+        "chordwise", description="Plane of vibration: `chordwise` (in the plane of rotation) or "
+        "`flapwise` (out of it, along the hub axis).")
+    linear_density: Positive = Field(description="Mass per unit length rho A [kg/m].")
+    rotary_inertia: Positive = Field(
+        description="Rotary inertia of the section per unit length rho I about its bending axis "
+        "[kg m]; > 0 (without it a rotation of the section balanced by shear, theta = -gamma, "
+        "would have no mass).")
+    axial_stiffness: Positive = Field(description="Axial stiffness EA [N].")
+    shear_stiffness: Positive = Field(
+        description="Shear stiffness kGA [N] (shear coefficient times shear modulus times area).")
+    bending_stiffness: Positive = Field(description="Bending stiffness EI [N m^2].")
+    trials: Count = Field(
+        12, ge=1, le=MAX_TRIALS, description="Number of internal sines per field [-].")
+    discretization: Literal["sdsm", "assumed_modes"] = Field(
+        "sdsm", description="`sdsm`: boundary-induced terms plus internal sines (strains and "
+        "their gradients converge uniformly); `assumed_modes` (for comparison): `trials` modes "
+        "of the clamped-free rod and beam per field, which force a zero root strain gradient, "
+        "so the strain gradients near the root are wrong.")
 
 
 # --------------------------------------------------------------------------- plates
@@ -584,9 +665,40 @@ class MembraneComponent(_Rectangle):
 
 SHEAVE_POINTS = ("left", "right")
 
+class PlanarBodyComponent(_Model):
+    """A rigid body in large planar motion (a pendulum, a link of a mechanism): its centre of
+    mass at ``(x, y)`` and its rotation ``theta``, exact for any angle, in the vertical plane
+    of ``x`` (horizontal) and ``y`` (up; gravity `g` acts along -y). A point ``body.name`` sits
+    at ``points[name] = [s_x, s_y]`` in the body frame, i.e. at
+    ``(x, y) + R(theta) (s_x, s_y)``; the bare id is the centre of mass. Planar bodies are
+    joined by `revolute` interfaces (nonlinear matching conditions: the DAE path, method
+    `dae_RK45`) and form a case of their own (no ropes, springs or excitations yet)."""
+
+    type: Literal["planar_body"] = Field(description="Component type.")
+    id: Id = Field(description="Unique component id.")
+    description: str = Field("", description="Free text.")
+    mass: Positive = Field(description="Mass [kg].")
+    inertia: Positive = Field(description="Rotational inertia about the centre of mass "
+                                          "[kg m^2].")
+    position: tuple[Finite, Finite] = Field(
+        description="Centre of mass (x, y) at solver.start_time [m]; the joints must hold there "
+        "(to 1e-6 of the largest point offset, at least 1 m), the start is then projected onto "
+        "them.")
+    angle: Finite = Field(0.0, description="Rotation theta at solver.start_time [rad], "
+                                           "counterclockwise from the body frame.")
+    velocity: tuple[Finite, Finite] = Field(
+        (0.0, 0.0), description="Velocity of the centre of mass at the start [m/s] (projected "
+        "onto the joints).")
+    angular_velocity: Finite = Field(0.0, description="Rate of theta at the start [rad/s].")
+    points: dict[Id, tuple[Finite, Finite]] = Field(
+        {}, description="Named points [s_x, s_y] in the body frame, from the centre of mass "
+        "[m].")
+
+
 Component = Annotated[
     Union[StringComponent, RodComponent, BeamComponent, PointMass, RigidBody, Support, Spring,
-          Damper, Sheave, PlateComponent, MembraneComponent],
+          Damper, Sheave, TimoshenkoBeamComponent, PlanarBodyComponent, PlateComponent,
+          MembraneComponent],
     Field(discriminator="type"),
 ]
 
@@ -640,7 +752,23 @@ class SlopeJoin(_Model):
     )
 
 
-Interface = Annotated[Union[Join, Fixed, FixedSlope, SlopeJoin], Field(discriminator="type")]
+class Revolute(_Model):
+    """A revolute joint: two points of planar bodies coincide (two nonlinear conditions, the
+    bodies turn freely about the joint), or a planar body point and a fixed point `at` of the
+    ground (`points: [bar.pivot, ground]`). Its reaction, the force on the first body [N], is
+    written with the result."""
+
+    type: Literal["revolute"] = Field(description="Interface type.")
+    id: Id | None = Field(None, description="Optional name, used in messages and the result.")
+    points: tuple[PointRef, Union[PointRef, Literal["ground"]]] = Field(
+        description="The two points joined: planar body points (`crank.tip`, or the body id for "
+        "its centre of mass), the second may be `ground`.")
+    at: tuple[Finite, Finite] | None = Field(
+        None, description="The ground point (x, y) [m], with `ground` as the second point.")
+
+
+Interface = Annotated[Union[Join, Fixed, FixedSlope, SlopeJoin, Revolute],
+                      Field(discriminator="type")]
 
 
 # --------------------------------------------------------------------------- excitations
@@ -783,14 +911,17 @@ class Solver(_Model):
     end_time: Finite = Field(description="End time [s]; must exceed start_time.")
     output_step: Positive = Field(description="Time between output samples [s].")
     method: Literal[
-        "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA", "GA", "generalized_alpha"
+        "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA", "GA", "generalized_alpha",
+        "dae_RK45"
     ] = Field(
         "DOP853",
         description="Integrator; Radau, BDF and LSODA are implicit and get the analytic Jacobian; "
         "GA is generalized-alpha (Chung and Hulbert 1993) with a local error estimate and "
         "adaptive steps (second order; rtol and atol bound the error of the run; high-mode "
         "damping set by spectral_radius); generalized_alpha is the same scheme with fixed steps "
-        "(rtol and atol unused).",
+        "(rtol and atol unused); dae_RK45 is Dormand-Prince 5(4) on the equations reduced to the "
+        "null space of the matching conditions, projected back onto them after every step (the "
+        "method of planar bodies and joints; on linear models plain Dormand-Prince).",
     )
     rtol: Annotated[float, Field(gt=0, lt=1), NotBool] = Field(
         1e-8, description="Relative tolerance [-]."
@@ -982,6 +1113,9 @@ def reference_errors(case: Case):
                     f"or _, then letters, digits, _ or -), got '{ref}'")
         if isinstance(comp, LUMPED_POINTS) and end:
             return f"'{ref}': a {comp.type} has no ends, write '{name}'"
+        if isinstance(comp, PlanarBodyComponent):
+            return (f"'{ref}' is a point of the planar body '{name}': planar bodies are joined "
+                    "by `revolute` interfaces")
         if not isinstance(comp, DISTRIBUTED + LUMPED_POINTS):
             return f"'{ref}' is a {comp.type}, not a point"
         return None
@@ -999,8 +1133,11 @@ def reference_errors(case: Case):
 
     for i, comp in enumerate(case.components):
         base = ("components", i)
+        if isinstance(comp, TimoshenkoBeamComponent):
+            yield from law_errors(comp.hub_speed, base + ("hub_speed",))
         if isinstance(comp, DISTRIBUTED):
             yield from rope_set_errors(comp, base)
+            yield from boundary_layer_errors(comp, base)
             yield from law_errors(comp.length, base + ("length",))
             if isinstance(comp.material_speed, Affine):
                 yield from law_errors(comp.material_speed, base + ("material_speed",))
@@ -1033,6 +1170,8 @@ def reference_errors(case: Case):
                 if ref != "ground" and (msg := point_error(ref)):
                     yield base + ("ends", k), msg
     for i, itf in enumerate(case.interfaces):
+        if isinstance(itf, Revolute):
+            continue  # planar_errors
         refs = itf.points if isinstance(itf, Join) else (itf.point,)
         for k, ref in enumerate(refs):
             if msg := point_error(ref):
@@ -1074,6 +1213,7 @@ def reference_errors(case: Case):
             if not isinstance(by_id.get(exc.point), (PointMass, RigidBody)):
                 yield base + ("point",), f"'{exc.point}' is not a point mass id"
             yield from law_errors(exc.force, base + ("force",))
+    yield from planar_errors(case, by_id)
     yield from actuator_errors(case, by_id, point_error)
     for name, n in case.output.grid.items():
         comp = by_id.get(name)
@@ -1099,6 +1239,60 @@ def reference_errors(case: Case):
                 )
 
 
+def planar_errors(case: Case, by_id: dict):
+    """``(key_path, message)`` for a case with planar bodies or revolute joints: every
+    revolute point a point of a planar body (or `ground` with `at`), nothing else in the case
+    (no ropes, springs, excitations or actuators yet) and the method `dae_RK45`."""
+    bodies = [c for c in case.components if isinstance(c, PlanarBodyComponent)]
+    joints = [(i, itf) for i, itf in enumerate(case.interfaces) if isinstance(itf, Revolute)]
+    if not bodies and not joints:
+        return
+    for i, comp in enumerate(case.components):
+        if not isinstance(comp, PlanarBodyComponent):
+            yield ("components", i), (
+                f"a {comp.type} in a case of planar bodies: a planar mechanism (planar_body, "
+                "revolute) cannot be mixed with other components yet")
+    for i, itf in enumerate(case.interfaces):
+        if not isinstance(itf, Revolute):
+            yield ("interfaces", i), (f"a {itf.type} interface in a case of planar bodies: "
+                                      "planar bodies are joined by `revolute` interfaces")
+    for i, itf in joints:
+        for k, ref in enumerate(itf.points):
+            if ref == "ground":
+                if k == 0:
+                    yield ("interfaces", i, "points", 0), (
+                        "`ground` goes second: name the planar body point first")
+                continue
+            name, end = split_point(ref)
+            comp = by_id.get(name)
+            if not isinstance(comp, PlanarBodyComponent):
+                what = "no component" if comp is None else f"a {comp.type}"
+                yield ("interfaces", i, "points", k), (
+                    f"'{ref}': '{name}' is {what}, not a planar body")
+            elif end is not None and end not in comp.points:
+                known = ", ".join(sorted(comp.points)) or "none defined"
+                yield ("interfaces", i, "points", k), (
+                    f"unknown point '{ref}': planar body '{name}' has no point '{end}' "
+                    f"(known points: {known})")
+        grounded = itf.points[1] == "ground"
+        if grounded and itf.at is None:
+            yield ("interfaces", i, "at"), "required with `ground`: the ground point [x, y] [m]"
+        if not grounded and itf.at is not None:
+            yield ("interfaces", i, "at"), "only with `ground` as the second point"
+        if split_point(itf.points[0])[0] == split_point(itf.points[1])[0]:
+            yield ("interfaces", i, "points"), "joins a body to itself"
+    for key in ("excitations", "actuators"):
+        if getattr(case, key):
+            yield (key,), f"not supported with planar bodies yet: leave {key} out"
+    if "initial" in case.model_fields_set:
+        yield ("initial",), ("planar bodies start from their own position, angle and "
+                             "velocities: leave initial out")
+    if case.solver.method != "dae_RK45":
+        yield ("solver", "method"), (
+            f"planar bodies need dae_RK45 (the null-space method with projection onto the "
+            f"joints), not {case.solver.method}")
+
+
 def plate_errors(comp, base: tuple):
     """Yield ``(key_path, message)`` for the points and patches of a plate or membrane that
     lie outside its rectangle ``[0, a] x [0, b]`` (or patches of no extent)."""
@@ -1122,6 +1316,27 @@ _NEEDS = {"string": ("linear_density",), "rod": ("linear_density", "axial_stiffn
           "beam": ("linear_density", "bending_stiffness")}
 _WHAT = {"linear_density": "the linear density [kg/m]", "axial_stiffness": "the axial stiffness "
          "EA [N]", "bending_stiffness": "the bending stiffness EI [N m^2]"}
+
+
+def boundary_layer_errors(comp, base: tuple):
+    """Yield ``(key_path, message)`` when ``boundary_layer`` is asked for where it has no
+    meaning: a component without bending stiffness, assumed modes, or a beam without
+    tension (no layer: ``kappa = 0``)."""
+    if comp.boundary_layer is None:
+        return
+    key = base + ("boundary_layer",)
+    if comp.type != "beam":
+        yield key, (f"a boundary-layer basis needs bending stiffness, and a {comp.type} has "
+                    "none: give it to a beam (type: beam, bending_stiffness EI [N m^2])")
+    elif comp.discretization != "sdsm":
+        yield key, "a boundary-layer basis is a part of discretization: sdsm, not assumed_modes"
+    elif not comp.curvature_terms:
+        yield key, ("a boundary-layer basis needs the end-curvature terms (the outer, "
+                    "string-like part converges slowly without them): leave curvature_terms "
+                    "true")
+    elif comp.tension is None:
+        yield key, ("a beam without tension has no boundary layer (kappa = sqrt(P / EI) = 0): "
+                    "give a tension or leave boundary_layer out")
 
 
 def rope_set_errors(comp, base: tuple):

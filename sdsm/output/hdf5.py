@@ -10,21 +10,30 @@ authoritative description; ``tests/test_output.py`` checks written files against
                             time series
     /components/<id>/...    per string or rod: grid ``xi``, ``x``, length, fields on the grid,
                             generalized coordinates ``q``
+    /rotating_beams/<id>/...  per rotating Timoshenko beam: grid ``xi``, ``s``, slope angle,
+                            strains and their gradients, axial and shear force, bending moment,
+                            displacements on the grid, generalized coordinates ``q``
     /bodies/<id>/<dir>/...  per point mass or rigid body and direction: displacement, velocity,
                             acceleration (axial also the nominal motion; a rigid body's
                             ``rotation`` in rad, rad/s, rad/s^2; a conveyance's
-                            ``lateral/guide_force_<point>`` [N] from each guide rope)
+                            ``lateral/guide_force_<point>`` [N] from each guide rope); a
+                            planar body's ``x``, ``y`` (``position`` [m] of its centre of
+                            mass, velocity, acceleration) and ``rotation`` (``angle`` [rad])
+    /mechanism/...          planar bodies (the DAE path): ``joints/<name>/force`` (nt, 2) [N]
+                            on the joint's first body, ``residual`` [m] of the conditions,
+                            ``energy`` [J]
     /modes/...              natural frequencies and mode shapes, when modes are given
 
 Every dataset has the string attributes ``units`` and ``description``, and ``sha256`` (the
 digest of its values, :func:`sdsm.digest.seal`, verified by ``sdsm check``); the time series
-are chunked and gzip-compressed. The file is written to a temporary file in the target directory
-and renamed onto the target only when complete, so a failed or interrupted write never leaves
-a partial result under the target name; only a regular file that is an sdsm result is replaced
-(:data:`RESULT`; anything else only with ``force``, a symlink or special file never, see
-:mod:`sdsm.output.atomic`). Between blocks of rows the writer looks for a stop request
-(:func:`sdsm.solve.stop.poll`) and for a failed write (a full disk), so either ends the write
-within a block.
+are stored as :func:`storage` says (chunked, gzip-compressed where that halves them), a whole
+chunk at a time by a second thread (:mod:`sdsm.output.chunks`). The file is written to a
+temporary file in the target directory and renamed onto the target only when complete, so a
+failed or interrupted write never leaves a partial result under the target name; only a
+regular file that is an sdsm result is replaced (:data:`RESULT`; anything else only with
+``force``, a symlink or special file never, see :mod:`sdsm.output.atomic`). Between blocks
+of rows the writer looks for a stop request (:func:`sdsm.solve.stop.poll`) and for a failed
+write (a full disk), so either ends the write within a block.
 """
 from __future__ import annotations
 
@@ -40,10 +49,13 @@ from typing import Any
 import numpy as np
 
 from sdsm.assembly.coordinates import common_unit, coordinate_units, rate_unit
-from sdsm.digest import RowDigest, array_sha256, seal
+from sdsm.digest import array_sha256, seal
 from sdsm.errors import OutputError
+from sdsm.post.blas import one_blas_thread
+from sdsm.post.heap import retained_heap
 from sdsm.output.atomic import (Artefact, atomic_path, check_target, file_mode, hdf5_file,
                                 hdf5_with, raise_write_error, temporary)
+from sdsm.output.chunks import ChunkWriter, Series
 from sdsm.solve import stop
 
 DEFAULT_DIRECTORY = "outputs"
@@ -54,7 +66,14 @@ COORDINATES = "coordinates"
 of the grid fields (:mod:`sdsm.output.fields` reconstructs them)."""
 
 COMPRESSION = "gzip"
-COMPRESSION_LEVEL = 4
+COMPRESSION_LEVEL = 1
+DEFLATE_RATIO = 0.5
+"""A time series is gzip-compressed when its first chunk compresses to at most this share of
+its size (:func:`storage`)."""
+TRIAL_VALUES = 32768
+"""How many values of a series' first chunk :func:`deflate_pays` compresses to decide."""
+CONTIGUOUS_BYTES = 65536
+"""A time series of at most this many bytes is stored contiguous, without filters."""
 
 # name -> (units, description) of the fields of a distributed component. ``x`` and the
 # per-time kinematics are added by the writer; the rest come from ``Distributed.fields``.
@@ -68,6 +87,12 @@ FIELD_INFO: dict[str, tuple[str, str]] = {
                      "EA u_x (rod)"),
     "bending_moment": ("N*m", "bending moment on the grid"),
     "shear_force": ("N", "shear force on the grid"),
+    "end_moment_start": ("N*m", "bending moment EI w_xx at the start (xi = 0), the reaction "
+                         "at the start-slope coordinate (converges much faster than "
+                         "bending_moment at the end; beams with boundary_layer or "
+                         "termination)"),
+    "end_moment_end": ("N*m", "bending moment EI w_xx at the end (xi = 1), the reaction at "
+                       "the end-slope coordinate (as end_moment_start)"),
     "rotation": ("rad", "cross-section rotation on the grid"),
 }
 KINEMATICS_INFO: dict[str, tuple[str, str]] = {
@@ -83,11 +108,15 @@ BODY_INFO: dict[str, tuple[str, str]] = {
     "nominal_position": ("m", "nominal (rigid-body) position of the point mass"),
     "nominal_velocity": ("m/s", "nominal velocity of the point mass"),
     "nominal_acceleration": ("m/s^2", "nominal acceleration of the point mass"),
+    "position": ("m", "position of the centre of mass of a planar body (absolute, in the "
+                      "plane: x horizontal, y up)"),
 }
 # The rotation of a rigid body: the same keys in angular units.
 ROTATION_INFO: dict[str, tuple[str, str]] = {
     "displacement": ("rad", "rotation angle (small; positive turning the lateral axis towards "
                             "the axial, downward, axis)"),
+    "angle": ("rad", "rotation theta of a planar body (large, counterclockwise from its body "
+                     "frame)"),
     "velocity": ("rad/s", "angular velocity"),
     "acceleration": ("rad/s^2", "angular acceleration"),
     "drive_torque": ("N*m", "torque the drive applies to a sheave with a prescribed rotation, "
@@ -179,7 +208,8 @@ def resolve_output(doc, path: str | os.PathLike | None = None, *, force: bool = 
 
 # --------------------------------------------------------------------------- writing
 def write_result(result, doc, path: str | os.PathLike | None = None, *, modes=None,
-                 extra_attrs=None, force: bool = False, mode_shapes=None) -> Path:
+                 extra_attrs=None, force: bool = False, mode_shapes=None,
+                 summary=None) -> Path:
     """Write ``result`` (a :class:`~sdsm.solve.result.Result`) of the case ``doc`` to HDF5.
 
     Parameters
@@ -204,6 +234,10 @@ def write_result(result, doc, path: str | os.PathLike | None = None, *, modes=No
     force : bool
         Also replace a regular file at ``path`` that is not an sdsm result (never a symlink,
         directory or special file).
+    summary : SummaryPass, optional
+        Also given every block of recovered coordinates, fields and body motions
+        (:class:`sdsm.post.summary.SummaryPass`), so the run summary of ``sdsm run`` needs no
+        second recovery.
 
     Returns
     -------
@@ -217,7 +251,7 @@ def write_result(result, doc, path: str | os.PathLike | None = None, *, modes=No
         path); nothing is left behind.
     """
     return _write_file(doc, path, result=result, modes=modes, extra_attrs=extra_attrs,
-                       force=force, mode_shapes=mode_shapes)
+                       force=force, mode_shapes=mode_shapes, summary=summary)
 
 
 def write_modes(modes, doc, path: str | os.PathLike | None = None, *,
@@ -249,7 +283,7 @@ def write_frequency_map(times, omega, doc, path: str | os.PathLike | None = None
 
 
 def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=None,
-                force=False, mode_shapes=None) -> Path:
+                force=False, mode_shapes=None, summary=None) -> Path:
     target = resolve_output(doc, path, force=force)
     shown = os.fspath(path) if path is not None else os.fspath(target_path(doc)[0])
     try:
@@ -262,10 +296,9 @@ def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=Non
                 f.attrs[key] = _attr_value(value)
             digests = {}
             if result is not None:
-                digests, engineering = _write_run(f, result, doc.case)
+                digests, engineering = _write_run(f, result, doc.case, summary)
                 _poll(f)
-                digests.update(_write_engineering(f, engineering,
-                                                  doc.case.output.store != COORDINATES))
+                digests.update(_write_engineering(f, engineering))
                 _poll(f)
             if modes is not None:
                 _write_modes_group(f, modes, mode_shapes)
@@ -288,17 +321,17 @@ def _poll(f) -> None:
     stop.poll()
 
 
-def _write_engineering(f, engineering, compress: bool = True) -> dict:
+def _write_engineering(f, engineering) -> dict:
     """Traction, rope safety, fatigue tables and ride quality (:mod:`sdsm.post.evaluate`);
     returns the digests of the datasets written."""
     digests: dict = {}
     for group in engineering.groups:
-        _write_group(f, group, digests, compress)
+        _write_group(f, group, digests)
         _poll(f)
     return digests
 
 
-def _write_group(parent, group, digests: dict, compress: bool = True) -> None:
+def _write_group(parent, group, digests: dict) -> None:
     """Write the tree ``group`` (:class:`sdsm.post.tree.Group`) below ``parent``, creating
     the groups that do not exist yet and adding to those that do; ``digests`` gets the
     digest of every dataset (by path from the root)."""
@@ -308,7 +341,7 @@ def _write_group(parent, group, digests: dict, compress: bool = True) -> None:
     scales = {}
     for array in group.arrays:
         ds = _dataset(g, array.name, array.values, array.units, array.description,
-                      series=array.series, compress=compress)
+                      series=array.series)
         if array.scale is not None:
             ds.make_scale(array.scale)
             scales[array.scale] = ds
@@ -319,7 +352,7 @@ def _write_group(parent, group, digests: dict, compress: bool = True) -> None:
     for key, value in group.attrs:
         g.attrs[key] = value
     for sub in group.groups:
-        _write_group(g, sub, digests, compress)
+        _write_group(g, sub, digests)
 
 
 def _add_dimension_scales(f) -> None:
@@ -369,14 +402,15 @@ CHUNK_CACHE = 64 * 1024
 is read back and a large cache only holds memory."""
 
 
-def _write_run(f, result, case) -> tuple[dict, object]:
+def _write_run(f, result, case, summary=None) -> tuple[dict, object]:
     """The run's datasets; ``case.output`` chooses the grid of each component and which grid
     fields are written. Fields are computed and written in blocks of output times, so memory
     stays bounded however long the run; every block also goes to the engineering evaluation
-    (:class:`sdsm.post.evaluate.Evaluation`). Returns the digests of the time series
-    (:mod:`sdsm.digest`), taken from the blocks as they are written, and the engineering
-    results to write."""
+    (:class:`sdsm.post.evaluate.Evaluation`) and to ``summary``. Returns the digests of the
+    time series (:mod:`sdsm.digest`), taken from the blocks as they are written, and the
+    engineering results to write."""
     from sdsm.post.evaluate import Evaluation
+    from sdsm.post.summary import summary_grids
 
     output = case.output
     model = result.model
@@ -385,44 +419,64 @@ def _write_run(f, result, case) -> tuple[dict, object]:
     ts = _dataset(f, "time", time, "s", "output times (dimension scale of axis 0 of every time "
                                       "series)")
     ts.make_scale("time")
-    grids = {comp.id: np.linspace(0.0, 1.0, int(output.grid.get(comp.id, output.grid_points)))
-             for comp, _ in model.components}
+    grids = summary_grids(case, model)
+    grids.update({beam.id: np.linspace(0.0, 1.0, int(output.grid_points))
+                  for beam, _ in model.rotating})
     plate_grids = plate_grid_points(model, output)
     wanted = None if output.fields is None else set(output.fields)
     width = (sum(6 * g.size for g in grids.values()) + 3 * len(model.labels) + 1
+             + sum(8 * grids[beam.id].size for beam, _ in model.rotating)
              + sum(7 * x.size * y.size for x, y in plate_grids.values()))
     block = max(1, BLOCK_VALUES // width)
-    created, digests, reconstructed = {}, {}, {}
+    reconstructed: dict = {}
     evaluation = Evaluation(case, time, grids)
-    for start in range(0, nt, block):
-        stop = min(nt, start + block)
-        part = replace(result, time=result.time[start:stop], z=result.z[start:stop],
-                       zdot=result.zdot[start:stop])
-        arrays = _block_arrays(part, grids, wanted, output.store, plate_grids)
-        evaluation.update(start, arrays)
-        if output.store == COORDINATES:  # the grid fields are reconstructed when read
-            if not reconstructed:
-                reconstructed = {c.id: grid_field_names(arrays, c.id) for c, _ in
-                                 model.components}
-            arrays = {p: v for p, v in arrays.items()
-                      if p.split("/")[-1] not in reconstructed.get(p.split("/")[1], ())
-                      or p.startswith("bodies/")}
-        if not created:
-            created = _create_run_datasets(f, model, grids, arrays, nt, block,
-                                           reconstructed if output.store == COORDINATES
-                                           else None, plate_grids)
-            digests = {path: RowDigest(ds.dtype, ds.shape) for path, ds in created.items()}
-        for path, values in arrays.items():
-            created[path][start:stop] = values
-            digests[path].update(values)
+    if summary is not None:
+        summary.begin(model, time, grids)
+    sinks: dict[str, Series] = {}
+    with one_blas_thread(nt * width, BLOCK_VALUES), retained_heap(nt * width, BLOCK_VALUES), \
+            ChunkWriter() as writer:
+        for start in range(0, nt, block):
+            stop = min(nt, start + block)
+            part = replace(result, time=result.time[start:stop], z=result.z[start:stop],
+                           zdot=result.zdot[start:stop])
+            recovered = _recover(part, grids, plate_grids)
+            arrays = _block_arrays(part, grids, wanted, output.store, recovered)
+            evaluation.update(start, arrays)
+            if summary is not None:
+                summary.update(start, *recovered)
+            if output.store == COORDINATES:  # the grid fields are reconstructed when read
+                if not reconstructed:
+                    reconstructed = {c.id: grid_field_names(arrays, c.id) for c, _ in
+                                     model.components}
+                arrays = {p: v for p, v in arrays.items()
+                          if p.split("/")[-1] not in reconstructed.get(p.split("/")[1], ())
+                          or p.startswith("bodies/")}
+            if not sinks:
+                # a chunk holds as many blocks as fit BLOCK_VALUES stored values: the
+                # blocks are sized by all that is computed (the grid fields), of which a
+                # coordinates file stores a tenth or less
+                stored = sum(int(np.prod(np.shape(v)[1:], dtype=np.int64)) for v in
+                             arrays.values())
+                rows = block * max(1, BLOCK_VALUES // (max(1, stored) * block))
+                created = _create_run_datasets(f, model, grids, arrays, nt, rows,
+                                               reconstructed if output.store == COORDINATES
+                                               else None, plate_grids)
+                sinks = {path: Series(ds, writer, COMPRESSION_LEVEL if ds.compression
+                                      else None) for path, ds in created.items()}
+            for path, values in arrays.items():
+                sinks[path].add(values)
             _poll(f)
+        for sink in sinks.values():
+            sink.flush()
+    created = {path: sink.ds for path, sink in sinks.items()}
+    digests = {path: sink.digest.hexdigest() for path, sink in sinks.items()}
     created.update(_write_inputs(f, result))
+    created.update(_write_series(f, result))
     for ds in created.values():
         ds.dims[0].attach_scale(ts)
         ds.dims[0].label = "time"
-    out = {path: digest.hexdigest() for path, digest in digests.items()}
-    out["time"] = array_sha256(time)
-    return out, evaluation.results()
+    digests["time"] = array_sha256(time)
+    return digests, evaluation.results()
 
 
 def _write_inputs(f, result) -> dict:
@@ -438,12 +492,35 @@ def _write_inputs(f, result) -> dict:
     return out
 
 
-def _block_arrays(part, grids, wanted, store: str = "fields", plate_grids=None) -> dict:
-    """``{dataset path: array for the block's times}`` of every time series, and with ``store``
-    ``coordinates`` also every component's coordinate rates ``qdot`` (the grid fields are
-    computed in both cases: the engineering evaluation reads them)."""
+def _write_series(f, result) -> dict:
+    """The time series a result gives beyond components and bodies (its ``series()``: a run
+    of planar bodies, :class:`sdsm.solve.dae.DaeResult`, writes ``/mechanism``)."""
+    out = {}
+    for path, values, units, description in getattr(result, "series", tuple)():
+        group, name = path.rsplit("/", 1)
+        out[path] = _dataset(f.require_group(group), name, np.asarray(values, dtype=float),
+                             units, description)
+    return out
+
+
+def _recover(part, grids, plate_grids=None) -> tuple:
+    """``(coordinates, fields, bodies)`` of the block ``part`` (a
+    :class:`~sdsm.solve.result.Result` of its times), the fields on ``grids`` (and each plate's
+    and membrane's, under its id, on ``plate_grids``: :func:`plate_grid_points`); what the
+    writer and the run summary take (:meth:`~sdsm.post.summary.SummaryPass.update`)."""
     coords = part.coordinates()
     fields = part.fields(grids, coords)
+    if plate_grids:
+        fields.update(part.plate_fields(plate_grids, coords))
+    return coords, fields, part.bodies(coords)
+
+
+def _block_arrays(part, grids, wanted, store: str, recovered) -> dict:
+    """``{dataset path: array for the block's times}`` of every time series from what
+    :func:`_recover` gives, and with ``store`` ``coordinates`` also every component's
+    coordinate rates ``qdot`` (the grid fields are computed in both cases: the engineering
+    evaluation reads them)."""
+    coords, fields, bodies = recovered
     out = {}
     for comp, sl in part.model.components:
         data = dict(fields[comp.id])
@@ -462,11 +539,19 @@ def _block_arrays(part, grids, wanted, store: str = "fields", plate_grids=None) 
             out[base + "q"] = q
         if store == COORDINATES:
             out[base + "qdot"] = np.asarray(coords[1][:, sl], dtype=float)
-    for name, per in part.bodies(coords).items():
+    if wanted is None or "bending_moment" in wanted:
+        for beam, ends in part.end_moments(coords).items():
+            for end, values in ends.items():
+                out[f"components/{beam}/end_moment_{end}"] = np.asarray(values, dtype=float)
+    if part.model.rotating:  # every field of a rotating beam, whatever output.fields says
+        for name, data in part.rotating_fields(grids, coords).items():
+            for key, values in data.items():
+                out[f"{ROTATING}/{name}/{key}"] = np.asarray(values, dtype=float)
+    for name, per in bodies.items():
         for direction, values in per.items():
             for key, arr in values.items():
                 out[f"bodies/{name}/{direction}/{key}"] = np.asarray(arr, dtype=float)
-    out.update(_plate_arrays(part, plate_grids or {}, coords))
+    out.update(_plate_arrays(part.model, fields))
     return out
 
 
@@ -477,15 +562,20 @@ def plate_grid_points(model, output) -> dict:
     return {plate.id: grid_points(plate, output) for plate, _ in model.plates}
 
 
-def _plate_arrays(part, plate_grids, coords) -> dict:
-    """``plates/<id>/<field>`` over ``(nt, nx, ny)`` and ``plates/<id>/q`` of a block."""
+def _plate_arrays(model, fields) -> dict:
+    """``plates/<id>/<field>`` over ``(nt, nx, ny)``, ``plates/<id>/q`` and the edge fields
+    ``plates/<id>/edges/<edge>/<field>`` of a block, from the plates' ``fields``
+    (:func:`_recover`)."""
     out = {}
-    for pid, fields in part.plate_fields(plate_grids, coords).items():
-        for edge, per in fields.pop("edges").items():
-            for name, values in per.items():
-                out[f"plates/{pid}/edges/{edge}/{name}"] = np.asarray(values, dtype=float)
-        for name, values in fields.items():
-            out[f"plates/{pid}/{name}"] = np.asarray(values, dtype=float)
+    for plate, _ in model.plates:
+        for name, values in fields[plate.id].items():
+            if name == "edges":
+                for edge, per in values.items():
+                    for key, arr in per.items():
+                        out[f"plates/{plate.id}/edges/{edge}/{key}"] = np.asarray(arr,
+                                                                                 dtype=float)
+            else:
+                out[f"plates/{plate.id}/{name}"] = np.asarray(values, dtype=float)
     return out
 
 
@@ -567,12 +657,26 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None,
                                    "the start (space-fixed end), 1 at the end", series=False)
         scales[comp.id].make_scale("xi")
     f.create_group("bodies", track_order=True)
+    units_of = coordinate_units(model) if model.rotating else ()
+    for beam, sl in model.rotating:
+        xi = grids[beam.id]
+        g = f.require_group(ROTATING).create_group(beam.id, track_order=True)
+        g.attrs.update(type="timoshenko_beam", plane=beam.plane, trials=int(beam.trials),
+                       discretization=beam.discretization, grid_points=int(xi.size),
+                       length=float(beam.length), hub_radius=float(beam.hub_radius))
+        scales[beam.id] = _dataset(g, "xi", xi, "1", "dimensionless grid xi = s / L, 0 at the "
+                                   "clamped root, 1 at the free tip", series=False)
+        scales[beam.id].make_scale("xi")
+        _dataset(g, "s", beam.length * xi, "m", "arc length s of the undeformed beam from the "
+                 "root at the grid points", series=False)
     created = {}
     for path, values in arrays.items():
         parts = path.split("/")
         name = parts[-1]
         group = f.require_group("/".join(parts[:-1]))
-        if parts[0] == "plates":
+        if parts[0] == ROTATING:
+            units, description = ROTATING_INFO[name]
+        elif parts[0] == "plates":
             units, description = PLATE_INFO[name]
             if parts[2] == "edges":
                 description = f"{description}, along the edge {parts[3]}"
@@ -586,8 +690,7 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None,
                     f"lateral force the guide rope at point '{name[len(GUIDE_FORCE):]}' exerts "
                     "on the conveyance (through the rigid join or the shoe)")
             description = f"{parts[1]} {parts[2]}: {description}"
-        ds = _dataset(group, name, values, units, description, rows=nt, chunk_rows=block,
-                      compress=not reconstructed)
+        ds = _dataset(group, name, values, units, description, rows=nt, chunk_rows=block)
         if parts[0] == "plates" and parts[2] == "edges":
             ds.dims[1].attach_scale(plate_scales[(parts[1], parts[3])])
             ds.dims[1].label = "y" if parts[3] in ("x0", "xa") else "x"
@@ -612,6 +715,14 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None,
             elif ds.ndim == 2 and ds.shape[1] == xi.size:
                 ds.dims[1].attach_scale(scales[parts[1]])
                 ds.dims[1].label = "xi"
+        if parts[0] == ROTATING:
+            if name == "q":
+                sl = dict((b.id, s) for b, s in model.rotating)[parts[1]]
+                ds.attrs["labels"] = list(model.labels[sl])
+                _set_coordinate_units(ds, units_of[sl])
+            elif ds.ndim == 2:
+                ds.dims[1].attach_scale(scales[parts[1]])
+                ds.dims[1].label = "xi"
         created[path] = ds
     return created
 
@@ -619,6 +730,32 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None,
 def field_units(name: str) -> str:
     """The units of the dataset ``name`` of a distributed component (``tension``: N, ...)."""
     return _component_info(name)[0]
+
+
+ROTATING = "rotating_beams"
+"""The group of the rotating Timoshenko beams (``type: timoshenko_beam``)."""
+ROTATING_INFO = {
+    "slope_angle": ("rad", "slope angle theta of the cross-section, from the hub's radial "
+                    "direction, on the grid"),
+    "curvature": ("1/m", "curvature d theta / ds on the grid"),
+    "curvature_gradient": ("1/m^2", "d^2 theta / ds^2 on the grid"),
+    "axial_strain": ("1", "axial strain eps on the grid (steady stretch included)"),
+    "axial_strain_gradient": ("1/m", "d eps / ds on the grid"),
+    "shear_strain": ("1", "shear strain gamma on the grid"),
+    "shear_strain_gradient": ("1/m", "d gamma / ds on the grid"),
+    "axial_force": ("N", "axial force EA eps on the grid"),
+    "shear_force": ("N", "shear force kGA gamma on the grid"),
+    "bending_moment": ("N m", "bending moment EI d theta / ds on the grid"),
+    "axial_displacement": ("m", "radial displacement of the centre line (linearized, "
+                           "int eps ds) on the grid"),
+    "transverse_displacement": ("m", "transverse displacement of the centre line (linearized, "
+                                "int (theta + gamma) ds; chordwise in the plane of rotation, "
+                                "flapwise along the hub axis) on the grid"),
+    "q": ("1", "generalized coordinates of the beam (boundary-induced terms, then internal "
+          "sines, per field theta, eps, gamma); names in labels, the unit of each in "
+          "coordinate_units"),
+}
+"""Units and descriptions of the datasets of ``rotating_beams/<id>/``."""
 
 
 def _component_info(name: str) -> tuple[str, str]:
@@ -896,26 +1033,13 @@ def _write_crossings(g, crossings, tracked, band, excitations=()) -> None:
 
 
 def _dataset(group, name: str, data: np.ndarray, units: str, description: str, *,
-             series: bool = True, rows: int | None = None, chunk_rows: int | None = None,
-             compress: bool = True):
+             series: bool = True, rows: int | None = None, chunk_rows: int | None = None):
     """A dataset with ``units`` and ``description``; with ``rows`` it is created with that many
-    rows (the first ``len(data)`` filled) for the writer to fill block by block. A time series
-    is chunked, and compressed unless ``compress`` is false (the series of a ``coordinates``
-    file: measured, deflate costs several times the write of the raw values and saves about a
-    quarter of them, see README Performance)."""
+    rows for the writer to fill chunk by chunk (``data``: the first rows, which choose its
+    storage). A time series is stored as :func:`storage` says."""
     data = np.asarray(data)
     shape = data.shape if rows is None else (rows,) + data.shape[1:]
-    options: dict[str, Any] = {}
-    if series and len(shape) >= 1 and all(n > 0 for n in shape):
-        options = dict(chunks=True)
-        if compress:
-            options.update(compression=COMPRESSION, compression_opts=COMPRESSION_LEVEL,
-                           shuffle=True)
-        if chunk_rows is not None:
-            # one chunk per block of output times: every block write fills whole chunks (h5py's
-            # guess, one grid column per chunk, made each block touch every chunk: partial
-            # chunks recompressed again and again and a large chunk cache)
-            options["chunks"] = (max(1, min(rows, chunk_rows)),) + shape[1:]
+    options = storage(data, shape, chunk_rows) if series else {}
     if rows is None:
         ds = group.create_dataset(name, data=data, **options)
     else:
@@ -923,6 +1047,50 @@ def _dataset(group, name: str, data: np.ndarray, units: str, description: str, *
     ds.attrs["units"] = units
     ds.attrs["description"] = description
     return ds
+
+
+def storage(sample: np.ndarray, shape: tuple, chunk_rows: int | None = None) -> dict:
+    """The h5py storage options of a time series of ``shape``, from ``sample``, its first
+    rows (the rule of README "Output storage and write time"):
+
+    * a series of at most :data:`CONTIGUOUS_BYTES` is stored contiguous (a chunk index and a
+      filter pipeline cost more to create and to read than they save on a few kilobytes);
+    * a longer one is chunked, ``chunk_rows`` rows a chunk (the writer fills one whole chunk
+      at a time, so no chunk is read back or compressed twice), and gzip-compressed (level
+      :data:`COMPRESSION_LEVEL`, with shuffle) only when that at least halves the sample
+      (:func:`deflate_pays`): a displacement or velocity in double precision compresses by
+      a fifth at about ten times the cost of writing its raw bytes, a series that is constant
+      or smooth in time (the grid positions of a rope of fixed length, its tension) by 10 to
+      100 times.
+
+    gzip and shuffle are filters every HDF5 and netCDF-4 reader decodes, so the file reads
+    the same everywhere whichever is chosen."""
+    if not len(shape) or any(n == 0 for n in shape):
+        return {}
+    if int(np.prod(shape, dtype=np.int64)) * 8 <= CONTIGUOUS_BYTES:
+        return {}
+    if chunk_rows is None:
+        chunk_rows = BLOCK_VALUES // max(1, int(np.prod(shape[1:], dtype=np.int64)))
+    rows = max(1, min(shape[0], chunk_rows))
+    options: dict[str, Any] = dict(chunks=(rows,) + tuple(shape[1:]))
+    if deflate_pays(sample):
+        options.update(compression=COMPRESSION, compression_opts=COMPRESSION_LEVEL,
+                       shuffle=True)
+    return options
+
+
+def deflate_pays(sample: np.ndarray) -> bool:
+    """Whether HDF5's shuffle and deflate (level :data:`COMPRESSION_LEVEL`) shrink the first
+    :data:`TRIAL_VALUES` values of ``sample`` to at most :data:`DEFLATE_RATIO` of their size
+    (the same bytes the filters would produce: shuffle puts byte ``k`` of every element into
+    the ``k``-th of ``itemsize`` planes, then zlib deflates them)."""
+    import zlib
+
+    flat = np.ascontiguousarray(np.asarray(sample).reshape(-1)[:TRIAL_VALUES])
+    if flat.dtype.kind not in "fiu" or not flat.size:
+        return False
+    planes = flat.view(np.uint8).reshape(-1, flat.itemsize).T.tobytes()
+    return len(zlib.compress(planes, COMPRESSION_LEVEL)) <= DEFLATE_RATIO * len(planes)
 
 
 def _attr_value(value):
