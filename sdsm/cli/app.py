@@ -129,7 +129,7 @@ def run(
     """Integrate a case and write the HDF5 result.
 
     Prints one summary line on stdout, then one line per engineering result that applies
-    (traction, rope tensions and safety, compression, ride quality), then the run summary
+    (traction, compression, ride quality), then the run summary
     (sdsm.post.summary): peak rope sway relative to the building, peak car acceleration
     (lateral, axial), minimum and maximum end tensions, minimum tension along each rope,
     safety factors and traction margins, each with where and when, and `ok` or `FAIL` where

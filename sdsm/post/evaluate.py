@@ -28,7 +28,6 @@ memory does not grow with the grid however long the run.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Mapping
 
@@ -449,7 +448,8 @@ def scalars(f) -> dict[str, float]:
 
 def summary_lines(f) -> list[str]:
     """A few lines on the engineering results of the open result file ``f`` (for ``sdsm run``):
-    traction, rope tensions and safety, compression, ride quality; only what the run has."""
+    traction, compression, ride quality; only what the run has (the rope tensions and safety
+    factors are in the run summary, :mod:`sdsm.post.summary`)."""
     lines = []
     for sheave, g in f.get("traction", {}).items():
         a = g.attrs
@@ -467,25 +467,12 @@ def summary_lines(f) -> list[str]:
                          f"alpha) = {s.attrs['limit']:.4g} (mu = "
                          f"{s.attrs['friction_coefficient']:g}): {state}")
     for rope, g in f.get("components", {}).items():
+        # the tension extremes and safety factors are lines of the run summary
+        # (sdsm.post.summary); the first time of compression is the file's alone
         a = g.attrs
-        if "min_tension" not in a:
-            continue
-        text = (f"rope {rope}: tension {a['min_tension']:.6g} N to {a['max_tension']:.6g} N "
-                f"(min at t = {a['min_tension_time']:g} s, xi = {a['min_tension_xi']:g})")
-        if "rope_count" in a:
-            text += (f", {a['rope_count']} ropes: up to {a['max_tension_per_rope']:.6g} N per "
-                     "rope")
-        if "min_safety_factor" in a:
-            each = " per rope" if "rope_count" in a else ""
-            text += f", min safety factor{each} {a['min_safety_factor']:.4g} at t = " \
-                    f"{a['min_safety_factor_time']:g} s"
-            if not math.isnan(a["required_factor"]):
-                text += (f" (required {a['required_factor']:g}: "
-                         f"{'ok' if a['safety_ok'] else 'BELOW'})")
-        if a["compression"]:
-            text += (f"; COMPRESSION from t = {a['first_compression_time']:g} s (an axial "
-                     "model carries it; a real rope goes slack)")
-        lines.append(text)
+        if a.get("compression", False):
+            lines.append(f"rope {rope}: COMPRESSION from t = {a['first_compression_time']:g} s "
+                         "(an axial model carries it; a real rope goes slack)")
     for car, g in f.get("ride", {}).items():
         text = (f"ride of {car}: max acceleration {g['max_acceleration'][()]:.3g} m/s^2, max "
                 f"deceleration {g['max_deceleration'][()]:.3g} m/s^2, max jerk "
