@@ -28,6 +28,7 @@ from sdsm.assembly.reactions import (contacts, drives, end_moments, nominal_iner
 from sdsm.assembly.slopes import pinned_beam_ends, with_physical_slopes
 from sdsm.basis.hermite import beam_basis
 from sdsm.basis.sine import sine_basis
+from sdsm.blas import one_blas_thread
 from sdsm.case.kinds import body_points, is_planar
 from sdsm.case.locate import located
 from sdsm.case.results import tangent_rope_ends
@@ -44,7 +45,7 @@ from sdsm.components.assumed_beam import assumed_modes_beam_basis
 from sdsm.components.beam import Beam, with_boundary_layer
 from sdsm.components.distributed import Distributed, Tension
 from sdsm.components.plate import (
-    EDGE_NAMES, Edge as PlateEdgeCondition, Plate, flexural_rigidity, one_blas_thread,
+    EDGE_NAMES, Edge as PlateEdgeCondition, Plate, flexural_rigidity,
     patch_vector, point_vector,
 )
 from sdsm.components.timoshenko import TimoshenkoBeam

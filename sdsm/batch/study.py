@@ -34,6 +34,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 from pydantic_core import PydanticCustomError
 
+from sdsm.blas import one_blas_thread
 from sdsm.case.loader import MAX_CASE_BYTES, CaseDocument, case_variants
 from sdsm.case.messages import error_of, validation_messages
 from sdsm.case.yamlio import dump_yaml, format_key_path, item_id, parse_yaml
@@ -645,21 +646,6 @@ def key_units(case: BaseModel, path: str) -> str:
     if found is None:
         return UNKNOWN_UNITS
     return "1" if found.group(1) == "-" else found.group(1)
-
-
-def one_blas_thread():
-    """``threadpool_limits(1, 'blas')``, or nothing without ``threadpoolctl``: a study's
-    parallelism is its worker processes, one per core, and a case's matrices are far too small
-    to gain from threads, whose wake-ups on a busy machine cost more than the products they
-    split (building a case's kernel: 4 ms with one thread, 20-30 ms with two on the 2-core
-    test machine under load)."""
-    import contextlib
-
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # an installation without it runs with the BLAS default
-        return contextlib.nullcontext()
-    return threadpool_limits(limits=1, user_api="blas")
 
 
 def case_text(data: Any) -> str:

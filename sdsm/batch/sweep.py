@@ -20,7 +20,8 @@ from pathlib import Path
 from typing import Optional
 
 from sdsm.batch.manifest import Manifest, check_same_study, write_manifest
-from sdsm.batch.study import StudyDocument, one_blas_thread, plan_study
+from sdsm.batch.study import StudyDocument, plan_study
+from sdsm.blas import one_blas_thread
 from sdsm.batch.summary import batch_status, summary_rows, write_summary
 from sdsm.batch.tasks import (DONE, EXIT_INTERNAL, FAILED, INTERRUPTED, RUNNING, SKIPPED,
                               TaskOutcome, TaskSpec, run_group, run_task, stackable, task_state)

@@ -80,6 +80,7 @@ from functools import cached_property, lru_cache
 import numpy as np
 
 from sdsm.basis.quadrature import SINE_DERIVATIVE, QuadratureBasis
+from sdsm.blas import one_blas_thread
 
 EDGE_NAMES = ("x0", "xa", "y0", "yb")
 """The edges: ``x = 0``, ``x = a``, ``y = 0``, ``y = b``."""
@@ -89,15 +90,6 @@ ASSUMED_MODES_FINE = 60
 """Sines of the 1-D method that computes the beam modes of the assumed-modes option (their
 frequencies to ~1e-9 for the first 20 modes)."""
 _RANK_TOL = 1e-10
-
-
-def one_blas_thread():
-    """One BLAS thread for the dense factorisations here: the matrices are a few hundred wide,
-    where threads only contend (the SVD of the edge relations took 15x longer with the default
-    threads on a loaded 2-core machine)."""
-    from threadpoolctl import threadpool_limits
-
-    return threadpool_limits(limits=1, user_api="blas")
 
 
 class LidstoneBasis(QuadratureBasis):

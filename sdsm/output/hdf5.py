@@ -51,7 +51,7 @@ import numpy as np
 from sdsm.assembly.coordinates import common_unit, coordinate_units, rate_unit
 from sdsm.digest import array_sha256, seal
 from sdsm.errors import OutputError
-from sdsm.post.blas import one_blas_thread
+from sdsm.blas import one_blas_thread
 from sdsm.post.heap import retained_heap
 from sdsm.output.atomic import (Artefact, atomic_path, check_target, file_mode, hdf5_file,
                                 hdf5_with, raise_write_error, temporary)

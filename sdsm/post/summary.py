@@ -51,7 +51,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from sdsm.post.blas import one_blas_thread
+from sdsm.blas import one_blas_thread
 from sdsm.post.heap import retained_heap
 
 BLOCK_VALUES = 500_000

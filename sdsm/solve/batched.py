@@ -43,12 +43,12 @@ bits), elsewhere bitwise.
 """
 from __future__ import annotations
 
-import contextlib
 import math
 from typing import Callable
 
 import numpy as np
 
+from sdsm.blas import one_blas_thread
 from sdsm.errors import PhysicsError
 from sdsm.solve import lti
 from sdsm.solve.generalized_alpha import (
@@ -252,27 +252,6 @@ BATCHED_N = 34
 """The size of :data:`RULE`: ``(3e5 * 3 / 22) ** (1 / 3)`` = 34.4."""
 
 
-def _one_blas_thread():
-    """A context in which BLAS runs one thread: the stacked products and inverses of a chunk
-    are many small matrices, where a second thread only contends for the core (on a busy
-    2-core machine it made a 23-coordinate chunk 7 times slower); nothing without
-    ``threadpoolctl``."""
-    global _CONTROLLER
-    if _CONTROLLER is None:
-        try:
-            from threadpoolctl import ThreadpoolController
-        except ImportError:  # pragma: no cover - threadpoolctl is a dependency
-            _CONTROLLER = False
-        else:
-            _CONTROLLER = ThreadpoolController()
-    if _CONTROLLER is False:
-        return contextlib.nullcontext()
-    return _CONTROLLER.limit(limits=1, user_api="blas")
-
-
-_CONTROLLER = None
-
-
 def preferred(model, load=None) -> bool:
     """:data:`RULE`."""
     return model.n <= BATCHED_N
@@ -323,7 +302,7 @@ class BatchedAlpha(AlphaState):
         """The next chunk of steps."""
         if self.failure is not None:
             raise self.failure
-        with _one_blas_thread():
+        with one_blas_thread():  # small stacked matrices (sdsm.blas)
             self._chunk()
 
     def _chunk(self) -> None:

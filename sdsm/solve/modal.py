@@ -130,7 +130,7 @@ def modes(model: Model, at: float | None = None, count: int | None = None,
                          "their equations are not linear about the motion (the DAE path, "
                          "dae_RK45); run the case instead")
     if model.plates:  # dense and a few hundred wide: threads only contend
-        from sdsm.components.plate import one_blas_thread
+        from sdsm.blas import one_blas_thread
 
         with one_blas_thread():
             return _modes(model, at, count, transport)
