@@ -83,6 +83,78 @@ def test_hermite_is_exact_for_cubics():
     np.testing.assert_allclose(out[1], 3 * times**2, rtol=1e-14)
 
 
+class _Modes:
+    """A kernel for ``z'' + diag(omega^2) z = 0``: uncoupled modes with the exact solution
+    ``amp sin(omega t + phase)``."""
+
+    def __init__(self, omega):
+        self.k = np.asarray(omega, dtype=float) ** 2
+        self.n = self.k.size
+
+    def fill(self, t):
+        return None
+
+    def residual(self, t, y):
+        return -self.k * y[:self.n]
+
+    def solve(self, t, r):
+        return np.asarray(r, dtype=float)
+
+    def structural(self, t, wm, wg, wk, state):
+        n = self.n
+        return np.diag(wm + wk * self.k), -state[2 * n:] - self.k * state[:n]
+
+
+MODES = dict(omega=2.0 * math.pi * np.array([1.0, 2.5]), amp=np.array([1.0, 0.3]), phase=0.4,
+             end=0.3)
+
+
+@pytest.fixture(scope="module")
+def mode_runs():
+    """``{tol: (worst error / tol over the run, steps, right-hand sides, rejected)}`` of GA on
+    two exact modes (1 and 2.5 Hz, 0.3 s) at rtol = atol = tol, 1e-3 .. 1e-7: the error at every
+    step's end and, through the dense output, at every step's midpoint, in scipy's weighted RMS
+    norm against the exact solution."""
+    omega, amp, phase, end = (MODES[k] for k in ("omega", "amp", "phase", "end"))
+    z = lambda t: amp * np.sin(omega * t + phase)  # noqa: E731
+    out = {}
+    for tol in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7):
+        settings = SimpleNamespace(rtol=tol, atol=tol, spectral_radius=0.9, max_step=None)
+        y0 = np.concatenate((z(0.0), amp * omega * np.cos(phase)))
+        ga = AdaptiveAlpha(SimpleNamespace(kernel=_Modes(omega)), settings, 0.0, y0, end)
+        worst = 0.0
+        while ga.status == "running":
+            assert ga.step() is None
+            mid = 0.5 * (ga.t_old + ga.t)
+            for t, d in ((mid, ga.values(np.array([mid]))[:2, 0]), (ga.t, ga.d)):
+                w = (d - z(t)) / (tol + tol * np.abs(z(t)))
+                worst = max(worst, math.sqrt(float(np.mean(w * w))))
+        out[tol] = (worst, ga.nsteps, ga.nfev, ga.nrejected)
+    return out
+
+
+def test_error_against_the_exact_solution_in_units_of_the_tolerance(mode_runs):
+    """No error floor: over five decades of tolerance the global error (dense output
+    included) stays between 0.5 and 5 tolerances (measured 1.2 .. 1.5) and its ratio to the
+    tolerance varies by less than 2x."""
+    errors = np.array([mode_runs[tol][0] for tol in sorted(mode_runs)])
+    assert np.all((errors > 0.5) & (errors < 5.0)), errors
+    assert errors.max() / errors.min() < 2.0, errors
+
+
+def test_work_grows_as_the_inverse_square_root_of_the_tolerance(mode_runs):
+    """Steps ~ tol^(-1/2) (second order, error per unit step), right-hand sides one per
+    attempted step plus two for the start, few rejections, as scipy's tests bound ``nfev``."""
+    tols = np.array(sorted(mode_runs))
+    steps = np.array([mode_runs[t][1] for t in tols])
+    slope = np.polyfit(np.log(tols), np.log(steps), 1)[0]
+    assert -0.55 < slope < -0.45, steps
+    assert np.all(steps <= 3.0 * tols ** -0.5), steps  # measured 1.02 .. 1.14 tol^(-1/2)
+    for tol in tols:
+        _, n, nfev, rejected = mode_runs[tol]
+        assert nfev == n + rejected + 2 and rejected <= max(10, 0.05 * n), mode_runs[tol]
+
+
 @pytest.fixture(scope="module")
 def string_runs():
     """``(model, reference, {tol: result})``: GA at rtol = tol, atol = tol * amplitude
