@@ -7,9 +7,11 @@ For each case: a converged reference (the shipped method at rtol and atol 1e-3 o
 ones, at most 1e-12 and 1e-15; cached in ``outputs/bench/methods/``), then DOP853, Radau and GA
 at the case's own rtol and atol. One row per method: the integration wall time (scipy imported
 and the model built before timing), the steps, and the error, the largest ``|z - z_ref|`` over
-the largest ``|z_ref|``. A run longer than ``--limit`` seconds is stopped (``> limit``). The
-last column marks the fastest method whose error is at most the case's rtol: the method the
-case should ship with. The studies inherit their base case's solver (``cases/studies``).
+the largest ``|z_ref|``; runs under a second are repeated three times and the fastest kept.
+A run longer than ``--limit`` seconds is stopped (``> limit``). The last column marks the
+fastest method at the case's stated accuracy, an error at most the larger of its rtol and the
+error of the method it ships with: the method the case should ship with. The studies inherit
+their base case's solver (``cases/studies``).
 """
 from __future__ import annotations
 
@@ -49,6 +51,11 @@ def measure(model, method: str, z_ref: np.ndarray, limit: float):
     except Interrupted:
         return time.perf_counter() - start, None, None
     wall = time.perf_counter() - start
+    if wall < 1.0:
+        for _ in range(2):
+            again = time.perf_counter()
+            sdsm.run(model, settings)
+            wall = min(wall, time.perf_counter() - again)
     error = float(np.abs(result.z - z_ref).max() / np.abs(z_ref).max())
     return wall, result.stats["steps"], error
 
@@ -70,7 +77,9 @@ def main() -> None:
         s = model.meta.solver
         z_ref = reference(name, model)
         rows = {m: measure(model, m, z_ref, args.limit) for m in METHODS}
-        good = [m for m, (_, _, e) in rows.items() if e is not None and e <= s.rtol]
+        shipped = rows[s.method][2] if s.method in rows else None
+        bound = max(s.rtol, shipped) if shipped is not None else s.rtol
+        good = [m for m, (_, _, e) in rows.items() if e is not None and e <= bound]
         pick = min(good, key=lambda m: rows[m][0]) if good else None
         for m, (wall, steps, error) in rows.items():
             shown = f"{wall:.3f}" if error is not None else f"> {args.limit:g}"
