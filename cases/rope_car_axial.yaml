@@ -61,7 +61,7 @@ initial:
 solver:
   end_time: 2.0
   output_step: 0.02
-  method: Radau
+  method: GA
   rtol: 1.0e-6
   atol: 1.0e-9
 modes:
