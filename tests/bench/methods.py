@@ -30,16 +30,26 @@ METHODS = ("DOP853", "Radau", "GA")
 
 
 def reference(name: str, model) -> np.ndarray:
-    """``z`` of the converged run (cached by case name and stated tolerances)."""
+    """``z`` of the converged run (cached by case name and tolerances): the shipped method at
+    1e-3 of the stated tolerances, or at 1e-2 where it fails there (Radau's step size falling
+    below the spacing of the times on the stiff axial cases)."""
+    from sdsm.errors import PhysicsError
+
     s = model.meta.solver
-    rtol, atol = max(s.rtol * 1e-3, 1e-12), max(s.atol * 1e-3, 1e-15)
-    path = CACHE / f"{name}_{s.method}_{rtol:g}_{atol:g}_{s.end_time:g}.npy"
-    if path.exists():
-        return np.load(path)
-    z = sdsm.run(model, s.model_copy(update=dict(rtol=rtol, atol=atol))).z
-    CACHE.mkdir(parents=True, exist_ok=True)
-    np.save(path, z)
-    return z
+    for factor in (1e-3, 1e-2):
+        rtol, atol = max(s.rtol * factor, 1e-12), max(s.atol * factor, 1e-15)
+        path = CACHE / f"{name}_{s.method}_{rtol:g}_{atol:g}_{s.end_time:g}.npy"
+        if path.exists():
+            return np.load(path)
+        try:
+            z = sdsm.run(model, s.model_copy(update=dict(rtol=rtol, atol=atol))).z
+        except PhysicsError as exc:
+            print(f"reference of {name} at rtol {rtol:g}: {exc}", flush=True)
+            continue
+        CACHE.mkdir(parents=True, exist_ok=True)
+        np.save(path, z)
+        return z
+    raise SystemExit(f"{name}: no reference")
 
 
 def measure(model, method: str, z_ref: np.ndarray, limit: float):
