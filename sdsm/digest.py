@@ -208,19 +208,25 @@ def _listing(f, digest_of) -> list[tuple[str, str]]:
     return lines
 
 
-def seal(f, digests: dict | None = None) -> None:
+def _set(obj, name: str, value) -> None:
+    obj.attrs[name] = value
+
+
+def seal(f, digests: dict | None = None, put=_set) -> None:
     """Give every dataset of the open, writable file ``f`` its digest attribute (``digests``:
     ``{name: digest}`` already known from the arrays written; the others are read back) and
-    the root the contents and attributes digests. Called last before ``complete``."""
+    the root the contents and attributes digests. Called last before ``complete``.
+    ``put(obj, name, value)`` sets an attribute (a writer's faster equivalent of
+    ``obj.attrs[name] = value``)."""
     digests = dict(digests or {})
 
     def digest_of(name, ds):
         digest = digests.get(name) or dataset_sha256(ds)
-        ds.attrs[DATASET_ATTR] = digest
+        put(ds, DATASET_ATTR, digest)
         return digest
 
-    f.attrs[CONTENTS_ATTR] = _contents(_listing(f, digest_of))
-    f.attrs[ATTRIBUTES_ATTR] = attrs_sha256(f.attrs, UNSEALED)
+    put(f, CONTENTS_ATTR, _contents(_listing(f, digest_of)))
+    put(f, ATTRIBUTES_ATTR, attrs_sha256(f.attrs, UNSEALED))
 
 
 class _Mismatch(Exception):

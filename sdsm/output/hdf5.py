@@ -47,6 +47,7 @@ from sdsm.post.blas import one_blas_thread
 from sdsm.post.heap import retained_heap
 from sdsm.output.atomic import (Artefact, atomic_path, check_target, file_mode, hdf5_file,
                                 hdf5_with, raise_write_error, temporary)
+from sdsm.output.attributes import put, put_all
 from sdsm.output.chunks import ChunkWriter, Series
 from sdsm.solve import stop
 
@@ -275,7 +276,7 @@ def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=Non
             for key, value in (extra_attrs or {}).items():
                 if key in f.attrs or key == "complete":
                     raise ValueError(f"extra attribute {key!r} would replace a standard one")
-                f.attrs[key] = _attr_value(value)
+                put(f, key, _attr_value(value))
             digests = {}
             if result is not None:
                 digests, engineering = _write_run(f, result, doc.case, summary)
@@ -288,7 +289,7 @@ def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=Non
                 _write_frequency_map_group(f, *frequency_map)
             _add_dimension_scales(f)
             _poll(f)
-            seal(f, digests)
+            seal(f, digests, put)
             # a partial run (interrupted or failed) is kept but never looks complete
             f.attrs["complete"] = result is None or f.attrs["outcome"] == "completed"
     except OSError as exc:
@@ -332,7 +333,7 @@ def _write_group(parent, group, digests: dict) -> None:
                 ds.dims[axis].attach_scale(scales.get(scale) or g[scale])
         digests[ds.name.lstrip("/")] = array_sha256(array.values)
     for key, value in group.attrs:
-        g.attrs[key] = value
+        put(g, key, value)
     for sub in group.groups:
         _write_group(g, sub, digests)
 
@@ -347,34 +348,34 @@ def _add_dimension_scales(f) -> None:
 def _write_root(f, doc, result) -> None:
     import sdsm
 
-    a = f.attrs
-    a["sdsm_version"] = sdsm.__version__
-    a["schema_version"] = int(doc.case.schema_version)
-    a["case_name"] = doc.case.name
-    a["case_text"] = doc.text
-    a["case_sha256"] = doc.sha256
-    a["case_path"] = os.fspath(doc.path) if doc.path is not None else ""
-    a["overrides"] = json.dumps(list(doc.overrides))
-    a["inputs_sha256"] = doc.inputs.sha256
-    a["input_files"] = doc.inputs.records()
-    a["created"] = datetime.now(timezone.utc).isoformat(timespec="seconds").replace("+00:00", "Z")
+    put(f, "sdsm_version", sdsm.__version__)
+    put(f, "schema_version", int(doc.case.schema_version))
+    put(f, "case_name", doc.case.name)
+    put(f, "case_text", doc.text)
+    put(f, "case_sha256", doc.sha256)
+    put(f, "case_path", os.fspath(doc.path) if doc.path is not None else "")
+    put(f, "overrides", json.dumps(list(doc.overrides)))
+    put(f, "inputs_sha256", doc.inputs.sha256)
+    put(f, "input_files", doc.inputs.records())
+    put(f, "created",
+        datetime.now(timezone.utc).isoformat(timespec="seconds").replace("+00:00", "Z"))
     if result is None:
-        a["status"] = 0
-        a["message"] = "modes only"
+        put(f, "status", 0)
+        put(f, "message", "modes only")
         return
     stats = dict(result.stats)
     for key in ("start_time", "end_time"):
         # the span a run was to cover (a stepped run has none): complete only when its time
         # axis ends at end_time, which `sdsm check` verifies
         if key in stats:
-            a[key] = float(stats.pop(key))
-    a["status"] = int(stats.pop("status", 0))
-    a["message"] = str(stats.pop("message", "completed"))
-    a["outcome"] = str(stats.pop("outcome", "completed"))  # interrupted / failed: incomplete
-    a["time_reached"] = float(result.time[-1])
-    a["warnings"] = json.dumps([str(w) for w in getattr(result.model, "warnings", ())])
+            put(f, key, float(stats.pop(key)))
+    put(f, "status", int(stats.pop("status", 0)))
+    put(f, "message", str(stats.pop("message", "completed")))
+    put(f, "outcome", str(stats.pop("outcome", "completed")))  # interrupted / failed: incomplete
+    put(f, "time_reached", float(result.time[-1]))
+    put(f, "warnings", json.dumps([str(w) for w in getattr(result.model, "warnings", ())]))
     for key, value in stats.items():
-        a[STATS_PREFIX + key] = _attr_value(value)
+        put(f, STATS_PREFIX + key, _attr_value(value))
 
 
 BLOCK_VALUES = 500_000
@@ -524,13 +525,13 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None)
     for comp, sl in model.components:
         xi = grids[comp.id]
         g = components.create_group(comp.id, track_order=True)
-        g.attrs.update(type=comp.kind, direction=comp.direction, trials=int(comp.basis.n),
-                       grid_points=int(xi.size), linear_density=float(comp.linear_density),
-                       damping=float(comp.damping))
+        put_all(g, dict(type=comp.kind, direction=comp.direction, trials=int(comp.basis.n),
+                        grid_points=int(xi.size), linear_density=float(comp.linear_density),
+                        damping=float(comp.damping)))
         if comp.kind == "rod":
-            g.attrs["axial_stiffness"] = float(comp.axial_stiffness)
+            put(g, "axial_stiffness", float(comp.axial_stiffness))
         if reconstructed:
-            g.attrs["store"] = COORDINATES
+            put(g, "store", COORDINATES)
             g.attrs["reconstructed_fields"] = list(reconstructed[comp.id])
         scales[comp.id] = _dataset(g, "xi", xi, "1", "dimensionless grid xi = x / l(t), 0 at "
                                    "the start (space-fixed end), 1 at the end", series=False)
@@ -715,8 +716,8 @@ def _strings(group, name: str, values, description: str):
     ds = group.create_dataset(name, data=np.array([str(v) for v in np.ravel(values)],
                                                   dtype=object).reshape(np.shape(values)),
                               dtype=h5py.string_dtype())
-    ds.attrs["units"] = "1"
-    ds.attrs["description"] = description
+    put(ds, "units", "1")
+    put(ds, "description", description)
     return ds
 
 
@@ -831,8 +832,8 @@ def _dataset(group, name: str, data: np.ndarray, units: str, description: str, *
         ds = group.create_dataset(name, data=data, **options)
     else:
         ds = group.create_dataset(name, shape=shape, dtype=float, **options)
-    ds.attrs["units"] = units
-    ds.attrs["description"] = description
+    put(ds, "units", units)
+    put(ds, "description", description)
     return ds
 
 

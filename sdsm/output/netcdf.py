@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from sdsm.output.attributes import put
+
 _MODE_NAMES = {"omega", "frequency", "damping_ratio", "shapes", "shapes_imaginary"}
 
 
@@ -46,8 +48,8 @@ def _scale(group, name: str, ds, axis: int):
     else:
         scale = group.create_dataset(name, data=np.arange(n))
         units, text = "1", f"index along axis {axis} of {ds.name} (dimension scale)"
-    scale.attrs["units"] = units
-    scale.attrs["description"] = text
+    put(scale, "units", units)
+    put(scale, "description", text)
     scale.make_scale(name)
     if name == "coordinate" and "coordinate_units" in ds.attrs:
         _coordinate_units(group, ds, scale)
@@ -60,10 +62,10 @@ def _coordinate_units(group, ds, scale) -> None:
 
     values = np.array([str(v) for v in ds.attrs["coordinate_units"]], dtype=object)
     units = group.create_dataset("coordinate_units", data=values, dtype=h5py.string_dtype())
-    units.attrs["units"] = "1"
-    units.attrs["description"] = ("unit of each generalized coordinate: m (displacements, "
+    put(units, "units", "1")
+    put(units, "description", ("unit of each generalized coordinate: m (displacements, "
                                   "trial amplitudes, dw/dxi), rad (rotations), 1 (physical "
-                                  "slopes w_x)")
+                                  "slopes w_x)"))
     units.dims[0].attach_scale(scale)
     units.dims[0].label = "coordinate"
 

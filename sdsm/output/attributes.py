@@ -1,0 +1,72 @@
+"""HDF5 attributes written through HDF5's attribute API (:mod:`h5py.h5a`) with the datatypes
+and dataspaces made once per process.
+
+A small result file has well over a hundred attributes (every dataset's ``units``,
+``description`` and ``sha256``, the root's provenance and solver statistics), and h5py's
+``obj.attrs[name] = value`` spends most of each call choosing and building a datatype and a
+dataspace for the value. :func:`put` gives a string, an integer or a float the attribute
+h5py gives it (a scalar of the same datatype: variable-length UTF-8 for a string, the
+value's own numeric type for a number; ``tests/test_output_attributes.py`` compares them) at
+about a third of the cost; every other value (a bool, a list, an array) is written by h5py.
+"""
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+
+@functools.lru_cache(maxsize=None)
+def _string_types():
+    import h5py
+    from h5py import h5s, h5t
+
+    dtype = h5py.string_dtype()
+    # the file type (logical) and the memory type h5py writes a str attribute with
+    return dtype, h5t.py_create(dtype, logical=True), h5t.py_create(dtype), \
+        h5s.create(h5s.SCALAR)
+
+
+@functools.lru_cache(maxsize=None)
+def _numeric_type(dtype: np.dtype):
+    from h5py import h5t
+
+    return h5t.py_create(dtype)
+
+
+def put(obj, name: str, value) -> None:
+    """Set the attribute ``name`` of the h5py object ``obj`` (a file, group or dataset) to
+    ``value``, replacing one of that name, as ``obj.attrs[name] = value`` does."""
+    from h5py import h5a
+
+    if isinstance(value, str):
+        dtype, file_type, memory_type, scalar = _string_types()
+        data = np.array(value, dtype=dtype)
+    elif isinstance(value, (int, float, np.integer, np.floating)) \
+            and not isinstance(value, (bool, np.bool_)):
+        data = np.asarray(value)
+        _, _, _, scalar = _string_types()
+        file_type = memory_type = _numeric_type(data.dtype)
+    else:
+        obj.attrs[name] = value
+        return
+    key = name.encode("utf-8")
+    if h5a.exists(obj.id, key):
+        h5a.delete(obj.id, key)
+    attr = h5a.create(obj.id, key, file_type, scalar)
+    try:
+        attr.write(data, mtype=memory_type)
+    except BaseException:
+        attr.close()
+        h5a.delete(obj.id, key)
+        raise
+    attr.close()
+
+
+def put_all(obj, items) -> None:
+    """:func:`put` every ``(name, value)`` of ``items`` (a mapping or pairs), in order."""
+    for name, value in (items.items() if hasattr(items, "items") else items):
+        put(obj, name, value)
+
+
+__all__ = ["put", "put_all"]
