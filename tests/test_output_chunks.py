@@ -62,6 +62,47 @@ def test_chunks_read_back_exactly_through_hdf5_filters(tmp_path):
         assert f["noise"].id.get_storage_size() == 13 * rows * cols * 8
 
 
+def test_the_chunk_compressed_to_choose_the_storage_is_stored_as_compressed(tmp_path,
+                                                                            monkeypatch):
+    """A series created from its first block (sdsm.output.hdf5) keeps the bytes the storage
+    trial compressed: a chunk equal to that sample is stored with them, any other chunk is
+    compressed on its own, and all read back bit for bit."""
+    import types
+    import zlib
+
+    from sdsm.output import chunks
+    from sdsm.output.hdf5 import CONTIGUOUS_BYTES, series_dataset
+
+    compressed = []
+    monkeypatch.setattr(chunks, "zlib", types.SimpleNamespace(
+        compress=lambda data, level: compressed.append(len(data)) or zlib.compress(data, level)))
+
+    cols = 40
+    nt = CONTIGUOUS_BYTES // (8 * cols) + 10  # chunked, one chunk of all rows
+    whole = np.tile(np.linspace(0.0, 1.0, cols), (nt, 1))
+    other = whole + 1.0
+    path = tmp_path / "s.h5"
+    with h5py.File(path, "w") as f:
+        ds, first = series_dataset(f, "a", whole, "m", "a", rows=nt, chunk_rows=nt)
+        ds_b, first_b = series_dataset(f, "b", whole, "m", "b", rows=nt, chunk_rows=nt)
+        assert ds.compression == "gzip" and ds.chunks == (nt, cols)
+        assert first is not None and first[0].tobytes() == whole.tobytes()
+        with ChunkWriter() as writer:
+            sink = Series(ds, writer, 1, first)
+            sink.add(whole)
+            sink.flush()
+            Series(ds_b, writer, 1, first_b).add(other)  # not the sample: compressed anew
+        assert ds.id.read_direct_chunk((0, 0))[1] == first[1]
+        assert compressed == [whole.nbytes]  # only the chunk of "b"
+    with h5py.File(path, "r") as f:
+        assert f["a"][()].tobytes() == whole.tobytes()
+        assert f["b"][()].tobytes() == other.tobytes()
+    # a first block shorter than the chunk keeps no trial (the chunk is not all of it)
+    with h5py.File(tmp_path / "t.h5", "w") as f:
+        assert series_dataset(f, "c", whole[:nt // 2], "m", "c", rows=nt, chunk_rows=nt)[1] \
+            is None
+
+
 class _Failing:
     """A dataset whose chunk writes fail (a full disk seen by HDF5, say)."""
 

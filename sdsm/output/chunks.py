@@ -37,9 +37,12 @@ class Series:
     """One time series ``ds`` filled in order, ``values`` rows at a time (:meth:`add`),
     whole chunks handed to ``writer`` (a contiguous dataset is one chunk); ``level`` is the
     deflate level of a dataset with shuffle and deflate (None: stored without filters).
-    ``digest`` is that of the rows added, complete after :meth:`ChunkWriter.close`."""
+    ``digest`` is that of the rows added, complete after :meth:`ChunkWriter.close`.
+    ``compressed``: a chunk and its bytes compressed already (the trial that chose the
+    dataset's storage), stored for a chunk of the same bytes as for a repeated one."""
 
-    def __init__(self, ds, writer: "ChunkWriter", level: int | None = None):
+    def __init__(self, ds, writer: "ChunkWriter", level: int | None = None,
+                 compressed: tuple[np.ndarray, bytes] | None = None):
         self.ds, self.writer, self.level = ds, writer, level
         # the dataset's properties read once: each read takes h5py's lock, which the thread
         # holds while it writes
@@ -52,7 +55,8 @@ class Series:
         self.start = 0  # first row of the chunk being filled
         self.held = 0
         self.buffer: np.ndarray | None = None
-        self.last: tuple[np.ndarray, bytes] | None = None  # the last chunk, compressed
+        # the last chunk, compressed
+        self.last: tuple[np.ndarray, bytes] | None = compressed if level is not None else None
 
     def add(self, values) -> None:
         """Append the rows ``values`` (the dataset's shape after the first axis)."""

@@ -436,11 +436,13 @@ def _write_run(f, result, case, summary=None) -> tuple[dict, object]:
                 stored = sum(int(np.prod(np.shape(v)[1:], dtype=np.int64)) for v in
                              arrays.values())
                 rows = block * max(1, BLOCK_VALUES // (max(1, stored) * block))
+                seeds: dict = {}
                 created = _create_run_datasets(f, model, grids, arrays, nt, rows,
                                                reconstructed if output.store == COORDINATES
-                                               else None)
+                                               else None, seeds)
                 sinks = {path: Series(ds, writer, COMPRESSION_LEVEL if ds.compression
-                                      else None) for path, ds in created.items()}
+                                      else None, seeds.get(path))
+                         for path, ds in created.items()}
             for path, values in arrays.items():
                 sinks[path].add(values)
             _poll(f)
@@ -516,10 +518,13 @@ def grid_field_names(arrays, component: str) -> list[str]:
             if p.startswith(base) and np.ndim(v) == 2 and p[len(base):] not in ("q", "qdot")]
 
 
-def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None) -> dict:
+def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None,
+                         seeds=None) -> dict:
     """Groups, attributes and the (nt, ...) datasets of the run, from the first block;
     ``reconstructed`` names per component the grid fields left to the reader (stored as the
-    group attributes ``store`` and ``reconstructed_fields``)."""
+    group attributes ``store`` and ``reconstructed_fields``). ``seeds`` (a dict) gets the
+    first chunk of a compressed series with the bytes compressed to choose its storage."""
+    seeds = {} if seeds is None else seeds
     components = f.create_group("components", track_order=True)
     scales = {}
     for comp, sl in model.components:
@@ -552,7 +557,10 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None)
                     f"lateral force the guide rope at point '{name[len(GUIDE_FORCE):]}' exerts "
                     "on the conveyance (through the rigid join or the shoe)")
             description = f"{parts[1]} {parts[2]}: {description}"
-        ds = _dataset(group, name, values, units, description, rows=nt, chunk_rows=block)
+        ds, first = series_dataset(group, name, values, units, description, rows=nt,
+                                    chunk_rows=block)
+        if first is not None:
+            seeds[path] = first
         if parts[0] == "components":
             xi = grids[parts[1]]
             if name in ("q", "qdot"):
@@ -825,16 +833,26 @@ def _dataset(group, name: str, data: np.ndarray, units: str, description: str, *
     """A dataset with ``units`` and ``description``; with ``rows`` it is created with that many
     rows for the writer to fill chunk by chunk (``data``: the first rows, which choose its
     storage). A time series is stored as :func:`storage` says."""
+    return series_dataset(group, name, data, units, description, series=series, rows=rows,
+                           chunk_rows=chunk_rows)[0]
+
+
+def series_dataset(group, name: str, data: np.ndarray, units: str, description: str, *,
+                    series: bool = True, rows: int | None = None,
+                    chunk_rows: int | None = None) -> tuple:
+    """:func:`_dataset` and the first chunk as :func:`deflated` compressed it to choose the
+    storage, ``(values, bytes)``, when that trial covered the whole first chunk (None
+    otherwise): the writer stores those bytes rather than compress the chunk again."""
     data = np.asarray(data)
     shape = data.shape if rows is None else (rows,) + data.shape[1:]
-    options = storage(data, shape, chunk_rows) if series else {}
+    options, first = _storage(data, shape, chunk_rows) if series else ({}, None)
     if rows is None:
         ds = group.create_dataset(name, data=data, **options)
     else:
         ds = group.create_dataset(name, shape=shape, dtype=float, **options)
     put(ds, "units", units)
     put(ds, "description", description)
-    return ds
+    return ds, first
 
 
 def storage(sample: np.ndarray, shape: tuple, chunk_rows: int | None = None) -> dict:
@@ -853,18 +871,31 @@ def storage(sample: np.ndarray, shape: tuple, chunk_rows: int | None = None) -> 
 
     gzip and shuffle are filters every HDF5 and netCDF-4 reader decodes, so the file reads
     the same everywhere whichever is chosen."""
+    return _storage(sample, shape, chunk_rows)[0]
+
+
+def _storage(sample: np.ndarray, shape: tuple, chunk_rows: int | None = None) -> tuple:
+    """:func:`storage` and, for a compressed series whose first chunk is all of ``sample``
+    (float64, at most :data:`TRIAL_VALUES` values), that chunk and its compressed bytes."""
     if not len(shape) or any(n == 0 for n in shape):
-        return {}
+        return {}, None
     if int(np.prod(shape, dtype=np.int64)) * 8 <= CONTIGUOUS_BYTES:
-        return {}
+        return {}, None
     if chunk_rows is None:
         chunk_rows = BLOCK_VALUES // max(1, int(np.prod(shape[1:], dtype=np.int64)))
     rows = max(1, min(shape[0], chunk_rows))
-    options: dict[str, Any] = dict(chunks=(rows,) + tuple(shape[1:]))
-    if deflate_pays(sample):
+    chunks = (rows,) + tuple(shape[1:])
+    options: dict[str, Any] = dict(chunks=chunks)
+    compressed = deflated(sample)
+    first = None
+    if compressed is not None:
         options.update(compression=COMPRESSION, compression_opts=COMPRESSION_LEVEL,
                        shuffle=True)
-    return options
+        sample = np.asarray(sample)
+        if sample.shape == chunks and sample.dtype == np.float64 \
+                and sample.size <= TRIAL_VALUES:
+            first = (np.ascontiguousarray(sample), compressed)
+    return options, first
 
 
 def deflate_pays(sample: np.ndarray) -> bool:
@@ -872,13 +903,20 @@ def deflate_pays(sample: np.ndarray) -> bool:
     :data:`TRIAL_VALUES` values of ``sample`` to at most :data:`DEFLATE_RATIO` of their size
     (the same bytes the filters would produce: shuffle puts byte ``k`` of every element into
     the ``k``-th of ``itemsize`` planes, then zlib deflates them)."""
+    return deflated(sample) is not None
+
+
+def deflated(sample: np.ndarray) -> bytes | None:
+    """The first :data:`TRIAL_VALUES` values of ``sample`` shuffled and deflated as
+    :func:`deflate_pays` tries them, when that pays (None otherwise)."""
     import zlib
 
     flat = np.ascontiguousarray(np.asarray(sample).reshape(-1)[:TRIAL_VALUES])
     if flat.dtype.kind not in "fiu" or not flat.size:
-        return False
+        return None
     planes = flat.view(np.uint8).reshape(-1, flat.itemsize).T.tobytes()
-    return len(zlib.compress(planes, COMPRESSION_LEVEL)) <= DEFLATE_RATIO * len(planes)
+    data = zlib.compress(planes, COMPRESSION_LEVEL)
+    return data if len(data) <= DEFLATE_RATIO * len(planes) else None
 
 
 def _attr_value(value):
