@@ -19,12 +19,12 @@ import numpy as np
 @functools.lru_cache(maxsize=None)
 def _string_types():
     import h5py
-    from h5py import h5s, h5t
+    from h5py import h5a, h5s, h5t
 
     dtype = h5py.string_dtype()
     # the file type (logical) and the memory type h5py writes a str attribute with
     return dtype, h5t.py_create(dtype, logical=True), h5t.py_create(dtype), \
-        h5s.create(h5s.SCALAR)
+        h5s.create(h5s.SCALAR), h5a
 
 
 @functools.lru_cache(maxsize=None)
@@ -37,15 +37,12 @@ def _numeric_type(dtype: np.dtype):
 def put(obj, name: str, value) -> None:
     """Set the attribute ``name`` of the h5py object ``obj`` (a file, group or dataset) to
     ``value``, replacing one of that name, as ``obj.attrs[name] = value`` does."""
-    from h5py import h5a
-
+    dtype, file_type, memory_type, scalar, h5a = _string_types()
     if isinstance(value, str):
-        dtype, file_type, memory_type, scalar = _string_types()
         data = np.array(value, dtype=dtype)
     elif isinstance(value, (int, float, np.integer, np.floating)) \
             and not isinstance(value, (bool, np.bool_)):
         data = np.asarray(value)
-        _, _, _, scalar = _string_types()
         file_type = memory_type = _numeric_type(data.dtype)
     else:
         obj.attrs[name] = value

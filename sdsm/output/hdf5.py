@@ -543,10 +543,14 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None,
         scales[comp.id].make_scale("xi")
     f.create_group("bodies", track_order=True)
     created = {}
+    groups: dict = {}  # looked up (or made) once, not once a dataset
     for path, values in arrays.items():
         parts = path.split("/")
         name = parts[-1]
-        group = f.require_group("/".join(parts[:-1]))
+        where = "/".join(parts[:-1])
+        group = groups.get(where)
+        if group is None:
+            group = groups[where] = f.require_group(where)
         if parts[0] == "components":
             units, description = _component_info(name)
         else:
@@ -838,8 +842,8 @@ def _dataset(group, name: str, data: np.ndarray, units: str, description: str, *
 
 
 def series_dataset(group, name: str, data: np.ndarray, units: str, description: str, *,
-                    series: bool = True, rows: int | None = None,
-                    chunk_rows: int | None = None) -> tuple:
+                   series: bool = True, rows: int | None = None,
+                   chunk_rows: int | None = None) -> tuple:
     """:func:`_dataset` and the first chunk as :func:`deflated` compressed it to choose the
     storage, ``(values, bytes)``, when that trial covered the whole first chunk (None
     otherwise): the writer stores those bytes rather than compress the chunk again."""
