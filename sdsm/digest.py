@@ -212,12 +212,13 @@ def _set(obj, name: str, value) -> None:
     obj.attrs[name] = value
 
 
-def seal(f, digests: dict | None = None, put=_set) -> None:
+def seal(f, digests: dict | None = None, put=_set, attrs=None) -> None:
     """Give every dataset of the open, writable file ``f`` its digest attribute (``digests``:
     ``{name: digest}`` already known from the arrays written; the others are read back) and
     the root the contents and attributes digests. Called last before ``complete``.
     ``put(obj, name, value)`` sets an attribute (a writer's faster equivalent of
-    ``obj.attrs[name] = value``)."""
+    ``obj.attrs[name] = value``), ``attrs`` is what reads the root attributes back (default
+    ``f.attrs``)."""
     digests = dict(digests or {})
 
     def digest_of(name, ds):
@@ -226,7 +227,7 @@ def seal(f, digests: dict | None = None, put=_set) -> None:
         return digest
 
     put(f, CONTENTS_ATTR, _contents(_listing(f, digest_of)))
-    put(f, ATTRIBUTES_ATTR, attrs_sha256(f.attrs, UNSEALED))
+    put(f, ATTRIBUTES_ATTR, attrs_sha256(f.attrs if attrs is None else attrs, UNSEALED))
 
 
 class _Mismatch(Exception):

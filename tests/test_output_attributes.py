@@ -1,10 +1,10 @@
 """sdsm.output.attributes: the attributes put() writes are those h5py writes (type, shape,
-value), for every kind of value the writer gives."""
+value), for every kind of value the writer gives, and get() reads what h5py reads."""
 import h5py
 import numpy as np
 import pytest
 
-from sdsm.output.attributes import put, put_all
+from sdsm.output.attributes import Reader, get, put, put_all
 
 VALUES = {
     "text": "m/s^2",
@@ -68,3 +68,18 @@ def test_a_value_h5py_refuses_is_refused(tmp_path):
         with pytest.raises(TypeError):
             put(f, "bad", object())
         assert "bad" not in f.attrs
+
+
+def test_get_reads_what_h5py_reads(tmp_path):
+    from sdsm.digest import attrs_sha256
+
+    with h5py.File(tmp_path / "a.h5", "w") as f:
+        for name, value in VALUES.items():
+            f.attrs[name] = value
+        f.attrs["ascii"] = np.array(b"abc", dtype=h5py.string_dtype("ascii"))
+        f.attrs["fixed"] = np.bytes_(b"fixed")
+        for name in f.attrs:
+            ours, theirs = get(f, name), f.attrs[name]
+            assert type(ours) is type(theirs), name
+            assert repr(np.asarray(ours).tolist()) == repr(np.asarray(theirs).tolist()), name
+        assert attrs_sha256(Reader(f), ("int",)) == attrs_sha256(f.attrs, ("int",))

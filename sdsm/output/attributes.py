@@ -66,4 +66,39 @@ def put_all(obj, items) -> None:
         put(obj, name, value)
 
 
-__all__ = ["put", "put_all"]
+def get(obj, name: str):
+    """The attribute ``name`` of ``obj`` as ``obj.attrs[name]`` reads it (a scalar string or
+    number read through :mod:`h5py.h5a` directly, anything else by h5py)."""
+    dtype, _, memory_type, _, h5a = _string_types()
+    from h5py import h5t
+
+    attr = h5a.open(obj.id, name.encode("utf-8"))
+    if attr.shape == ():
+        kind = attr.get_type()
+        cls = kind.get_class()
+        if cls == h5t.STRING and kind.is_variable_str() and kind.get_cset() == h5t.CSET_UTF8:
+            out = np.zeros((), dtype=dtype)
+            attr.read(out, mtype=memory_type)
+            return out[()].decode("utf-8", "surrogateescape")
+        if cls in (h5t.INTEGER, h5t.FLOAT):
+            out = np.zeros((), dtype=attr.dtype)
+            attr.read(out, mtype=_numeric_type(out.dtype))
+            return out[()]
+    return obj.attrs[name]
+
+
+class Reader:
+    """The attributes of ``obj`` as a read-only mapping of what :func:`get` reads (for
+    :func:`sdsm.digest.attrs_sha256`, which reads every root attribute back)."""
+
+    def __init__(self, obj):
+        self.obj = obj
+
+    def keys(self):
+        return self.obj.attrs.keys()
+
+    def __getitem__(self, name: str):
+        return get(self.obj, name)
+
+
+__all__ = ["Reader", "get", "put", "put_all"]

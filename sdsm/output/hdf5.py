@@ -47,7 +47,7 @@ from sdsm.post.blas import one_blas_thread
 from sdsm.post.heap import retained_heap
 from sdsm.output.atomic import (Artefact, atomic_path, check_target, file_mode, hdf5_file,
                                 hdf5_with, raise_write_error, temporary)
-from sdsm.output.attributes import put, put_all
+from sdsm.output.attributes import Reader, put, put_all
 from sdsm.output.chunks import ChunkWriter, Series
 from sdsm.solve import stop
 
@@ -289,7 +289,7 @@ def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=Non
                 _write_frequency_map_group(f, *frequency_map)
             _add_dimension_scales(f)
             _poll(f)
-            seal(f, digests, put)
+            seal(f, digests, put, Reader(f))
             # a partial run (interrupted or failed) is kept but never looks complete
             f.attrs["complete"] = result is None or f.attrs["outcome"] == "completed"
     except OSError as exc:
