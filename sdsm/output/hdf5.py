@@ -55,6 +55,7 @@ from sdsm.blas import one_blas_thread
 from sdsm.post.heap import retained_heap
 from sdsm.output.atomic import (Artefact, atomic_path, check_target, file_mode, hdf5_file,
                                 hdf5_with, raise_write_error, temporary)
+from sdsm.output.attributes import Reader, put, put_all
 from sdsm.output.chunks import ChunkWriter, Series
 from sdsm.solve import stop
 
@@ -293,7 +294,7 @@ def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=Non
             for key, value in (extra_attrs or {}).items():
                 if key in f.attrs or key == "complete":
                     raise ValueError(f"extra attribute {key!r} would replace a standard one")
-                f.attrs[key] = _attr_value(value)
+                put(f, key, _attr_value(value))
             digests = {}
             if result is not None:
                 digests, engineering = _write_run(f, result, doc.case, summary)
@@ -306,7 +307,7 @@ def _write_file(doc, path, *, result, modes, extra_attrs=None, frequency_map=Non
                 _write_frequency_map_group(f, *frequency_map)
             _add_dimension_scales(f)
             _poll(f)
-            seal(f, digests)
+            seal(f, digests, put, Reader(f))
             # a partial run (interrupted or failed) is kept but never looks complete
             f.attrs["complete"] = result is None or f.attrs["outcome"] == "completed"
     except OSError as exc:
@@ -350,7 +351,7 @@ def _write_group(parent, group, digests: dict) -> None:
                 ds.dims[axis].attach_scale(scales.get(scale) or g[scale])
         digests[ds.name.lstrip("/")] = array_sha256(array.values)
     for key, value in group.attrs:
-        g.attrs[key] = value
+        put(g, key, value)
     for sub in group.groups:
         _write_group(g, sub, digests)
 
@@ -365,34 +366,34 @@ def _add_dimension_scales(f) -> None:
 def _write_root(f, doc, result) -> None:
     import sdsm
 
-    a = f.attrs
-    a["sdsm_version"] = sdsm.__version__
-    a["schema_version"] = int(doc.case.schema_version)
-    a["case_name"] = doc.case.name
-    a["case_text"] = doc.text
-    a["case_sha256"] = doc.sha256
-    a["case_path"] = os.fspath(doc.path) if doc.path is not None else ""
-    a["overrides"] = json.dumps(list(doc.overrides))
-    a["inputs_sha256"] = doc.inputs.sha256
-    a["input_files"] = doc.inputs.records()
-    a["created"] = datetime.now(timezone.utc).isoformat(timespec="seconds").replace("+00:00", "Z")
+    put(f, "sdsm_version", sdsm.__version__)
+    put(f, "schema_version", int(doc.case.schema_version))
+    put(f, "case_name", doc.case.name)
+    put(f, "case_text", doc.text)
+    put(f, "case_sha256", doc.sha256)
+    put(f, "case_path", os.fspath(doc.path) if doc.path is not None else "")
+    put(f, "overrides", json.dumps(list(doc.overrides)))
+    put(f, "inputs_sha256", doc.inputs.sha256)
+    put(f, "input_files", doc.inputs.records())
+    put(f, "created",
+        datetime.now(timezone.utc).isoformat(timespec="seconds").replace("+00:00", "Z"))
     if result is None:
-        a["status"] = 0
-        a["message"] = "modes only"
+        put(f, "status", 0)
+        put(f, "message", "modes only")
         return
     stats = dict(result.stats)
     for key in ("start_time", "end_time"):
         # the span a run was to cover (a stepped run has none): complete only when its time
         # axis ends at end_time, which `sdsm check` verifies
         if key in stats:
-            a[key] = float(stats.pop(key))
-    a["status"] = int(stats.pop("status", 0))
-    a["message"] = str(stats.pop("message", "completed"))
-    a["outcome"] = str(stats.pop("outcome", "completed"))  # interrupted / failed: incomplete
-    a["time_reached"] = float(result.time[-1])
-    a["warnings"] = json.dumps([str(w) for w in getattr(result.model, "warnings", ())])
+            put(f, key, float(stats.pop(key)))
+    put(f, "status", int(stats.pop("status", 0)))
+    put(f, "message", str(stats.pop("message", "completed")))
+    put(f, "outcome", str(stats.pop("outcome", "completed")))  # interrupted / failed: incomplete
+    put(f, "time_reached", float(result.time[-1]))
+    put(f, "warnings", json.dumps([str(w) for w in getattr(result.model, "warnings", ())]))
     for key, value in stats.items():
-        a[STATS_PREFIX + key] = _attr_value(value)
+        put(f, STATS_PREFIX + key, _attr_value(value))
 
 
 BLOCK_VALUES = 500_000
@@ -458,11 +459,13 @@ def _write_run(f, result, case, summary=None) -> tuple[dict, object]:
                 stored = sum(int(np.prod(np.shape(v)[1:], dtype=np.int64)) for v in
                              arrays.values())
                 rows = block * max(1, BLOCK_VALUES // (max(1, stored) * block))
+                seeds: dict = {}
                 created = _create_run_datasets(f, model, grids, arrays, nt, rows,
                                                reconstructed if output.store == COORDINATES
-                                               else None, plate_grids)
+                                               else None, plate_grids, seeds)
                 sinks = {path: Series(ds, writer, COMPRESSION_LEVEL if ds.compression
-                                      else None) for path, ds in created.items()}
+                                      else None, seeds.get(path))
+                         for path, ds in created.items()}
             for path, values in arrays.items():
                 sinks[path].add(values)
             _poll(f)
@@ -635,23 +638,25 @@ def grid_field_names(arrays, component: str) -> list[str]:
 
 
 def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None,
-                         plate_grids=None) -> dict:
+                         plate_grids=None, seeds=None) -> dict:
     """Groups, attributes and the (nt, ...) datasets of the run, from the first block;
     ``reconstructed`` names per component the grid fields left to the reader (stored as the
-    group attributes ``store`` and ``reconstructed_fields``)."""
+    group attributes ``store`` and ``reconstructed_fields``). ``seeds`` (a dict) gets the
+    first chunk of a compressed series with the bytes compressed to choose its storage."""
+    seeds = {} if seeds is None else seeds
     plate_scales = _create_plate_groups(f, model, plate_grids or {})
     components = f.create_group("components", track_order=True)
     scales = {}
     for comp, sl in model.components:
         xi = grids[comp.id]
         g = components.create_group(comp.id, track_order=True)
-        g.attrs.update(type=comp.kind, direction=comp.direction, trials=int(comp.basis.n),
-                       grid_points=int(xi.size), linear_density=float(comp.linear_density),
-                       damping=float(comp.damping))
+        put_all(g, dict(type=comp.kind, direction=comp.direction, trials=int(comp.basis.n),
+                        grid_points=int(xi.size), linear_density=float(comp.linear_density),
+                        damping=float(comp.damping)))
         if comp.kind == "rod":
-            g.attrs["axial_stiffness"] = float(comp.axial_stiffness)
+            put(g, "axial_stiffness", float(comp.axial_stiffness))
         if reconstructed:
-            g.attrs["store"] = COORDINATES
+            put(g, "store", COORDINATES)
             g.attrs["reconstructed_fields"] = list(reconstructed[comp.id])
         scales[comp.id] = _dataset(g, "xi", xi, "1", "dimensionless grid xi = x / l(t), 0 at "
                                    "the start (space-fixed end), 1 at the end", series=False)
@@ -670,10 +675,14 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None,
         _dataset(g, "s", beam.length * xi, "m", "arc length s of the undeformed beam from the "
                  "root at the grid points", series=False)
     created = {}
+    groups: dict = {}  # looked up (or made) once, not once a dataset
     for path, values in arrays.items():
         parts = path.split("/")
         name = parts[-1]
-        group = f.require_group("/".join(parts[:-1]))
+        where = "/".join(parts[:-1])
+        group = groups.get(where)
+        if group is None:
+            group = groups[where] = f.require_group(where)
         if parts[0] == ROTATING:
             units, description = ROTATING_INFO[name]
         elif parts[0] == "plates":
@@ -690,7 +699,10 @@ def _create_run_datasets(f, model, grids, arrays, nt, block, reconstructed=None,
                     f"lateral force the guide rope at point '{name[len(GUIDE_FORCE):]}' exerts "
                     "on the conveyance (through the rigid join or the shoe)")
             description = f"{parts[1]} {parts[2]}: {description}"
-        ds = _dataset(group, name, values, units, description, rows=nt, chunk_rows=block)
+        ds, first = series_dataset(group, name, values, units, description, rows=nt,
+                                    chunk_rows=block)
+        if first is not None:
+            seeds[path] = first
         if parts[0] == "plates" and parts[2] == "edges":
             ds.dims[1].attach_scale(plate_scales[(parts[1], parts[3])])
             ds.dims[1].label = "y" if parts[3] in ("x0", "xa") else "x"
@@ -928,8 +940,8 @@ def _strings(group, name: str, values, description: str):
     ds = group.create_dataset(name, data=np.array([str(v) for v in np.ravel(values)],
                                                   dtype=object).reshape(np.shape(values)),
                               dtype=h5py.string_dtype())
-    ds.attrs["units"] = "1"
-    ds.attrs["description"] = description
+    put(ds, "units", "1")
+    put(ds, "description", description)
     return ds
 
 
@@ -1037,16 +1049,26 @@ def _dataset(group, name: str, data: np.ndarray, units: str, description: str, *
     """A dataset with ``units`` and ``description``; with ``rows`` it is created with that many
     rows for the writer to fill chunk by chunk (``data``: the first rows, which choose its
     storage). A time series is stored as :func:`storage` says."""
+    return series_dataset(group, name, data, units, description, series=series, rows=rows,
+                           chunk_rows=chunk_rows)[0]
+
+
+def series_dataset(group, name: str, data: np.ndarray, units: str, description: str, *,
+                   series: bool = True, rows: int | None = None,
+                   chunk_rows: int | None = None) -> tuple:
+    """:func:`_dataset` and the first chunk as :func:`deflated` compressed it to choose the
+    storage, ``(values, bytes)``, when that trial covered the whole first chunk (None
+    otherwise): the writer stores those bytes rather than compress the chunk again."""
     data = np.asarray(data)
     shape = data.shape if rows is None else (rows,) + data.shape[1:]
-    options = storage(data, shape, chunk_rows) if series else {}
+    options, first = _storage(data, shape, chunk_rows) if series else ({}, None)
     if rows is None:
         ds = group.create_dataset(name, data=data, **options)
     else:
         ds = group.create_dataset(name, shape=shape, dtype=float, **options)
-    ds.attrs["units"] = units
-    ds.attrs["description"] = description
-    return ds
+    put(ds, "units", units)
+    put(ds, "description", description)
+    return ds, first
 
 
 def storage(sample: np.ndarray, shape: tuple, chunk_rows: int | None = None) -> dict:
@@ -1065,18 +1087,31 @@ def storage(sample: np.ndarray, shape: tuple, chunk_rows: int | None = None) -> 
 
     gzip and shuffle are filters every HDF5 and netCDF-4 reader decodes, so the file reads
     the same everywhere whichever is chosen."""
+    return _storage(sample, shape, chunk_rows)[0]
+
+
+def _storage(sample: np.ndarray, shape: tuple, chunk_rows: int | None = None) -> tuple:
+    """:func:`storage` and, for a compressed series whose first chunk is all of ``sample``
+    (float64, at most :data:`TRIAL_VALUES` values), that chunk and its compressed bytes."""
     if not len(shape) or any(n == 0 for n in shape):
-        return {}
+        return {}, None
     if int(np.prod(shape, dtype=np.int64)) * 8 <= CONTIGUOUS_BYTES:
-        return {}
+        return {}, None
     if chunk_rows is None:
         chunk_rows = BLOCK_VALUES // max(1, int(np.prod(shape[1:], dtype=np.int64)))
     rows = max(1, min(shape[0], chunk_rows))
-    options: dict[str, Any] = dict(chunks=(rows,) + tuple(shape[1:]))
-    if deflate_pays(sample):
+    chunks = (rows,) + tuple(shape[1:])
+    options: dict[str, Any] = dict(chunks=chunks)
+    compressed = deflated(sample)
+    first = None
+    if compressed is not None:
         options.update(compression=COMPRESSION, compression_opts=COMPRESSION_LEVEL,
                        shuffle=True)
-    return options
+        sample = np.asarray(sample)
+        if sample.shape == chunks and sample.dtype == np.float64 \
+                and sample.size <= TRIAL_VALUES:
+            first = (np.ascontiguousarray(sample), compressed)
+    return options, first
 
 
 def deflate_pays(sample: np.ndarray) -> bool:
@@ -1084,13 +1119,20 @@ def deflate_pays(sample: np.ndarray) -> bool:
     :data:`TRIAL_VALUES` values of ``sample`` to at most :data:`DEFLATE_RATIO` of their size
     (the same bytes the filters would produce: shuffle puts byte ``k`` of every element into
     the ``k``-th of ``itemsize`` planes, then zlib deflates them)."""
+    return deflated(sample) is not None
+
+
+def deflated(sample: np.ndarray) -> bytes | None:
+    """The first :data:`TRIAL_VALUES` values of ``sample`` shuffled and deflated as
+    :func:`deflate_pays` tries them, when that pays (None otherwise)."""
     import zlib
 
     flat = np.ascontiguousarray(np.asarray(sample).reshape(-1)[:TRIAL_VALUES])
     if flat.dtype.kind not in "fiu" or not flat.size:
-        return False
+        return None
     planes = flat.view(np.uint8).reshape(-1, flat.itemsize).T.tobytes()
-    return len(zlib.compress(planes, COMPRESSION_LEVEL)) <= DEFLATE_RATIO * len(planes)
+    data = zlib.compress(planes, COMPRESSION_LEVEL)
+    return data if len(data) <= DEFLATE_RATIO * len(planes) else None
 
 
 def _attr_value(value):
