@@ -27,7 +27,10 @@ from sdsm.laws.rail import HarmonicRail, RailLaw
 
 from helpers import MOVING, hanging_rope, moving_string
 
-CASES = sorted((Path(__file__).resolve().parents[1] / "cases").glob("*.yaml"))
+# every shipped case with linear matching conditions (planar mechanisms run on the DAE path,
+# sdsm.solve.dae, which has no fused kernel)
+CASES = [p for p in sorted((Path(__file__).resolve().parents[1] / "cases").glob("*.yaml"))
+         if "type: planar_body" not in p.read_text(encoding="utf-8")]
 
 LAWS = [
     JerkLimitedProfile(-240.0, 5.0, 1.0, 1.5, start_time=4.0, initial=240.0),
@@ -199,9 +202,12 @@ def test_kernel_accelerations_solve_its_own_system(path):
         y = rng.standard_normal(2 * n)
         M, G, K, f = model.matrices(t)
         r = f - G @ y[n:] - K @ y[:n]
-        scale = (np.abs(f).max() + np.abs(G).max() * np.abs(y[n:]).sum()
-                 + np.abs(K).max() * np.abs(y[:n]).sum())
         out = kernel.rhs(t, y)
+        # the backward error of a solve is relative to |M| |a| as well as to |r|: the
+        # rotating Timoshenko beam's M spans 1e-3 to 1e3 (rotary inertia and strains)
+        scale = (np.abs(f).max() + np.abs(G).max() * np.abs(y[n:]).sum()
+                 + np.abs(K).max() * np.abs(y[:n]).sum()
+                 + np.abs(M).max() * np.abs(out[n:]).sum())
         assert np.array_equal(out[:n], y[n:])
         assert np.abs(M @ out[n:] - r).max() <= 1e-12 * scale
 

@@ -217,7 +217,8 @@ def test_readme_documents_the_rotation_datasets(energy_run, tmp_path):
     listed = {}
     for line in block.splitlines():
         cols = re.split(r"\s{2,}|\s(?=\[)", line.strip())
-        if cols[0].startswith("/bodies/<id>/rotation/") and "[sheaves" not in line:
+        if (cols[0].startswith("/bodies/<id>/rotation/") and "[sheaves" not in line
+                and "[planar bodies" not in line):
             listed[cols[0].replace("<id>", "car")] = cols[2]
     assert len(listed) == 4   # displacement, velocity, acceleration and the time link
     doc, _, result = energy_run
