@@ -117,6 +117,7 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
             raise _interrupted(exc, doc, target, ckpt_path, extra_attrs, force) from None
         except PhysicsError as exc:
             raise _kept(exc, doc, target, extra_attrs, force) from None
+        written = None
         try:
             with _stop.deferred():  # signals stop the write between blocks (sdsm.solve.stop)
                 frozen = modes(model, at=modes_at) if modes_at is not None else None
@@ -124,6 +125,12 @@ def run_case(doc, path: str | os.PathLike | None = None, *, resume: bool | str =
                 written = write_result(result, doc, target, modes=frozen,
                                        extra_attrs=extra_attrs, force=force, summary=summary)
         except _stop.Terminated as exc:
+            if written is not None:
+                # the signal came after the write's last poll and is raised at the end of the
+                # block: the whole result is in place, so the run ends as terminated (exit
+                # 143), not as interrupted with nothing written
+                _checkpoint.remove(ckpt_path)
+                raise
             if result.stats.get("method") == "dae_RK45":  # planar bodies: no checkpoint
                 raise Interrupted(f"terminated ({signal.Signals(exc.signum).name}) while "
                                   f"writing the result of the finished run: nothing written to "

@@ -101,11 +101,11 @@ def test_run_prints_one_summary_line(tmp_path):
     res = invoke("run", case, "-o", out, *SHORT, "--quiet")
     assert res.exit_code == 0, res.output
     lines = res.stdout.splitlines()
-    # the run line, one indented line per engineering result (here: the rope's tensions),
-    # then the run summary (sdsm.post.summary; values in tests/test_run_summary.py)
+    # the run line, one indented line per engineering result of the file (here none: the
+    # rope's tensions are lines of the run summary), then the run summary (sdsm.post.summary;
+    # values in tests/test_run_summary.py)
     assert res.stderr == ""
-    assert lines[1].startswith("  rope rope: tension ")
-    assert [line.split(":")[0] for line in lines[2:]] == [
+    assert [line.split(":")[0] for line in lines[1:]] == [
         "  peak rope sway relative to the building", "  peak car acceleration, lateral",
         "  min end tension", "  max end tension", "  min end tension", "  max end tension",
         "  min tension along the rope"]

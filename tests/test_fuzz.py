@@ -811,7 +811,8 @@ STUDY_TEXTS = {p.name: p.read_text(encoding="utf-8").replace(
     for p in STUDIES}
 STUDY_FIELDS = {name: _field_paths(text, load_study(ROOT / "cases" / "studies" / name).study)
                 for name, text in STUDY_TEXTS.items()}
-assert all(len(v) > 5 for v in STUDY_FIELDS.values()), STUDY_FIELDS
+# every study has numeric fields to vary: at least its parameter values and the seed
+assert all(len(v) >= 4 for v in STUDY_FIELDS.values()), STUDY_FIELDS
 
 
 @settings(max_examples=_examples("STUDIES", 0.5), deadline=None, derandomize=not EXPLORE,

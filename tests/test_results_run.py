@@ -108,7 +108,8 @@ def test_safety_factor_and_min_tension_of_every_rope(traction_run):
             assert "safety_factor" not in f[f"components/{rope}"]
         # static tension at the car end of the car's hoist rope: everything below the hitch
         assert g["tension"][0, -1] == pytest.approx((1500 + 1.6 * 36 + 330) * G, rel=1e-6)
-    assert "min safety factor" in res.stdout and "(required 12: BELOW)" in res.stdout
+    shown = [line for line in res.stdout.splitlines() if "min safety factor" in line]
+    assert any("hoist_car" in line and line.endswith(": >= 12 FAIL") for line in shown), shown
 
 
 PUSHED = """\

@@ -196,7 +196,7 @@ def test_sigterm_while_writing_keeps_the_finished_integration(case):
     for line in proc.stderr:
         if line.rstrip().endswith("(100 %)"):
             break
-    time.sleep(0.3)  # into the write
+    time.sleep(0.1)  # into the write (about 0.5 s on the 2-core test machine)
     elapsed, stderr = signalled(proc, signal.SIGTERM)
     assert proc.returncode == 75, stderr
     assert elapsed < RESPONSE
@@ -405,3 +405,37 @@ def test_a_sigterm_after_the_last_step_still_stops_the_write(case):
     assert checkpoint.load("w.h5.ckpt", doc).next_index == 51
     written, _ = sdsm.run_case(doc, "w.h5", resume=True)
     assert check_file(written).ok and not Path("w.h5.ckpt").exists()
+
+
+PLACED = """\
+import os
+import signal
+import sys
+
+import sdsm.output.hdf5 as hdf5
+
+write_result = hdf5.write_result
+
+
+def write_then_signal(*args, **kwargs):  # SIGTERM after the write's last poll
+    written = write_result(*args, **kwargs)
+    os.kill(os.getpid(), signal.SIGTERM)
+    return written
+
+
+hdf5.write_result = write_then_signal
+sys.argv = ["sdsm", "run", "case.yaml", "-o", "w.h5", "-q"]
+from sdsm.cli import main
+main()
+"""
+
+
+def test_a_sigterm_after_the_result_is_in_place_ends_as_terminated(case):
+    """SIGTERM after the write's last poll, raised when the write's deferral ends: the whole
+    result is already in place, so the run ends terminated (exit 143) with the complete file
+    and no checkpoint, never saying that nothing was written."""
+    done = subprocess.run([sys.executable, "-c", PLACED], env=ENV, capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 143, done.stderr
+    assert "nothing written" not in done.stderr
+    assert check_file("w.h5").ok and not Path("w.h5.ckpt").exists()
