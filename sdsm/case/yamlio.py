@@ -10,6 +10,8 @@ PyYAML would read them as strings.
 """
 from __future__ import annotations
 
+import copy
+import functools
 import re
 from typing import Any
 
@@ -371,11 +373,20 @@ def _too_deep(text: str) -> int | None:
 def parse_value(text: str) -> Any:
     """Parse a single YAML value (an override) with the same rules as case files.
 
+    A study gives each of its cases a few overrides drawn from short lists of values, so the
+    same texts come again and again: they are parsed once (a copy each time, the caller may
+    change it; errors are not remembered and are raised again).
+
     Raises
     ------
     yaml.YAMLError
         When the text is not valid YAML or uses an unsupported tag.
     """
+    return copy.deepcopy(_parsed(text))
+
+
+@functools.lru_cache(maxsize=1024)
+def _parsed(text: str) -> Any:
     loader = LineLoader(text)
     try:
         return loader.get_single_data()
