@@ -2,7 +2,8 @@
 quick exit after them. Behaviour, not timing (the times are benchmark (g) in tests/bench).
 
 Modules are read from ``python -X importtime`` (every module the process imported, whatever
-way it ends), with the real console entry point :func:`sdsm.cli.app.main`.
+way it ends), with the real console entry point :func:`sdsm.cli.main` (the plain form
+``sdsm validate FILE...`` runs without typer, :mod:`sdsm.cli.quick`).
 """
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ from sdsm.cli.app import app
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = sorted((ROOT / "cases").glob("*.yaml"))
-ENTRY = "import sys; from sdsm.cli.app import main; sys.argv[0] = 'sdsm'; main()"
+ENTRY = "import sys; from sdsm.cli import main; sys.argv[0] = 'sdsm'; main()"
 BAD = ("name: bad\ncomponents:\n  - {id: car, type: point_mass, mass: -1}\n"
        "solver: {end_time: 1, output_step: 0.1}\n")
 
@@ -31,7 +32,7 @@ def sdsm_process(*args, prelude: str = ""):
                            *map(str, args)], capture_output=True, text=True, cwd=ROOT,
                           env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"}, timeout=120)
     modules = set(re.findall(r"^import time:\s+\d+ \|\s+\d+ \|\s+(\S+)$", proc.stderr, re.M))
-    assert "sdsm.cli.app" in modules, proc.stderr[-2000:]  # the parsing works
+    assert "sdsm.cli.process" in modules, proc.stderr[-2000:]  # the entry point ran
     return proc, modules | {m.split(".")[0] for m in modules}
 
 
@@ -53,8 +54,22 @@ def test_validate_imports_no_solver_writer_or_rich():
     assert proc.returncode == 0, messages(proc)
     assert proc.stdout.splitlines() == [f"ok  {CASES[0]}", f"ok  {CASES[-1]}"]
     unused = {"scipy", "h5py", "netCDF4", "rich", "matplotlib", "sdsm.runner", "sdsm.output",
-              "sdsm.post", "sdsm.solve.modal", "sdsm.output.checkpoint", "sdsm.batch.study"}
+              "sdsm.post", "sdsm.solve.modal", "sdsm.output.checkpoint", "sdsm.batch.study",
+              "typer", "sdsm.cli.app"}
     assert not unused & modules, sorted(unused & modules)
+
+
+def test_validate_with_options_goes_through_the_full_command_line(tmp_path):
+    """Only the plain form skips typer; with an option the same lines and exit code come from
+    :mod:`sdsm.cli.app` (both run :func:`sdsm.cli.quick.validate_files`)."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(BAD, encoding="utf-8")
+    plain, plain_modules = sdsm_process("validate", CASES[0], bad)
+    full, full_modules = sdsm_process("validate", "--strict", CASES[0], bad)
+    assert "typer" not in plain_modules and "sdsm.cli.app" in full_modules
+    assert plain.returncode == full.returncode == 2
+    assert plain.stdout == full.stdout == f"ok  {CASES[0]}\n"
+    assert messages(plain) == messages(full) and len(messages(plain)) == 1
 
 
 def test_quick_exit_keeps_exit_codes_messages_and_exit_handlers(tmp_path):

@@ -14,7 +14,7 @@ error, 75 run stopped by SIGTERM with a checkpoint (continue with ``--resume``),
 interrupted (Ctrl-C), 141 stdout closed by its reader (``| head``), 143 terminated by SIGTERM
 outside an integration.
 """
-from sdsm.cli import process
+from sdsm.cli import process, quick
 
 if __name__ == "__main__":  # `python -m sdsm.cli.app`: a signal while starting ends quietly
     process.early_signals()
@@ -228,51 +228,11 @@ def validate(
     elevator ranges, a stiff model under an explicit method) are printed on stderr as
     `warning: ...`; `--strict` makes them errors (exit 2).
     """
-    debug = debug_flag(ctx, debug)
-    code = 0
-    for path in cases:
-        from sdsm.batch import is_study_file
-
-        if is_study_file(path):
-            from sdsm.cli.batch import validate_study
-
-            failed = validate_study(path, tuple(overrides or ()), debug)
-            code = code or failed
-            continue
-        try:
-            with guard(debug):
-                from sdsm.case import load_case
-                from sdsm.case.plausibility import strict_error
-                from sdsm.errors import SdsmError
-                from sdsm.validation import validate as validate_case
-
-                try:
-                    doc = load_case(path, overrides or ())
-                    warnings = validate_case(doc)
-                    if strict and warnings:
-                        raise strict_error(doc, warnings)
-                    for warning in warnings:
-                        err(f"warning: {one_line(warning.located(doc))}")
-                except SdsmError as exc:
-                    messages = list(getattr(exc, "errors", None) or [str(exc)])
-                    if debug:
-                        traceback.print_exc()
-                    shown = one_line(path)  # a file name may hold a newline; a line never
-                    for message in messages:
-                        message = one_line(message)
-                        if not message.startswith(shown):
-                            message = f"{shown}: {message}"
-                        err(f"error: {message}")
-                    raise typer.Exit(exc.exit_code) from None
-        except typer.Exit as exc:
-            code = code or exc.exit_code
-            continue
-        finally:
-            process.started()  # the rest of the cases with garbage collection
-        try:
-            typer.echo(f"ok  {one_line(path)}")
-        except BrokenPipeError:  # `| head`: the reader has what it wanted (sdsm.cli.process)
-            raise typer.Exit(process.pipe_closed()) from None
+    try:
+        code = quick.validate_files(cases, tuple(overrides or ()), strict,
+                                    debug_flag(ctx, debug))
+    except quick.Exit as exc:
+        raise typer.Exit(exc.code) from None
     if code:
         raise typer.Exit(code)
 

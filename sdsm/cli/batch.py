@@ -15,6 +15,7 @@ from typing import Optional
 import typer
 
 from sdsm.cli.common import DebugOpt, ForceOpt, debug_flag, err, guard, one_line, relative
+from sdsm.cli.quick import validate_study  # noqa: F401 - `sdsm validate STUDY` (sdsm.cli.quick)
 
 batch_app = typer.Typer(
     name="batch",
@@ -340,36 +341,6 @@ def plot_command(
 
         for path in plot_file(source, x=x, y=y, metric=metric, directory=output):
             typer.echo(_shown(path))
-
-
-def validate_study(path: Path, overrides: tuple[str, ...] = (), debug: bool = False) -> int:
-    """``sdsm validate`` of a study file: ``ok  STUDY case I (overrides)`` for each good case,
-    every error of the others (and of the study itself) on stderr; returns the exit code of
-    the first failure (0: every case is good)."""
-    from sdsm.batch.study import load_study, validate_cases
-    from sdsm.errors import SdsmError
-
-    try:
-        doc = load_study(path)
-        code = 0
-        for index, shown, error in validate_cases(doc, overrides):
-            if error is None:
-                typer.echo(f"ok  {one_line(path)} case {index} ({shown})")
-                continue
-            code = code or error.exit_code
-            for message in getattr(error, "errors", None) or [str(error)]:
-                err(one_line(f"error: {path}: case {index} ({shown}): {message}"))
-        return code
-    except SdsmError as exc:
-        if debug:
-            import traceback
-
-            traceback.print_exc()
-        for message in getattr(exc, "errors", None) or [str(exc)]:
-            message = one_line(message)
-            shown = one_line(path)  # a file name may hold a newline; the line never does
-            err(f"error: {message if message.startswith(shown) else f'{shown}: {message}'}")
-        return exc.exit_code
 
 
 def register(app: typer.Typer) -> None:

@@ -15,12 +15,11 @@ from pathlib import Path
 
 import typer
 
-from sdsm.cli import process
+from sdsm.cli.quick import (  # noqa: F401 - one_line and the codes for the commands
+    EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_TERMINATED, failure_code, one_line,
+)
 from sdsm.solve.stop import Terminated
 
-EXIT_INTERNAL = 70
-EXIT_INTERRUPTED = 130
-EXIT_TERMINATED = 143
 
 SetOpt = typer.Option(
     None, "--set", metavar="KEY.PATH=VALUE",
@@ -56,11 +55,6 @@ def err(message: str) -> None:
     typer.echo(message, err=True)
 
 
-def one_line(text: str) -> str:
-    """``text`` with every run of white space (newlines too) one space."""
-    return " ".join(str(text).split())
-
-
 @contextlib.contextmanager
 def guard(debug: bool, every: bool = False):
     """Turn errors into one line on stderr and the right exit code (``every``: one line for
@@ -78,24 +72,8 @@ def guard(debug: bool, every: bool = False):
         for message in messages if len(messages) > 1 else [str(exc)]:
             err(f"error: {one_line(message)}")
         raise typer.Exit(exc.exit_code) from None
-    except KeyboardInterrupt:
-        if debug:
-            traceback.print_exc()
-        err("interrupted")
-        raise typer.Exit(EXIT_INTERRUPTED) from None
-    except Terminated:
-        err("terminated (SIGTERM)")
-        raise typer.Exit(EXIT_TERMINATED) from None
-    except BrokenPipeError:  # `sdsm ... | head`: the reader stopped reading (sdsm.cli.process)
-        raise typer.Exit(process.pipe_closed()) from None
-    except Exception as exc:  # noqa: BLE001 - the last line of defence
-        if debug:
-            traceback.print_exc()
-            err(f"internal error: {type(exc).__name__}: {one_line(exc)}")
-        else:
-            err(f"internal error: {type(exc).__name__}: {one_line(exc)} "
-                 "(rerun with --debug for a traceback)")
-        raise typer.Exit(EXIT_INTERNAL) from None
+    except (KeyboardInterrupt, Terminated, Exception) as exc:  # noqa: BLE001 - the last line
+        raise typer.Exit(failure_code(exc, debug)) from None
 
 
 def summary_text(line) -> str:
