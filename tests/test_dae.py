@@ -24,7 +24,8 @@ from sdsm.assembly.nonlinear import (
 from sdsm.case.schema import Solver
 from sdsm.errors import BuildError, PhysicsError
 from sdsm.solve import integrators
-from sdsm.solve.dae import Factor, ProjectedRK45, align, run_system
+from sdsm.solve.dae import Factor, ProjectedRK45, align
+from sdsm.solve.integrate import run_system
 
 G = 9.81
 

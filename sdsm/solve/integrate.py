@@ -31,11 +31,9 @@ from sdsm.solve.timeline import check_configuration, output_times  # noqa: F401 
 
 
 def _run_dae(system: NonlinearSystem, settings, progress, stop, resume_from):
-    """The run of planar bodies on the DAE path (:func:`sdsm.solve.dae.run_system`) from the
+    """The run of planar bodies on the DAE path (:func:`run_system`) from the
     case's start (``system.start``). A stop request ends it with the result so far but no
     checkpoint (these runs take seconds), so it cannot be resumed."""
-    from sdsm.solve.dae import run_system
-
     if resume_from is not None:
         raise CaseError("a dae_RK45 run of planar bodies keeps no checkpoint to continue from; "
                         "start again with --force (without --resume)")
@@ -485,3 +483,69 @@ def run_group(models, *, stop: Callable[[], bool] | None = None,
         else:
             outcomes[i] = result()
     return outcomes
+
+
+class DaeRows:
+    """The output rows :func:`sdsm.solve.integrate.advance` fills."""
+
+    def __init__(self, times, width):
+        self.y = np.empty((times.size, width))
+        self.k, self.end = 1, times.size
+        self.counts = dict(nfev=0, njev=0, nlu=0, steps=0)
+
+
+def run_system(system, settings, q0, qd0, *, stop=None, progress=None) -> DaeResult:
+    """Integrate ``system`` from ``(q0, qd0)`` (checked and projected by
+    :func:`consistent_start`) with ``settings`` (a :class:`~sdsm.case.schema.Solver`,
+    method ``dae_RK45``) through the integrator contract and its loop
+    (:func:`advance`).
+
+    Raises BuildError when the conditions do not hold at the start, PhysicsError (with the
+    time and the bodies) at a singular configuration, its ``partial`` the result up to the
+    last output time before it; ``stop()`` true between two steps raises Interrupted with the
+    result so far and no checkpoint."""
+    import time as _time
+
+    from sdsm.solve import integrators
+    from sdsm.solve.dae import DaeResult, consistent_start
+
+    if settings.method != "dae_RK45":
+        raise BuildError(f"planar bodies and joints are integrated by dae_RK45 (the null-space "
+                         f"method with projection), not {settings.method}",
+                         key=("solver", "method"))
+    wall = _time.perf_counter()
+    t0 = float(settings.start_time)
+    times = output_times(t0, settings.end_time, settings.output_step)
+    q, qd = consistent_start(system, t0, q0, qd0)
+    rows = DaeRows(times, 2 * system.n)
+    rows.y[0] = np.concatenate([q, qd])
+    integrator = integrators.create(system, settings, t0, rows.y[0], times[-1])
+    n = system.n
+
+    def result(k, status=0, message="completed", outcome="completed"):
+        stats = dict(method=settings.method, rtol=settings.rtol, atol=settings.atol,
+                     **rows.counts, **integrator.statistics(),
+                     wall_time=_time.perf_counter() - wall, n_coordinates=n, status=status,
+                     message=message, outcome=outcome, start_time=float(times[0]),
+                     end_time=float(times[-1]))
+        return DaeResult(system, times[:k], rows.y[:k, :n].copy(), rows.y[:k, n:].copy(),
+                         stats)
+
+    def asked() -> bool:
+        # a stop request ends the run between two steps with the result so far; it keeps no
+        # checkpoint (these runs take seconds: run again)
+        if stop is None or not stop():
+            return False
+        message = (f"interrupted at t = {integrator.t:.6g} s of {times[-1]:g} s (a dae_RK45 "
+                   "run keeps no checkpoint)")
+        raise Interrupted(message, time=float(integrator.t), partial=result(
+            rows.k, Interrupted.exit_code, message, "interrupted"), checkpoint=None)
+
+    try:
+        advance(integrator, times, rows, settings.method, progress, asked, settings.max_steps)
+    except PhysicsError as exc:
+        exc.partial = result(rows.k, PhysicsError.exit_code, str(exc), "failed")
+        raise
+    out = result(rows.k)
+    out.stats["residual_max"] = float(out.residual.max())
+    return out
