@@ -168,14 +168,14 @@ def test_moving_clamped_hitch_converges_with_the_trial_count():
     departure at 0.5 s, jerk and acceleration phases, so l' and l'' are nonzero): the car's
     lateral displacement and rotation converge with the trial count (measured differences
     from 12 trials, relative to their amplitudes, at 4 and 8 trials: lateral 8.2e-5, 4.7e-6;
-    rotation 3.5e-4, 1.9e-5), and the rope's end slope equals minus the car rotation
-    throughout."""
+    rotation 3.5e-4, 1.9e-5, the same to four digits at rtol 1e-7 and 1e-9), and the rope's
+    end slope equals minus the car rotation throughout."""
     runs = {}
     for n in (4, 8, 12):
         doc = case_from_text(CLAMPED_HITCH.format(
             length="{offset: 10.0, terms: [{law: travel}]}", trials=n, sway="sway", end=1.5,
             initial="{type: static}").replace("rtol: 1.0e-10, atol: 1.0e-12",
-                                              "rtol: 1.0e-9, atol: 1.0e-11"))
+                                              "rtol: 1.0e-7, atol: 1.0e-9"))
         runs[n] = sdsm.run(sdsm.build(doc))
     bodies = {n: r.bodies()["car"] for n, r in runs.items()}
     for direction in ("lateral", "rotation"):
