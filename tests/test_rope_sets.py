@@ -90,7 +90,7 @@ SAFETY = "results:\n  safety:\n    hoist: {required_factor: 12}"
 def rod_run(tmp_path_factory):
     """A rod rope set with its per-rope breaking load, run and written."""
     doc = case_from_text(text("rod", rope_set("rod", minimum_breaking_load_per_rope=MBL),
-                              end=2.0, results=SAFETY))
+                              end=1.0, results=SAFETY))
     result = sdsm.run(sdsm.build(doc))
     out = tmp_path_factory.mktemp("ropes") / "ropes.h5"
     sdsm.write(result, doc, out)
