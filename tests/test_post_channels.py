@@ -41,7 +41,7 @@ components:
 interfaces:
   - {type: fixed, point: hoist.start}
   - {type: join, points: [hoist.end, car]}
-solver: {end_time: 2.5, output_step: 0.01, method: Radau, rtol: 1.0e-6, atol: 1.0e-8}
+solver: {end_time: 2.5, output_step: 0.01, method: generalized_alpha}
 output: {grid_points: 3}
 """
 
