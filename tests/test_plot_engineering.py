@@ -61,6 +61,38 @@ def figures(monkeypatch) -> dict:
     return saved
 
 
+def _plot_once(source: Path, directory: Path) -> tuple[list[str], dict]:
+    """One `sdsm plot` of ``source``: the names written and ``{file name: figure}``."""
+    import sdsm.batch.plot as plot
+
+    saved = {}
+    real = plot._save
+
+    def save(fig, path):
+        saved[Path(path).name] = fig
+        return real(fig, path)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(plot, "_save", save)
+        written = plot_to(source, directory)
+    return [p.name for p in written], saved
+
+
+@pytest.fixture(scope="module")
+def plotted(runs, tmp_path_factory) -> dict[str, tuple[list[str], dict]]:
+    """The plots of the lateral and axial runs, drawn once for the module (drawing the axial
+    run's figures is the expensive part; each test inspects the same figures)."""
+    return {key: _plot_once(runs[key], tmp_path_factory.mktemp(f"plot_{key}"))
+            for key in ("lateral", "axial")}
+
+
+def plot_shared(plotted, key: str, figures: dict) -> list[str]:
+    """The names `sdsm plot` wrote for run ``key``; its figures are added to ``figures``."""
+    names, saved = plotted[key]
+    figures.update(saved)
+    return names
+
+
 def plot_to(source: Path, directory: Path) -> list[Path]:
     res = invoke("plot", source, "-o", directory)
     assert res.exit_code == 0, res.output
@@ -91,9 +123,9 @@ def brute_envelope(path, comp, name, x):
     return lo, hi
 
 
-def test_rope_envelope_against_x_in_metres(runs, figures, tmp_path):
-    written = plot_to(runs["lateral"], tmp_path)
-    assert [p.name for p in written] == ["lateral_hoist.png", "lateral_hoist_end_tensions.png",
+def test_rope_envelope_against_x_in_metres(runs, plotted, figures, tmp_path):
+    written = plot_shared(plotted, "lateral", figures)
+    assert written == ["lateral_hoist.png", "lateral_hoist_end_tensions.png",
                                          "lateral_car_ride.png", "lateral_bodies.png"]
     with h5py.File(runs["lateral"], "r") as f:
         l_max = float(f["components/hoist/length"][:].max())
@@ -136,10 +168,10 @@ def test_envelope_of_a_coordinates_file_equals_the_fields_file(runs):
         np.testing.assert_allclose(hic, hi, rtol=0, atol=1e-12 * scale)
 
 
-def test_end_tensions_against_time_and_car_position(runs, figures, tmp_path):
+def test_end_tensions_against_time_and_car_position(runs, plotted, figures, tmp_path):
     from sdsm.output.fields import read_channel
 
-    plot_to(runs["axial"], tmp_path)
+    plot_shared(plotted, "axial", figures)
     with h5py.File(runs["axial"], "r") as f:
         t = f["time"][:]
         car = f["bodies/car/axial/nominal_position"][:]
@@ -161,7 +193,7 @@ def test_end_tensions_against_time_and_car_position(runs, figures, tmp_path):
     np.testing.assert_array_equal(line.get_xdata(), car)
     assert np.ptp(car - l_comp) > 10.0
     # without results.ride the rope's own length is the position
-    plot_to(runs["lateral"], tmp_path)
+    plot_shared(plotted, "lateral", figures)
     by_car = figures["lateral_hoist_end_tensions.png"].axes[1]
     assert by_car.get_xlabel() == "rope length l(t) of hoist [m]"
     with h5py.File(runs["lateral"], "r") as f:
@@ -169,14 +201,14 @@ def test_end_tensions_against_time_and_car_position(runs, figures, tmp_path):
                                       f["components/hoist/length"][:])
 
 
-def test_ride_markers_are_the_iso_18738_measures_of_the_drawn_signal(runs, figures, tmp_path):
+def test_ride_markers_are_the_iso_18738_measures_of_the_drawn_signal(runs, plotted, figures, tmp_path):
     """The lines drawn are the measures of sdsm.post.ride for the low-passed vertical
     acceleration (10 Hz, results.ride's default) and the Wk-weighted one, and equal what
     /ride/car stores (to 1e-12)."""
     from sdsm.post.evaluate import lowpass
     from sdsm.post.ride import peak_to_peak, ride_quality, weighted_vibration
 
-    plot_to(runs["axial"], tmp_path)
+    plot_shared(plotted, "axial", figures)
     with h5py.File(runs["axial"], "r") as f:
         t = f["time"][:]
         g = f["bodies/car/axial"]
@@ -215,8 +247,8 @@ def test_ride_markers_are_the_iso_18738_measures_of_the_drawn_signal(runs, figur
         assert "[" in ax.get_xlabel() and "[" in ax.get_ylabel(), ax
 
 
-def test_every_axis_of_a_result_plot_has_a_unit(runs, figures, tmp_path):
-    plot_to(runs["axial"], tmp_path)
+def test_every_axis_of_a_result_plot_has_a_unit(runs, plotted, figures, tmp_path):
+    plot_shared(plotted, "axial", figures)
     res = invoke("modes", ROOT / "cases" / "traction_elevator_axial.yaml", "-o",
                  tmp_path / "m.h5")
     assert res.exit_code == 0, res.output
@@ -286,7 +318,7 @@ def test_output_directory_is_created_with_its_parents(runs, tmp_path):
     assert res.exit_code == 2 and res.stderr == f"error: {blocker}: no such directory\n"
 
 
-def test_ride_of_a_lateral_car_without_results_ride(runs, figures, tmp_path):
+def test_ride_of_a_lateral_car_without_results_ride(runs, plotted, figures, tmp_path):
     """travel_lateral has no results.ride: the car (lateral only) is drawn with the default
     parameters, its speed the length rate of the one rope that changes length; the markers
     are sdsm.post.ride's measures of d/dt of that speed low-passed at 10 Hz and of the
@@ -294,7 +326,7 @@ def test_ride_of_a_lateral_car_without_results_ride(runs, figures, tmp_path):
     from sdsm.post.evaluate import lowpass
     from sdsm.post.ride import ride_quality, weighted_vibration
 
-    plot_to(runs["lateral"], tmp_path)
+    plot_shared(plotted, "lateral", figures)
     with h5py.File(runs["lateral"], "r") as f:
         t = f["time"][:]
         speed = f["components/hoist/length_rate"][:]
