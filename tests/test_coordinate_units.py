@@ -13,10 +13,10 @@ from sdsm.assembly.coordinates import common_unit, coordinate_units
 from test_beam_slope_join import clamped_into_car
 
 
-def _pushed_car(trials=4):
+def _pushed_car(trials=4, end_time=1.0):
     text = clamped_into_car(trials).text.replace(
         "solver:", "excitations: [{type: force, point: car, direction: lateral, force: 500}]\n"
-        "initial: {type: rest}\nsolver:")
+        "initial: {type: rest}\nsolver:").replace("end_time: 1.0", f"end_time: {end_time}")
     return case_from_text(text)
 
 
@@ -30,12 +30,20 @@ def test_units_of_every_coordinate():
     assert common_unit(["m", "m"]) == "m" and common_unit(["m", "rad"]) == "mixed"
 
 
-def test_q_and_mode_shapes_carry_coordinate_units(tmp_path):
-    doc = _pushed_car()
+@pytest.fixture(scope="module")
+def pushed_car_file(tmp_path_factory):
+    """One run of the pushed car, written with 3 modes; shared by the tests that read it. The
+    first 0.3 s (3 output steps) suffice: the car's rotation reaches 1e-3 rad."""
+    doc = _pushed_car(end_time=0.3)
     model = sdsm.build(doc)
     result = sdsm.run(model)
     modes = sdsm.modes(model, count=3)
-    path = sdsm.write(result, doc, tmp_path / "clamp.h5", modes=modes)
+    path = sdsm.write(result, doc, tmp_path_factory.mktemp("clamp") / "clamp.h5", modes=modes)
+    return model, path
+
+
+def test_q_and_mode_shapes_carry_coordinate_units(pushed_car_file):
+    model, path = pushed_car_file
     with h5py.File(path, "r") as f:
         q = f["components/b/q"]
         labels = [str(v) for v in q.attrs["labels"]]
@@ -57,11 +65,10 @@ def test_q_and_mode_shapes_carry_coordinate_units(tmp_path):
         assert len(f["modes/coordinate_units"]) == len(model.labels)
 
 
-def test_xarray_reads_the_units_along_the_coordinate(tmp_path):
+def test_xarray_reads_the_units_along_the_coordinate(pushed_car_file):
     xr = pytest.importorskip("xarray")
     pytest.importorskip("h5netcdf")
-    doc = _pushed_car()
-    path = sdsm.write(sdsm.run(sdsm.build(doc)), doc, tmp_path / "clamp.h5")
+    _, path = pushed_car_file
     with xr.open_dataset(path, engine="h5netcdf", group="components/b") as ds:
         assert ds["coordinate_units"].dims == ("coordinate",)
         assert str(ds["coordinate_units"].sel(coordinate="b.end_slope").item()) == "1"
