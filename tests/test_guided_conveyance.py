@@ -2,6 +2,7 @@
 against the exact solution from the string spans' dynamic stiffness
 (:mod:`sdsm.reference.guided`), joined rigidly in either layout or through shoes, with equal and
 different guide tensions; the two ways of writing a rigid guide joint give one model."""
+import functools
 import re
 from pathlib import Path
 
@@ -66,6 +67,12 @@ def conveyance(layout, tension_a, tension_b, offset_a, offset_b, *, shoe=None, h
 
 
 def exact(tension_a, tension_b, offset_a, offset_b, *, shoe=None, hoist=False):
+    return _exact(tension_a, tension_b, offset_a, offset_b, shoe, hoist).copy()
+
+
+@functools.lru_cache(maxsize=None)
+def _exact(tension_a, tension_b, offset_a, offset_b, shoe, hoist):
+    """The exact frequencies, computed once per geometry (several tests share a geometry)."""
     guides = [GuideRope(offset_a, ABOVE[0], DEPTH - ABOVE[0], tension_a, RHO, shoe),
               GuideRope(offset_b, ABOVE[1], DEPTH - ABOVE[1], tension_b, RHO, shoe)]
     hung = [HungRope(HOIST["offset"], HOIST["length"], HOIST["tension"],
@@ -153,14 +160,15 @@ def test_the_shipped_tension_difference_case_is_the_same_model_in_both_layouts()
 
 
 def test_the_shipped_trip_is_the_same_in_both_layouts():
-    """The first 6 s of the shipped tension-difference trip (the descent starts at 1 s): the
+    """The first 3 s of the shipped tension-difference trip (the descent starts at 1 s): the
     conveyance's lateral displacement and rotation in the two layouts agree to 1e-9 of their
-    peaks (measured 7e-13; peaks 1.2e-4 m and 1.3e-4 rad): the moving spans' transport terms
+    peaks (measured 1.8e-13 over 3 s, 7e-13 over 6 s; peaks 1.2e-4 m and 1.3e-4 rad, reached
+    by 3 s): the moving spans' transport terms
     are the same too, not only the frozen stiffness (the false pendulum of the guide ropes'
     pull would make the rotations differ by 47 % of the peak, the lateral displacements by
     7.8 %)."""
     text = (CASES / "mine_conveyance_tension_difference.yaml").read_text(encoding="utf-8")
-    text = text.replace("end_time: 12.0", "end_time: 6.0")
+    text = text.replace("end_time: 12.0", "end_time: 3.0")
     runs = [sdsm.run(sdsm.build(sdsm.case_from_text(t))).bodies()["conv"]
             for t in (text, _both_ends_joined(text))]
     for direction in ("lateral", "rotation"):
@@ -261,7 +269,8 @@ def test_the_reference_matches_a_fine_finite_difference_chain():
 # --------------------------------------------------------------------------- contact forces
 @pytest.mark.parametrize("layout", ["split", "both", "shoe"])
 def test_guide_forces_and_the_push_move_the_conveyance_by_newtons_law(layout):
-    """A harmonic lateral push (1 kN, 0.7 Hz) on the centre of the conveyance, 3 s: the guide
+    """A harmonic lateral push (1 kN, 0.7 Hz) on the centre of the conveyance, 1.5 s (just over
+    one period; the peak guide force is reached by then): the guide
     forces ``lateral.guide_force_a``, ``_b`` (the forces the guide ropes exert on it, through
     the rigid joins or the shoes) satisfy ``m u'' = push + f_a + f_b`` and
     ``J theta'' = -e_a f_a - e_b f_b`` at every output time, to 1e-9 of the peak force
@@ -273,7 +282,7 @@ def test_guide_forces_and_the_push_move_the_conveyance_by_newtons_law(layout):
         "solver: {end_time: 1.0, output_step: 0.1}",
         "laws:\n  push: {type: harmonic, amplitude: 1000.0, frequency: 0.7}\nexcitations:\n"
         "  - {type: force, point: conv, direction: lateral, force: push}\n"
-        "solver: {end_time: 3.0, output_step: 0.01, rtol: 1.0e-10, atol: 1.0e-12}")
+        "solver: {end_time: 1.5, output_step: 0.01, rtol: 1.0e-10, atol: 1.0e-12}")
     result = sdsm.run(sdsm.build(sdsm.case_from_text(text)))
     body = result.bodies()["conv"]
     fa, fb = body["lateral"]["guide_force_a"], body["lateral"]["guide_force_b"]
@@ -287,13 +296,14 @@ def test_guide_forces_and_the_push_move_the_conveyance_by_newtons_law(layout):
 
 
 def test_shoe_forces_of_the_shipped_case_are_the_spring_and_damper_forces(tmp_path):
-    """cases/mine_conveyance.yaml, first 3 s: the guide force at each shoe is
+    """cases/mine_conveyance.yaml, first 1.5 s: the guide force at each shoe is
     ``k (q_e - y) + c (q_e' - y')`` (``q_e`` the rope end coordinate, ``y = u - e_ax theta``
-    the shoe point), to 1e-9 of its peak (measured 1e-14 of 2.7 N), and is written to the
+    the shoe point), to 1e-9 of its peak (measured 1e-14 of 2.7 N, reached by 1.5 s; 0.57 N at
+    the bottom shoe), and is written to the
     result file as ``bodies/conv/lateral/guide_force_<point>`` in N."""
     from sdsm.output.hdf5 import write_result
 
-    doc = sdsm.load_case(CASES / "mine_conveyance.yaml", overrides=["solver.end_time=3.0"])
+    doc = sdsm.load_case(CASES / "mine_conveyance.yaml", overrides=["solver.end_time=1.5"])
     model = sdsm.build(doc)
     result = sdsm.run(model)
     body = result.bodies()["conv"]
