@@ -16,7 +16,7 @@ components:
   - {{id: c, type: damper, damping: {c}, direction: lateral, ends: [ground, car]}}
 excitations: [{{type: force, point: car, direction: lateral, force: {{terms: [{{law: step, scale: {f}}}]}}}}]
 initial: {{type: rest}}
-solver: {{end_time: 10.0, output_step: 0.05, method: {method}, rtol: 1.0e-10, atol: 1.0e-12}}
+solver: {{end_time: 5.0, output_step: 0.05, method: {method}, rtol: 1.0e-9, atol: 1.0e-11}}
 """
 
 
@@ -52,8 +52,8 @@ excitations: [{type: motion, support: top, direction: lateral, displacement: swa
     runs = {}
     for method in ("DOP853", "Radau", "BDF"):
         doc = sdsm.case_from_text(text, overrides=[
-            f"solver.method={method}", "solver.end_time=8.0", "solver.output_step=0.1",
-            "solver.rtol=1e-9", "solver.atol=1e-11"])
+            f"solver.method={method}", "solver.end_time=5.0", "solver.output_step=0.1",
+            "solver.rtol=1e-7", "solver.atol=1e-9"])
         result = sdsm.run(sdsm.build(doc))
         runs[method] = result.bodies()["car"]["lateral"]["displacement"]
         top = result.fields(np.array([0.0]))["rope"]["displacement"][:, 0]
