@@ -193,12 +193,18 @@ def fd_moving_string(n, times, travel, acceleration, shape):
     h = 1.0 / n
     xi = np.arange(1, n) * h
 
+    def pad(u):  # u with the zero boundary values (np.pad costs ten times more per call)
+        p = np.empty(u.size + 2)
+        p[0] = p[-1] = 0.0
+        p[1:-1] = u
+        return p
+
     def d1(u):
-        p = np.pad(u, 1)
+        p = pad(u)
         return (p[2:] - p[:-2]) / (2.0 * h)
 
     def d2(u):
-        p = np.pad(u, 1)
+        p = pad(u)
         return (p[2:] - 2.0 * u + p[:-2]) / h**2
 
     def rhs(t, y):
@@ -214,7 +220,7 @@ def fd_moving_string(n, times, travel, acceleration, shape):
 
     y0 = np.concatenate([shape(xi * L0), np.zeros(n - 1)])  # S'(0) = 0: u_t = Dw/Dt = 0
     sol = solve_ivp(
-        rhs, (0.0, times[-1]), y0, method="DOP853", rtol=1e-10, atol=1e-12, t_eval=times
+        rhs, (0.0, times[-1]), y0, method="DOP853", rtol=1e-8, atol=1e-10, t_eval=times
     )
     return xi, sol.y[: n - 1]
 
