@@ -6,7 +6,11 @@ by the tests below. Parameters are read from the loaded case objects, never repe
 """
 from __future__ import annotations
 
+import dataclasses
+import fcntl
 import functools
+import os
+import pickle
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +22,7 @@ from sdsm.case.kinds import is_planar
 from sdsm.case.schema import Spring
 from sdsm.errors import BuildError
 from sdsm.laws import make_law
+from sdsm.solve.result import Result
 
 CASES_DIR = Path(__file__).resolve().parents[1] / "cases"
 CASE_FILES = sorted(CASES_DIR.glob("*.yaml"))
@@ -32,12 +37,47 @@ def loaded(name: str):
     return doc, sdsm.build(doc)
 
 
+#: Under pytest-xdist, a directory all workers of the session share (see ``_shared_runs``):
+#: a case's full run is computed once per session, by the first worker that needs it, and
+#: read back (pickled) by the others, instead of once per worker.
+SHARED_RUNS: Path | None = None
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _shared_runs(tmp_path_factory):
+    global SHARED_RUNS
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        SHARED_RUNS = tmp_path_factory.getbasetemp().parent / "case_runs"
+        SHARED_RUNS.mkdir(exist_ok=True)
+    yield
+    SHARED_RUNS = None
+
+
 @functools.lru_cache(maxsize=None)
 def ran(name: str):
     """``(doc, model, result, coordinates)`` of the full run of ``cases/<name>.yaml``."""
     doc, model = loaded(name)
-    result = sdsm.run(model)
-    return doc, model, result, result.coordinates()
+    if SHARED_RUNS is None:
+        result = sdsm.run(model)
+        return doc, model, result, result.coordinates()
+    stored = SHARED_RUNS / f"{name}.pickle"
+    with open(SHARED_RUNS / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # a second worker waits for the first one's run
+        try:
+            if stored.exists():  # the arrays of the run, on this worker's own model
+                fields, coords = pickle.loads(stored.read_bytes())
+                result = Result(model=model, **fields)
+            else:
+                result = sdsm.run(model)
+                coords = result.coordinates()
+                fields = {f.name: getattr(result, f.name) for f in dataclasses.fields(result)
+                          if f.name != "model"}
+                partial = stored.with_suffix(".partial")
+                partial.write_bytes(pickle.dumps((fields, coords)))
+                partial.replace(stored)
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+    return doc, model, result, coords
 
 
 def component(case, cid: str):
