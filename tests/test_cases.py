@@ -22,7 +22,6 @@ from sdsm.case.kinds import is_planar
 from sdsm.case.schema import Spring
 from sdsm.errors import BuildError
 from sdsm.laws import make_law
-from sdsm.solve.result import Result
 
 CASES_DIR = Path(__file__).resolve().parents[1] / "cases"
 CASE_FILES = sorted(CASES_DIR.glob("*.yaml"))
@@ -65,15 +64,15 @@ def ran(name: str):
         fcntl.flock(lock, fcntl.LOCK_EX)  # a second worker waits for the first one's run
         try:
             if stored.exists():  # the arrays of the run, on this worker's own model
-                fields, coords = pickle.loads(stored.read_bytes())
-                result = Result(model=model, **fields)
+                kind, fields, coords = pickle.loads(stored.read_bytes())
+                result = kind(model=model, **fields)
             else:
                 result = sdsm.run(model)
                 coords = result.coordinates()
                 fields = {f.name: getattr(result, f.name) for f in dataclasses.fields(result)
                           if f.name != "model"}
                 partial = stored.with_suffix(".partial")
-                partial.write_bytes(pickle.dumps((fields, coords)))
+                partial.write_bytes(pickle.dumps((type(result), fields, coords)))
                 partial.replace(stored)
         finally:
             fcntl.flock(lock, fcntl.LOCK_UN)
