@@ -87,6 +87,7 @@ from functools import lru_cache
 import numpy as np
 from numpy.polynomial import Polynomial
 
+from sdsm.basis.hermite import even_polynomials
 from sdsm.basis.quadrature import SINE_DERIVATIVE, QuadratureBasis
 
 MAX_DERIVATIVE = 4
@@ -132,16 +133,6 @@ def layer_rates(k_min: float, k_max: float, count: int) -> tuple[float, ...]:
     return tuple(float(k) for k in np.exp(mid + half * t[::-1]))
 
 
-def _even_polynomials(levels: int) -> list[Polynomial]:
-    """``E_0 = xi`` and ``E_k`` with ``E_k'' = E_(k-1)``, ``E_k(0) = E_k(1) = 0`` (the even
-    end-derivative polynomials of :mod:`sdsm.basis.hermite`)."""
-    out = [Polynomial([0.0, 1.0])]
-    for _ in range(levels):
-        p = out[-1].integ(2)
-        out.append(p - Polynomial([0.0, p(1.0)]))
-    return out
-
-
 class LayerBeamBasis(QuadratureBasis):
     """The beam basis with boundary-layer exponentials (see the module docstring).
 
@@ -169,7 +160,7 @@ class LayerBeamBasis(QuadratureBasis):
         m = self.n + 2
         self.n_sines = m
         self._polys = []
-        for p in _even_polynomials(self.even_terms):
+        for p in even_polynomials(self.even_terms):
             self._polys += [p(Polynomial([1.0, -1.0])), p]
         n_p = len(self._polys)
         rates = self.start_rates + self.end_rates

@@ -79,7 +79,7 @@ from sdsm.basis.quadrature import SINE_DERIVATIVE, QuadratureBasis
 MAX_DERIVATIVE = 6
 
 
-def _even_polynomials(levels: int) -> list[Polynomial]:
+def even_polynomials(levels: int) -> list[Polynomial]:
     """``E_0 = xi`` and ``E_k`` with ``E_k'' = E_(k-1)``, ``E_k(0) = E_k(1) = 0``."""
     out = [Polynomial([0.0, 1.0])]
     for _ in range(levels):
@@ -117,7 +117,7 @@ class BeamBasis(QuadratureBasis):
         self.n_boundary = len(labels)
         self.size = self.n_boundary + self.n
         # raw functions: polynomials (start, end) for each level k = 0..K, then m sines
-        even = _even_polynomials(self.even_terms)
+        even = even_polynomials(self.even_terms)
         self._polys = []
         for p in even:
             self._polys += [p(Polynomial([1.0, -1.0])), p]  # start: p(1 - xi), end: p(xi)
