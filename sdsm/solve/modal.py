@@ -202,6 +202,23 @@ def _full(model: Model, t: float, count: int) -> Modes:
                  eigenvalues=lam, transport="full")
 
 
+def _factors(M, G, K):
+    """``(Lk, Lm^-1 Lk, Lm^-1 G Lm^-T)`` with ``M = Lm Lm^T`` and the symmetric part of ``K``
+    ``= Lk Lk^T``, the blocks of both scaled first-order forms (:func:`_conservative`,
+    :func:`_scaled`); None when either factor does not exist."""
+    import scipy.linalg
+
+    try:
+        Lm = np.linalg.cholesky(M)
+        Lk = np.linalg.cholesky(0.5 * (K + K.T))
+    except np.linalg.LinAlgError:
+        return None
+    C = scipy.linalg.solve_triangular(Lm, Lk, lower=True)
+    Gt = scipy.linalg.solve_triangular(Lm, scipy.linalg.solve_triangular(
+        Lm, G, lower=True).T, lower=True).T
+    return Lk, C, Gt
+
+
 def _conservative(M, G, K):
     """``(lambda, x)`` by the structure-preserving form of the module (``lambda = i omega``,
     ``omega`` ascending, ``x`` the displacement parts as columns), or None when ``G`` is not
@@ -219,15 +236,11 @@ def _conservative(M, G, K):
     if g == 0.0:  # no transport and no damping: the eigh of the frozen form
         w2, phi = scipy.linalg.eigh(0.5 * (K + K.T), M)
         return (1j * np.sqrt(w2), phi) if w2[0] > 1e-10 * max(w2[-1], 1e-300) else None
-    try:
-        Lm = np.linalg.cholesky(M)
-        Lk = np.linalg.cholesky(0.5 * (K + K.T))
-    except np.linalg.LinAlgError:
+    factors = _factors(M, 0.5 * (G - G.T), K)
+    if factors is None:
         return None
+    Lk, C, Gt = factors
     n = M.shape[0]
-    C = scipy.linalg.solve_triangular(Lm, Lk, lower=True)
-    Gt = scipy.linalg.solve_triangular(Lm, scipy.linalg.solve_triangular(
-        Lm, 0.5 * (G - G.T), lower=True).T, lower=True).T
     S = np.block([[Gt, C], [-C.T, np.zeros((n, n))]])
     S = 0.5 * (S - S.T)
     w, u = scipy.linalg.eigh(1j * S)  # S u = -i w u: lambda = i w, in +-w pairs
@@ -244,15 +257,11 @@ def _scaled(M, G, K):
     k = np.abs(K).max(initial=0.0)
     if np.abs(K - K.T).max(initial=0.0) > _SYMMETRY * k:
         return None
-    try:
-        Lm = np.linalg.cholesky(M)
-        Lk = np.linalg.cholesky(0.5 * (K + K.T))
-    except np.linalg.LinAlgError:
+    factors = _factors(M, G, K)
+    if factors is None:
         return None
+    Lk, C, Gt = factors
     n = M.shape[0]
-    C = scipy.linalg.solve_triangular(Lm, Lk, lower=True)
-    Gt = scipy.linalg.solve_triangular(Lm, scipy.linalg.solve_triangular(
-        Lm, G, lower=True).T, lower=True).T
     lam, u = scipy.linalg.eig(np.block([[-Gt, -C], [C.T, np.zeros((n, n))]]))
     keep = np.flatnonzero(lam.imag >= 0.0)
     keep = keep[np.argsort(np.abs(lam[keep]), kind="stable")]
